@@ -1,0 +1,77 @@
+"""artery_dae: pulse and pressure waves in a deformable artery as an index-1 DAE.
+
+The model is G. Pontrelli's (*Nonlinear problems in arterial flows*): a 1D
+cross-section-averaged fluid coupled to a nonlinear viscoelastic membrane,
+discretised on the paper's staggered grid and integrated by SUNDIALS IDA.
+
+Quick use::
+
+    import artery_dae as ad
+    sol = ad.simulate(ad.PhysicalParameters(c=50, gamma=2), ad.GridParameters(n=200),
+                      t_end=10.0)
+    sol.R_mid          # R(1, t)
+    sol.save("run.npz")
+"""
+
+from __future__ import annotations
+
+from .params import GridParameters, PhysicalParameters
+from .scenarios import InitialStateError, Problem, Scenario, build_problem
+from .solution import Solution, SolverFailure
+from .solvers import METHODS, IDAOptions, solve_ida
+from .solvers.base import ProgressCallback
+
+
+def simulate(
+    physics: PhysicalParameters | None = None,
+    grid: GridParameters | None = None,
+    scenario: Scenario | None = None,
+    *,
+    t_end: float = 10.0,
+    method: str = "ida",
+    options=None,
+    t_eval=None,
+    dt_out: float | None = None,
+    progress: ProgressCallback | None = None,
+) -> Solution:
+    """Build the problem and integrate it: the whole pipeline in one call.
+
+    Parameters
+    ----------
+    physics, grid, scenario :
+        Defaults: c = 50, gamma = 2, inviscid; n = 200; relaxation (3.6)
+        from the viscous steady flow with dp = 1.
+    t_end : float
+        Final time, default 10.
+    method : str
+        A key of :data:`METHODS` ("ida").
+    options :
+        The method's options object (:class:`IDAOptions` for "ida").
+    t_eval, dt_out, progress :
+        See :func:`artery_dae.solvers.ida.solve_ida`.
+
+    Raises
+    ------
+    ValueError
+        Bad parameters or options.
+    SolverFailure
+        The integration failed; ``.partial`` holds what was computed.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r} is not known; admissible: {', '.join(METHODS)}")
+    options_type, solve = METHODS[method]
+    if options is None:
+        options = options_type()
+    elif not isinstance(options, options_type):
+        raise ValueError(
+            f"options = {options!r} do not belong to method {method!r}; "
+            f"admissible: an {options_type.__name__}"
+        )
+    problem = build_problem(physics, grid, scenario)
+    return solve(problem, t_end, options, t_eval=t_eval, dt_out=dt_out, progress=progress)
+
+
+__all__ = [
+    "GridParameters", "IDAOptions", "InitialStateError", "METHODS", "PhysicalParameters",
+    "Problem", "Scenario", "Solution", "SolverFailure", "build_problem", "simulate", "solve_ida",
+]

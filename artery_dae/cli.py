@@ -1,0 +1,203 @@
+"""Command line: ``artery-dae run``.
+
+Exit status: 0 success, 1 solver failure (the partial solution is saved),
+2 bad input (one line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import os
+import sys
+import time
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+from . import analysis, plots
+from .params import GridParameters, PhysicalParameters
+from .scenarios import SCENARIOS, InitialStateError, Scenario, build_problem
+from .solution import Solution, SolverFailure
+from .solvers import IDAOptions, solve_ida
+
+PROG = "artery-dae"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors as one line with exit status 2."""
+
+    def error(self, message: str) -> None:  # noqa: D401
+        raise _UsageError(message)
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="Pulse and pressure waves in a deformable artery.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = sub.add_parser(
+        "run",
+        help="simulate one case and write data and figures",
+        description="Simulate one case (defaults: the paper's relaxation run, c = 50, "
+        "gamma = 2, n = 200, t_end = 10, IDA at rtol 1e-6) and write solution.npz, "
+        "R_mid.png, R_spacetime.png and summary.json into --out.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    run.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
+    run.add_argument("--gamma", type=float, default=2.0, help="wall viscosity gamma (>= 0)")
+    run.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
+    run.add_argument("--t-end", type=float, default=10.0, help="final time")
+    run.add_argument("--dt-out", type=float, default=0.01, help="spacing of the output times")
+    run.add_argument("--rtol", type=float, default=1e-6, help="IDA relative tolerance")
+    run.add_argument("--atol", type=float, default=1e-8, help="IDA absolute tolerance")
+    run.add_argument("--max-steps", type=int, default=5_000_000, help="step budget")
+    run.add_argument("--scenario", choices=SCENARIOS, default="relaxation",
+                     help="end pressures: (3.6) relaxation or (3.7) forced")
+    run.add_argument("--eps", type=float, default=1.0, help="forcing amplitude (forced)")
+    run.add_argument("--st", type=float, default=1.0, help="forcing Strouhal number (forced)")
+    run.add_argument("--end", choices=("right", "left"), default="right",
+                     help="forced end (forced)")
+    run.add_argument("--dp", type=float, default=1.0,
+                     help="pressure drop of the initial viscous steady flow")
+    run.add_argument("--allow-inadmissible-c", action="store_true",
+                     help="accept 0 < c < 5 (outside the paper's admissible range)")
+    run.add_argument("--out", default="artery-dae-out", help="output folder")
+    run.add_argument("--json", action="store_true",
+                     help="print one JSON summary on stdout instead of the text summary")
+    run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    return parser
+
+
+class _Progress:
+    """Progress on stderr once a run has lasted more than a couple of seconds."""
+
+    def __init__(self, delay_s: float = 2.0) -> None:
+        self.start = time.perf_counter()
+        self.delay = delay_s
+        self.tty = sys.stderr.isatty()
+        self._last_line = 0.0
+        self.shown = False
+
+    def __call__(self, t: float, t_end: float, steps: int) -> None:
+        elapsed = time.perf_counter() - self.start
+        if elapsed < self.delay:
+            return
+        text = f"t = {t:.4g} / {t_end:g} ({100 * t / t_end:.0f}%), {steps} steps, {elapsed:.0f} s"
+        if self.tty:
+            print("\r" + text + "   ", end="", file=sys.stderr, flush=True)
+            self.shown = True
+        elif elapsed - self._last_line >= 10.0:
+            self._last_line = elapsed
+            print(text, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.shown:
+            print(file=sys.stderr)
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr() -> Iterator[None]:
+    """Send file descriptor 1 to stderr: SUNDIALS prints its error messages on stdout,
+    which would corrupt the --json output."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no real stdout (captured): nothing to protect
+        yield
+        return
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dict[str, str]:
+    out.mkdir(parents=True, exist_ok=True)
+    files = {"solution": str(out / f"{stem}.npz")}
+    sol.save(files["solution"])
+    if with_plots and sol.t.size > 1:
+        files["R_mid_png"] = str(out / "R_mid.png")
+        files["R_spacetime_png"] = str(out / "R_spacetime.png")
+        plots.plot_R_mid(sol, files["R_mid_png"])
+        plots.plot_spacetime(sol, files["R_spacetime_png"])
+    return files
+
+
+def _run(args: argparse.Namespace) -> int:
+    physics = PhysicalParameters(
+        c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
+    )
+    grid = GridParameters(n=args.n)
+    scenario = Scenario(kind=args.scenario, eps=args.eps, St=args.st, end=args.end, dp=args.dp)
+    options = IDAOptions(rtol=args.rtol, atol=args.atol, max_steps=args.max_steps)
+    out = Path(args.out)
+    progress = _Progress()
+    failure: SolverFailure | None = None
+    with _stdout_to_stderr():
+        problem = build_problem(physics, grid, scenario)
+        try:
+            sol = solve_ida(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
+                            progress=progress)
+        except SolverFailure as exc:
+            failure = exc
+            sol = exc.partial
+        finally:
+            progress.close()
+    files = _write_outputs(sol, out, "partial_solution" if failure else "solution",
+                           not args.no_plots)
+    summary = analysis.summary(sol) if sol.t.size else {"success": False, "method": "ida"}
+    if failure:
+        summary.update(success=False, message=failure.reason, t_reached=failure.t_reached,
+                       steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
+    summary["files"] = files
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(summary))
+    elif failure:
+        pass
+    else:
+        print(
+            f"IDA reached t = {summary['t_end']:g} in {summary['steps']} steps "
+            f"({summary['cpu_s']:.1f} s CPU).\n"
+            f"R(L/2) final = {summary['R_mid_final']:.6f}; flow rate Q = R^2 u final: "
+            f"left {summary['Q_left_final']:.6f}, right {summary['Q_right_final']:.6f}\n"
+            f"max lambda1 = {summary['max_lambda1']:.5f}, "
+            f"max lambda2 = {summary['max_lambda2']:.5f}\n"
+            f"Wrote {', '.join(files.values())}"
+        )
+    if failure:
+        print(f"{PROG}: solver failed at t = {failure.t_reached:.6g}: {failure.reason}; "
+              f"partial solution saved to {files['solution']}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``artery-dae`` console script."""
+    try:
+        args = _parser().parse_args(argv)
+        if args.command == "run":
+            return _run(args)
+    except _UsageError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except InitialStateError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,175 @@
+"""Physical and grid parameters of the artery model, validated on construction.
+
+All quantities are nondimensional, as in the paper (Pontrelli, *Nonlinear
+problems in arterial flows*, sections 2-4).  Defaults are the paper's where it
+states them; ``R_u = 1`` and ``L_u = L`` (no pre-stretch) are our choice.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+#: Smallest wall parameter the paper calls physically admissible (section 4).
+C_ADMISSIBLE_MIN = 5.0
+
+
+def check_finite(name: str, value: Any) -> float:
+    """Return ``value`` as a float, or raise ValueError if it is not a finite real number."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name} = {value!r} is not a number; expected a finite real number")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{name} = {value!r} is not a number; expected a finite real number"
+        ) from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} = {value!r} is not finite; expected a finite real number")
+    return x
+
+
+def check_range(
+    name: str,
+    value: Any,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
+    """Validate a finite real number against an interval.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, its value and the admissible interval.
+    """
+    x = check_finite(name, value)
+    lo_ok = low is None or (x > low if low_open else x >= low)
+    hi_ok = high is None or (x < high if high_open else x <= high)
+    if not (lo_ok and hi_ok):
+        lo = "(-inf" if low is None else ("(" if low_open else "[") + f"{low:g}"
+        hi = "inf)" if high is None else f"{high:g}" + (")" if high_open else "]")
+        raise ValueError(f"{name} = {value!r} is out of range; admissible: {lo}, {hi}")
+    return x
+
+
+def check_int(name: str, value: Any, low: int, high: int | None = None) -> int:
+    """Validate an integer in ``[low, high]``."""
+    if isinstance(value, bool) or not isinstance(value, (int,)) and not (
+        isinstance(value, float) and value.is_integer()
+    ):
+        raise ValueError(f"{name} = {value!r} is not an integer; admissible: integers >= {low}")
+    k = int(value)
+    if k < low or (high is not None and k > high):
+        top = "" if high is None else f" and <= {high}"
+        raise ValueError(f"{name} = {value!r} is out of range; admissible: integers >= {low}{top}")
+    return k
+
+
+@dataclass(frozen=True)
+class PhysicalParameters:
+    """The physics of the tube, the wall and the fluid (nondimensional).
+
+    Parameters
+    ----------
+    c : float
+        Wall material parameter of the strain energy w = c (e^Q - 1) (section 2).
+        The paper studies 5 <= c <= 1000; c < 5 is refused unless
+        ``allow_inadmissible_c`` is set.
+    gamma : float
+        Wall viscosity coefficient of eq. (2.3), >= 0.
+    p_ref : float
+        Reference transmural pressure at both ends, eq. (3.6). Paper: 10.
+    c1, c3 : float
+        Constants of the exponent Q (section 2). Paper: 11.82 and 1.18.
+    L : float
+        Tube length. Paper: 2.
+    R_u : float
+        Undeformed radius, which the clamped ends keep: R(0) = R(L) = 1, so
+        R_u = 1 means no circumferential pre-stretch at the ends.
+    L_u : float or None
+        Undeformed membrane length, S(L) = L_u. ``None`` means L_u = L.
+    Re : float or None
+        Reynolds number of the friction terms (3.2), (3.3); ``None`` is the
+        inviscid fluid used in all runs of the paper (f = 0, tau = 0).
+    allow_inadmissible_c : bool
+        Accept 0 < c < 5, which the paper calls not physically admissible.
+    """
+
+    c: float = 50.0
+    gamma: float = 2.0
+    p_ref: float = 10.0
+    c1: float = 11.82
+    c3: float = 1.18
+    L: float = 2.0
+    R_u: float = 1.0
+    L_u: float | None = None
+    Re: float | None = None
+    allow_inadmissible_c: bool = field(default=False, compare=False)
+
+    def __post_init__(self) -> None:
+        c = check_range("c", self.c, 0.0, low_open=True)
+        if c < C_ADMISSIBLE_MIN and not self.allow_inadmissible_c:
+            raise ValueError(
+                f"c = {self.c!r} is below the paper's admissible range; admissible: "
+                f"[{C_ADMISSIBLE_MIN:g}, inf) (allow_inadmissible_c=True, or --allow-inadmissible-c, accepts (0, 5))"
+            )
+        values = {
+            "c": c,
+            "gamma": check_range("gamma", self.gamma, 0.0),
+            "p_ref": check_range("p_ref", self.p_ref, 0.0, low_open=True),
+            "c1": check_range("c1", self.c1, 0.0, low_open=True),
+            "c3": check_range("c3", self.c3, 0.0),
+            "L": check_range("L", self.L, 0.0, low_open=True),
+            "R_u": check_range("R_u", self.R_u, 0.0, low_open=True),
+        }
+        L_u = self.L if self.L_u is None else self.L_u
+        values["L_u"] = check_range("L_u", L_u, 0.0, low_open=True)
+        if self.Re is not None:
+            values["Re"] = check_range("Re", self.Re, 0.0, low_open=True)
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
+
+    @property
+    def viscous(self) -> bool:
+        """True when the fluid friction terms (3.2), (3.3) are on."""
+        return self.Re is not None
+
+    def replace(self, **changes: Any) -> PhysicalParameters:
+        """A copy with some fields changed (validated again)."""
+        data = {f.name: getattr(self, f.name) for f in fields(self)}
+        data.update(changes)
+        return PhysicalParameters(**data)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class GridParameters:
+    """The staggered grid: n cells of width dx = L / n (section 4).
+
+    Parameters
+    ----------
+    n : int
+        Number of cells. Paper: dx = 1e-2 on L = 2, so n = 200. Must be even
+        (so that the mid-tube point x = L/2 is a node) and at least 4 (the
+        second-order one-sided end closure reaches two nodes inwards).
+    """
+
+    n: int = 200
+
+    def __post_init__(self) -> None:
+        n = check_int("n", self.n, 4)
+        if n % 2:
+            raise ValueError(
+                f"n = {self.n!r} is odd; admissible: even integers >= 4 "
+                "(x = L/2 must be a grid node)"
+            )
+        object.__setattr__(self, "n", n)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)

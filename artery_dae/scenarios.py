@@ -1,0 +1,217 @@
+"""Scenarios: boundary forcing, the reconstructed initial state and a consistent start.
+
+The paper (section 3) starts from "a finite perturbed configuration of the
+steady Poiseuille flow, corresponding to a viscous fluid (Re = 1), a purely
+elastic wall and a non zero pressure gradient" and defers the details to a
+reference we do not have.  Our reading (``shared/MODEL.md``): the steady state
+of the model with friction (Re = ``Re_initial``) and end pressures
+p(0) = p_ref + dp, p(L) = p_ref, found by Newton on the residual with y' = 0.
+At t = 0 the fluid becomes inviscid and the ends switch to the scenario's
+pressures, (3.6) or (3.7).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from .boundary import ENDS, EndPressures
+from .model import ArteryDAE
+from .newton import newton
+from .params import GridParameters, PhysicalParameters, check_range
+
+SCENARIOS = ("relaxation", "forced")
+
+
+class InitialStateError(RuntimeError):
+    """The steady initial state or the consistent start could not be computed."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What drives the run and where it starts.
+
+    Parameters
+    ----------
+    kind : {"relaxation", "forced"}
+        Equal constant end pressures (3.6), or an oscillating pressure (3.7).
+    eps : float
+        Forcing amplitude of (3.7), 0 < eps < p_ref (checked against p_ref
+        when the problem is built). Ignored for relaxation.
+    St : float
+        Strouhal number of the forcing, > 0. Ignored for relaxation.
+    end : {"right", "left"}
+        The forced end. The paper forces the right end.
+    dp : float
+        Pressure drop of the viscous steady flow that is the initial state:
+        p(0) = p_ref + dp, p(L) = p_ref. Default 1 (10 % of p_ref).
+    Re_initial : float
+        Reynolds number of that initial steady flow. Paper: 1.
+    """
+
+    kind: str = "relaxation"
+    eps: float = 1.0
+    St: float = 1.0
+    end: str = "right"
+    dp: float = 1.0
+    Re_initial: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in SCENARIOS:
+            raise ValueError(
+                f"scenario = {self.kind!r} is not known; admissible: {', '.join(SCENARIOS)}"
+            )
+        if self.end not in ENDS:
+            raise ValueError(f"end = {self.end!r} is not known; admissible: {', '.join(ENDS)}")
+        object.__setattr__(self, "eps", check_range("eps", self.eps, 0.0, low_open=True))
+        object.__setattr__(self, "St", check_range("St", self.St, 0.0, low_open=True))
+        object.__setattr__(self, "dp", check_range("dp", self.dp))
+        object.__setattr__(
+            self, "Re_initial", check_range("Re_initial", self.Re_initial, 0.0, low_open=True)
+        )
+
+    def pressures(self, physics: PhysicalParameters) -> EndPressures:
+        """End pressures of the run, (3.6) or (3.7)."""
+        if self.kind == "relaxation":
+            return EndPressures(physics.p_ref, physics.p_ref)
+        if self.eps >= physics.p_ref:
+            raise ValueError(
+                f"eps = {self.eps!r} is out of range; admissible: (0, p_ref) = "
+                f"(0, {physics.p_ref:g})"
+            )
+        return EndPressures(physics.p_ref, physics.p_ref, self.eps, self.St, self.end)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class Problem:
+    """The discretised problem handed to a solver: model and consistent start."""
+
+    physics: PhysicalParameters
+    grid: GridParameters
+    scenario: Scenario
+    model: ArteryDAE
+    t0: float
+    y0: np.ndarray
+    yp0: np.ndarray
+
+
+def _flat_state(model: ArteryDAE) -> np.ndarray:
+    """Undeformed tube at rest: R = 1, S = x (L_u / L), u = p = 0."""
+    lay = model.layout
+    y = np.zeros(model.size)
+    block = lay.inner_block(y)
+    block[:, 1] = 1.0
+    block[:, 2] = lay.x[1:-1] * (model.physics.L_u / model.physics.L)
+    return y
+
+
+def steady_state(
+    physics: PhysicalParameters,
+    grid: GridParameters,
+    pressures: EndPressures,
+    *,
+    max_halvings: int = 12,
+) -> tuple[ArteryDAE, np.ndarray]:
+    """Steady state F(y, y' = 0) = 0 under constant end pressures, by Newton.
+
+    The end pressures are reached by continuation from the undeformed tube at
+    zero pressure (an exact solution), so that stiff or soft walls do not
+    depend on a lucky first guess.
+
+    Returns
+    -------
+    model, y : the steady model and its steady state vector.
+    """
+    if pressures.eps:
+        raise ValueError("steady_state needs constant end pressures (eps = 0)")
+    model = ArteryDAE(physics, grid, pressures)
+    zero = np.zeros(model.size)
+    y = _flat_state(model)
+    target = np.array([pressures.p_left, pressures.p_right])
+    s, ds = 0.0, 0.25
+    halvings = 0
+    while s < 1.0:
+        s_try = min(1.0, s + ds)
+        model.pressures = EndPressures(*(s_try * target))
+        result = newton(
+            lambda z: model.residual(0.0, z, zero),
+            lambda z: model.to_banded(model.jacobian_values(0.0, z, zero)[0]),
+            y,
+            (model.lband, model.uband),
+            ftol=1e-11 * max(1.0, float(np.max(np.abs(target)))),
+        )
+        if result.converged:
+            s, y = s_try, result.z
+            ds = min(2.0 * ds, 0.5)
+        else:
+            halvings += 1
+            ds *= 0.5
+            if halvings > max_halvings:
+                model.pressures = pressures
+                raise InitialStateError(
+                    f"steady state not found at {s_try:.3g} of the end pressures "
+                    f"{tuple(target)}: {result.message}"
+                )
+    model.pressures = pressures
+    return model, y
+
+
+def consistent_start(model: ArteryDAE, t0: float, y_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Complete (y, y') at t0 so that F(t0, y, y') = 0.
+
+    The differential components of ``y_guess`` (u, R, and S when gamma > 0)
+    are kept; the algebraic components of y (p, and S when gamma = 0) and
+    the derivatives of the differential ones are solved for, by Newton on
+    z = (y'_differential, y_algebraic).  F is affine in y', so for gamma > 0
+    one Newton step is exact up to the nonlinearity in p (none): it converges
+    at once.
+    """
+    diff = model.differential
+    y = np.array(y_guess, dtype=float)
+    yp = np.zeros(model.size)
+
+    def split(z):
+        y_ = np.where(diff, y, z)
+        yp_ = np.where(diff, z, 0.0)
+        return y_, yp_
+
+    def fun(z):
+        return model.residual(t0, *split(z))
+
+    def jac(z):
+        J_y, J_yp = model.jacobian_values(t0, *split(z))
+        return model.to_banded(np.where(diff[model.cols], J_yp, J_y))
+
+    z0 = np.where(diff, yp, y)
+    result = newton(fun, jac, z0, (model.lband, model.uband), ftol=1e-11 * model.physics.p_ref)
+    if not result.converged:
+        raise InitialStateError(f"no consistent start at t = {t0:g}: {result.message}")
+    return split(result.z)
+
+
+def build_problem(
+    physics: PhysicalParameters | None = None,
+    grid: GridParameters | None = None,
+    scenario: Scenario | None = None,
+) -> Problem:
+    """Discretise the run: the model with the scenario's end pressures and its start.
+
+    The initial state is the viscous steady flow described in the module
+    docstring; the run itself uses ``physics`` (inviscid in the paper).
+    """
+    physics = PhysicalParameters() if physics is None else physics
+    grid = GridParameters() if grid is None else grid
+    scenario = Scenario() if scenario is None else scenario
+    run_pressures = scenario.pressures(physics)
+    initial_physics = physics.replace(Re=scenario.Re_initial)
+    _, y_steady = steady_state(
+        initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
+    )
+    model = ArteryDAE(physics, grid, run_pressures)
+    y0, yp0 = consistent_start(model, 0.0, y_steady)
+    return Problem(physics, grid, scenario, model, 0.0, y0, yp0)

@@ -1,0 +1,152 @@
+"""The result of a run: fields on the grid, provenance, statistics; save and load."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any
+
+import numpy as np
+
+from .params import GridParameters, PhysicalParameters
+from .scenarios import Scenario
+
+FIELD_NAMES = ("u", "R", "S", "p")
+
+
+def package_version() -> str:
+    try:
+        return metadata.version("artery_dae")
+    except metadata.PackageNotFoundError:  # running from a source tree
+        return "unknown"
+
+
+@dataclass
+class Solution:
+    """Fields of a run at its output times, with what made them.
+
+    Attributes
+    ----------
+    t : array, shape (m,)
+        Output times.
+    x : array, shape (n+1,)
+        Node positions.
+    u, R, S, p : arrays, shape (m, n+1)
+        Velocity, radius, Lagrangian axial coordinate and transmural pressure
+        at the nodes, boundary values included.
+    physics, grid, scenario :
+        The parameters of the run.
+    method : str
+        "ida" or "trapezoid".
+    options : dict
+        The solver options that were used.
+    stats : dict
+        Solver statistics (steps, evaluations, failures, cpu_s, wall_s, ...).
+    success : bool
+        False for the partial solution carried by :class:`SolverFailure`.
+    message : str
+        How the run ended.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    R: np.ndarray
+    S: np.ndarray
+    p: np.ndarray
+    physics: PhysicalParameters
+    grid: GridParameters
+    scenario: Scenario
+    method: str
+    options: dict[str, Any] = field(default_factory=dict)
+    stats: dict[str, Any] = field(default_factory=dict)
+    success: bool = True
+    message: str = "final time reached"
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in FIELD_NAMES:
+            raise KeyError(f"unknown field {name!r}; fields: {', '.join(FIELD_NAMES)}")
+        return getattr(self, name)
+
+    @property
+    def mid(self) -> int:
+        """Index of the mid-tube node x = L/2 (the paper's x = 1)."""
+        return self.grid.n // 2
+
+    @property
+    def R_mid(self) -> np.ndarray:
+        """R(L/2, t), the quantity of the paper's Fig. 1."""
+        return self.R[:, self.mid]
+
+    @property
+    def p_mid(self) -> np.ndarray:
+        return self.p[:, self.mid]
+
+    @property
+    def flow_rate(self) -> np.ndarray:
+        """Q = R^2 u at the nodes, shape (m, n+1) (the flow rate over pi)."""
+        return self.R**2 * self.u
+
+    def meta(self) -> dict[str, Any]:
+        return {
+            "physics": self.physics.to_dict(),
+            "grid": self.grid.to_dict(),
+            "scenario": self.scenario.to_dict(),
+            "method": self.method,
+            "options": self.options,
+            "stats": self.stats,
+            "success": self.success,
+            "message": self.message,
+            "version": package_version(),
+        }
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write one .npz with arrays t, x, u, R, S, p and a JSON string ``meta``."""
+        np.savez_compressed(
+            path,
+            t=self.t, x=self.x, u=self.u, R=self.R, S=self.S, p=self.p,
+            meta=np.array(json.dumps(self.meta())),
+        )
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Solution:
+        """Read a file written by :meth:`save`."""
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in ("t", "x", *FIELD_NAMES)}
+            meta = json.loads(str(data["meta"]))
+        return cls(
+            **arrays,
+            physics=PhysicalParameters(**meta["physics"]),
+            grid=GridParameters(**meta["grid"]),
+            scenario=Scenario(**meta["scenario"]),
+            method=meta["method"],
+            options=meta["options"],
+            stats=meta["stats"],
+            success=meta["success"],
+            message=meta["message"],
+        )
+
+
+class SolverFailure(RuntimeError):
+    """A time integration that could not reach its final time.
+
+    Attributes
+    ----------
+    partial : Solution
+        The outputs up to the last good output time (``success=False``).
+    t_reached : float
+        The last time the integrator reached with finite values.
+    reason : str
+        The solver's own message.
+    stats : dict
+        Statistics up to the failure.
+    """
+
+    def __init__(self, reason: str, partial: Solution, t_reached: float, stats: dict) -> None:
+        super().__init__(f"solver failed at t = {t_reached:.6g}: {reason}")
+        self.reason = reason
+        self.partial = partial
+        self.t_reached = t_reached
+        self.stats = stats
