@@ -227,7 +227,7 @@ class ArteryDAE:
         dx = self.dx
         g = ph.gamma
         inv_Re = self.inv_Re
-        u, R, S, p = self._u, self._R, self._S, self._p
+        u, R, S = self._u, self._R, self._S
         Rt, St = self._Rt, self._St
 
         # Midpoints: stretches and the derivatives of T1, T2 with respect to
@@ -405,7 +405,7 @@ class ArteryDAE:
         terms = self._jacobian_terms(t, y, yp)
         raw = np.concatenate([
             np.broadcast_to(np.asarray(v, dtype=float), (m,))
-            for (_, _, _, _, _, v), m in zip(terms, self._lengths)
+            for (_, _, _, _, _, v), m in zip(terms, self._lengths, strict=True)
         ])
         m = self.nnz + 1
         J_y = np.bincount(self._pos_y, raw, minlength=m)[: self.nnz]

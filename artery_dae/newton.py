@@ -14,28 +14,29 @@ class SingularMatrixError(ArithmeticError):
 
 
 class BandedLU:
-    """LU factorisation of a band matrix given in LAPACK storage ab[u + i - j, j].
+    """LU factorisation of a band matrix given in LAPACK storage ab[upper + i - j, j].
 
     Parameters
     ----------
-    ab : array, shape (l + u + 1, N)
-    l, u : int
+    ab : array, shape (lower + upper + 1, N)
+    lower, upper : int
         Lower and upper bandwidths.
     """
 
-    def __init__(self, ab: np.ndarray, l: int, u: int) -> None:
+    def __init__(self, ab: np.ndarray, lower: int, upper: int) -> None:
         N = ab.shape[1]
-        work = np.zeros((2 * l + u + 1, N), order="F")
-        work[l:, :] = ab
-        lu, piv, info = lapack.dgbtrf(work, l, u, overwrite_ab=1)
+        # dgbtrf wants `lower` extra rows on top for the fill-in of pivoting.
+        work = np.zeros((2 * lower + upper + 1, N), order="F")
+        work[lower:, :] = ab
+        lu, piv, info = lapack.dgbtrf(work, lower, upper, overwrite_ab=1)
         if info > 0:
             raise SingularMatrixError(f"band matrix is singular (zero pivot at row {info - 1})")
         if info < 0:
             raise ValueError(f"dgbtrf: illegal argument {-info}")
-        self._lu, self._piv, self._l, self._u = lu, piv, l, u
+        self._lu, self._piv, self._lower, self._upper = lu, piv, lower, upper
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        x, info = lapack.dgbtrs(self._lu, self._l, self._u, b, self._piv)
+        x, info = lapack.dgbtrs(self._lu, self._lower, self._upper, b, self._piv)
         if info != 0:
             raise ValueError(f"dgbtrs: illegal argument {-info}")
         return x

@@ -15,18 +15,16 @@ from typing import Any
 C_ADMISSIBLE_MIN = 5.0
 
 
-def check_finite(name: str, value: Any) -> float:
+def check_finite(name: str, value: Any, admissible: str = "a finite real number") -> float:
     """Return ``value`` as a float, or raise ValueError if it is not a finite real number."""
     if isinstance(value, bool):
-        raise ValueError(f"{name} = {value!r} is not a number; expected a finite real number")
+        raise ValueError(f"{name} = {value!r} is not a number; admissible: {admissible}")
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ValueError(
-            f"{name} = {value!r} is not a number; expected a finite real number"
-        ) from None
+        raise ValueError(f"{name} = {value!r} is not a number; admissible: {admissible}") from None
     if not math.isfinite(x):
-        raise ValueError(f"{name} = {value!r} is not finite; expected a finite real number")
+        raise ValueError(f"{name} = {value!r} is not finite; admissible: {admissible}")
     return x
 
 
@@ -46,13 +44,14 @@ def check_range(
     ValueError
         Naming the parameter, its value and the admissible interval.
     """
-    x = check_finite(name, value)
+    lo = "(-inf" if low is None else ("(" if low_open else "[") + f"{low:g}"
+    hi = "inf)" if high is None else f"{high:g}" + (")" if high_open else "]")
+    interval = f"finite numbers in {lo}, {hi}"
+    x = check_finite(name, value, interval)
     lo_ok = low is None or (x > low if low_open else x >= low)
     hi_ok = high is None or (x < high if high_open else x <= high)
     if not (lo_ok and hi_ok):
-        lo = "(-inf" if low is None else ("(" if low_open else "[") + f"{low:g}"
-        hi = "inf)" if high is None else f"{high:g}" + (")" if high_open else "]")
-        raise ValueError(f"{name} = {value!r} is out of range; admissible: {lo}, {hi}")
+        raise ValueError(f"{name} = {value!r} is out of range; admissible: {interval}")
     return x
 
 
@@ -115,7 +114,8 @@ class PhysicalParameters:
         if c < C_ADMISSIBLE_MIN and not self.allow_inadmissible_c:
             raise ValueError(
                 f"c = {self.c!r} is below the paper's admissible range; admissible: "
-                f"[{C_ADMISSIBLE_MIN:g}, inf) (allow_inadmissible_c=True, or --allow-inadmissible-c, accepts (0, 5))"
+                f"[{C_ADMISSIBLE_MIN:g}, inf) (allow_inadmissible_c=True, or "
+                "--allow-inadmissible-c, accepts (0, 5))"
             )
         values = {
             "c": c,

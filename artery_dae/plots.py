@@ -14,7 +14,8 @@ from .solution import Solution  # noqa: E402
 
 def _title(sol: Solution) -> str:
     ph = sol.physics
-    return f"{sol.scenario.kind}, c = {ph.c:g}, gamma = {ph.gamma:g}, n = {sol.grid.n}, {sol.method}"
+    return (f"{sol.scenario.kind}, c = {ph.c:g}, gamma = {ph.gamma:g}, n = {sol.grid.n}, "
+            f"{sol.method}")
 
 
 def plot_R_mid(sol: Solution, path: str | os.PathLike) -> None:

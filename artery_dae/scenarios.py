@@ -161,7 +161,9 @@ def steady_state(
     return model, y
 
 
-def consistent_start(model: ArteryDAE, t0: float, y_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def consistent_start(
+    model: ArteryDAE, t0: float, y_guess: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Complete (y, y') at t0 so that F(t0, y, y') = 0.
 
     The differential components of ``y_guess`` (u, R, and S when gamma > 0)

@@ -17,6 +17,7 @@ failed the error test is miscounted as a convergence failure.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -218,7 +219,10 @@ def solve_ida(
     steps = 0
     t = t0
     failure = None
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        # scikit-sundae warns that its own coloured finite-difference Jacobian
+        # is unused when a sparsity pattern comes with a jacfn: that is intended.
+        warnings.filterwarnings("ignore", "Custom sparse Jacobian", UserWarning)
         solver = sun.ida.IDA(resfn, **kwargs)
         solver.init_step(t0, problem.y0, problem.yp0)
         while k < t_out.size and t_out[k] <= t0:

@@ -1,0 +1,153 @@
+import numpy as np
+import pytest
+
+from artery_dae import (
+    GridParameters,
+    IDAOptions,
+    PhysicalParameters,
+    SolverFailure,
+    build_problem,
+    solve_ida,
+)
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return build_problem(PhysicalParameters(c=50.0, gamma=2.0), GridParameters(n=20))
+
+
+def test_output_times_and_shapes(problem):
+    t_eval = np.linspace(0.0, 0.5, 11)
+    sol = solve_ida(problem, 0.5, t_eval=t_eval)
+    np.testing.assert_array_equal(sol.t, t_eval)
+    for name in ("u", "R", "S", "p"):
+        assert sol[name].shape == (11, 21)
+        assert np.all(np.isfinite(sol[name]))
+    np.testing.assert_array_equal(sol.R[:, [0, -1]], 1.0)
+    np.testing.assert_array_equal(sol.S[:, 0], 0.0)
+    np.testing.assert_array_equal(sol.S[:, -1], 2.0)
+    np.testing.assert_array_equal(sol.p[:, [0, -1]], 10.0)
+    assert sol.success and sol.method == "ida"
+
+
+def test_statistics(problem):
+    sol = solve_ida(problem, 0.5)
+    st = sol.stats
+    assert st["steps"] > 10
+    assert st["residual_evals"] >= st["steps"]
+    # Analytic Jacobian, start computed by us: every residual call is a Newton iteration.
+    assert st["nonlinear_iters"] == st["residual_evals"]
+    assert 0 < st["jacobian_evals"] < st["steps"]
+    assert st["cpu_s"] > 0 and st["wall_s"] > 0
+    assert st["t_reached"] == 0.5
+    assert st["nonlinear_conv_failures"] >= 0 and st["error_test_failures"] >= 0
+
+
+def test_outputs_do_not_change_the_integration(problem):
+    """Outputs are interpolated: the internal steps, hence the values, are the same."""
+    coarse = solve_ida(problem, 0.5, t_eval=[0.0, 0.25, 0.5])
+    fine = solve_ida(problem, 0.5, dt_out=0.001)
+    assert coarse.stats["steps"] == fine.stats["steps"]
+    k = int(np.argmin(np.abs(fine.t - 0.25)))
+    np.testing.assert_allclose(coarse.R[1], fine.R[k], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(coarse.R[-1], fine.R[-1], rtol=0, atol=1e-13)
+
+
+def test_error_shrinks_with_rtol(problem):
+    ref = solve_ida(problem, 0.5, IDAOptions(rtol=1e-11, atol=1e-13), t_eval=[0.0, 0.5])
+    errors = []
+    for rtol in (1e-4, 1e-6, 1e-8):
+        sol = solve_ida(problem, 0.5, IDAOptions(rtol=rtol, atol=rtol * 1e-2), t_eval=[0.0, 0.5])
+        errors.append(np.max(np.abs(sol.R[-1] - ref.R[-1])))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-7
+
+
+@pytest.mark.parametrize("linear_solver", ["sparse", "dense"])
+def test_linear_solvers_agree(problem, linear_solver):
+    band = solve_ida(problem, 0.2, IDAOptions(rtol=1e-9, atol=1e-11), t_eval=[0.0, 0.2])
+    other = solve_ida(problem, 0.2, IDAOptions(rtol=1e-9, atol=1e-11, linear_solver=linear_solver),
+                      t_eval=[0.0, 0.2])
+    assert other.options["linear_solver_used"] == linear_solver
+    np.testing.assert_allclose(other.R[-1], band.R[-1], atol=1e-8)
+
+
+def test_finite_difference_jacobian_agrees(problem):
+    ref = solve_ida(problem, 0.1, IDAOptions(rtol=1e-9, atol=1e-11), t_eval=[0.0, 0.1])
+    fd = solve_ida(problem, 0.1, IDAOptions(rtol=1e-9, atol=1e-11, linear_solver="dense",
+                                            jacobian="finite-difference"), t_eval=[0.0, 0.1])
+    np.testing.assert_allclose(fd.p[-1], ref.p[-1], atol=1e-7)
+
+
+@pytest.mark.parametrize("max_order", [1, 2])
+def test_low_orders_run(problem, max_order):
+    sol = solve_ida(problem, 0.2, IDAOptions(max_order=max_order), t_eval=[0.0, 0.2])
+    high = solve_ida(problem, 0.2, IDAOptions(), t_eval=[0.0, 0.2])
+    np.testing.assert_allclose(sol.R[-1], high.R[-1], atol=1e-5)
+
+
+def test_step_budget_raises_with_partial_solution(problem):
+    with pytest.raises(SolverFailure) as info:
+        solve_ida(problem, 1.0, IDAOptions(max_steps=200), dt_out=0.001)
+    exc = info.value
+    assert "max_steps" in exc.reason
+    assert 0.0 < exc.t_reached < 1.0
+    part = exc.partial
+    assert not part.success and part.t.size >= 1
+    assert part.t[-1] <= exc.t_reached
+    assert exc.stats["steps"] == 200
+    assert np.all(np.isfinite(part.R))
+
+
+def test_wall_clock_limit(problem):
+    with pytest.raises(SolverFailure, match="wall-clock"):
+        solve_ida(problem, 100.0, IDAOptions(max_wall_s=0.2))
+
+
+def test_non_finite_residual_is_reported_not_propagated(problem, monkeypatch):
+    model = problem.model
+    real = model.residual
+
+    def poisoned(t, y, yp, out=None):
+        out = real(t, y, yp, out)
+        if t > 0.05:
+            out[3] = np.nan
+        return out
+
+    monkeypatch.setattr(model, "residual", poisoned)
+    with pytest.raises(SolverFailure, match="non-finite") as info:
+        solve_ida(problem, 0.2, dt_out=0.01)
+    part = info.value.partial
+    assert part.t[-1] <= 0.05 + 1e-12
+    assert np.all(np.isfinite(part.p))
+
+
+def test_progress_is_reported(problem, monkeypatch):
+    import artery_dae.solvers.base as base
+
+    monkeypatch.setattr(base, "PROGRESS_INTERVAL_S", 0.0)
+    calls = []
+    solve_ida(problem, 0.1, progress=lambda t, t_end, steps: calls.append((t, t_end, steps)))
+    assert calls and all(0 < t <= 0.1 and te == 0.1 for t, te, _ in calls)
+    assert [s for *_, s in calls] == sorted(s for *_, s in calls)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"t_eval": [0.0, 0.2, 0.1]}, "^t_eval.*increas"),
+        ({"t_eval": [0.0, 2.0]}, "^t_eval.*admissible"),
+        ({"t_eval": [0.0, np.nan]}, r"^t_eval\[1\]"),
+        ({"dt_out": 0.0}, "^dt_out"),
+        ({"dt_out": 5.0}, "^dt_out"),
+    ],
+)
+def test_bad_output_times(problem, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        solve_ida(problem, 1.0, **kwargs)
+
+
+@pytest.mark.parametrize("t_end", [0.0, -1.0, np.inf, np.nan])
+def test_bad_final_time(problem, t_end):
+    with pytest.raises(ValueError, match="^t_end = "):
+        solve_ida(problem, t_end)

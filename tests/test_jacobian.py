@@ -1,0 +1,78 @@
+import zlib
+
+import numpy as np
+import pytest
+from conftest import fd_jacobians, make_model, random_state
+
+from artery_dae.boundary import EndPressures
+
+SCENARIO_PRESSURES = {
+    "relaxation": EndPressures(10.0, 10.0),
+    "forced-right": EndPressures(10.0, 10.0, eps=1.0, St=2.5, end="right"),
+    "forced-left": EndPressures(10.0, 10.0, eps=1.0, St=2.5, end="left"),
+}
+
+
+@pytest.mark.parametrize("gamma", [0.0, 2.0, 8.0])
+@pytest.mark.parametrize("scenario", sorted(SCENARIO_PRESSURES))
+@pytest.mark.parametrize("Re", [None, 1.0])
+def test_jacobians_match_finite_differences(gamma, scenario, Re):
+    rng = np.random.default_rng(zlib.crc32(repr((gamma, scenario, Re)).encode()))
+    model = make_model(n=12, pressures=SCENARIO_PRESSURES[scenario], c=50.0, gamma=gamma, Re=Re)
+    for t in (0.0, 0.13):
+        y, yp = random_state(model, rng)
+        J_y, J_yp = model.jacobian_values(t, y, yp)
+        FD_y, FD_yp = fd_jacobians(model, t, y, yp)
+        A_y, A_yp = model.to_dense(J_y), model.to_dense(J_yp)
+        assert np.abs(A_y - FD_y).max() <= 1e-6 * np.abs(FD_y).max()
+        assert np.abs(A_yp - FD_yp).max() <= 1e-6 * max(1.0, np.abs(FD_yp).max())
+        # Nothing outside the declared pattern.
+        outside = np.ones_like(FD_y, dtype=bool)
+        outside[model.rows, model.cols] = False
+        assert np.abs(FD_y[outside]).max() == 0.0
+        assert np.abs(FD_yp[outside]).max() == 0.0
+
+
+@pytest.mark.parametrize("c", [5.0, 1000.0])
+def test_jacobian_at_the_ends_of_the_wall_range(c):
+    rng = np.random.default_rng(7)
+    model = make_model(n=10, c=c, gamma=2.0)
+    y, yp = random_state(model, rng)
+    J_y, _ = model.jacobian_values(0.0, y, yp)
+    FD_y, _ = fd_jacobians(model, 0.0, y, yp)
+    assert np.abs(model.to_dense(J_y) - FD_y).max() <= 1e-6 * np.abs(FD_y).max()
+
+
+def test_bandwidth_does_not_grow_with_n():
+    bands = {n: (make_model(n=n).lband, make_model(n=n).uband) for n in (4, 10, 50, 400)}
+    assert len(set(bands.values())) == 1
+    assert max(bands[400]) <= 8
+
+
+def test_iteration_matrix_storage_formats_agree():
+    rng = np.random.default_rng(3)
+    model = make_model(n=8, gamma=2.0)
+    y, yp = random_state(model, rng)
+    values = model.iteration_matrix(0.0, y, yp, cj=37.0)
+    J_y, J_yp = model.jacobian_values(0.0, y, yp)
+    dense = model.to_dense(values)
+    np.testing.assert_allclose(dense, model.to_dense(J_y) + 37.0 * model.to_dense(J_yp))
+    np.testing.assert_array_equal(model.to_csc(values).toarray(), dense)
+    ab = model.to_banded(values)
+    rows, cols = np.nonzero(dense)
+    assert np.all(cols - rows <= model.uband) and np.all(rows - cols <= model.lband)
+    np.testing.assert_array_equal(ab[model.uband + rows - cols, cols], dense[rows, cols])
+    pattern = model.sparsity()
+    assert pattern.has_canonical_format and pattern.nnz == model.nnz
+
+
+def test_residual_is_affine_in_the_derivatives():
+    """F is linear in y' (what makes the consistent start and the ODE form one solve)."""
+    rng = np.random.default_rng(5)
+    model = make_model(n=10, gamma=2.0)
+    y, yp = random_state(model, rng)
+    d = rng.standard_normal(model.size)
+    F0 = model.residual(0.0, y, yp)
+    F1 = model.residual(0.0, y, yp + d)
+    _, J_yp = model.jacobian_values(0.0, y, yp)
+    np.testing.assert_allclose(F1 - F0, model.to_dense(J_yp) @ d, rtol=1e-9, atol=1e-9)

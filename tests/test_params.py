@@ -1,0 +1,122 @@
+import math
+
+import pytest
+
+from artery_dae import GridParameters, IDAOptions, PhysicalParameters, Scenario
+from artery_dae.boundary import EndPressures
+
+
+def test_defaults_are_the_papers():
+    ph = PhysicalParameters()
+    assert (ph.p_ref, ph.c1, ph.c3, ph.L, ph.R_u) == (10.0, 11.82, 1.18, 2.0, 1.0)
+    assert ph.L_u == ph.L and ph.Re is None and not ph.viscous
+    assert (ph.c, ph.gamma) == (50.0, 2.0)
+    assert GridParameters().n == 200
+
+
+def test_parameters_are_immutable():
+    ph = PhysicalParameters()
+    with pytest.raises(AttributeError):
+        ph.c = 10.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"c": 0.0}, "c"),
+        ({"c": -3.0}, "c"),
+        ({"c": 4.9}, "c"),
+        ({"c": math.nan}, "c"),
+        ({"c": math.inf}, "c"),
+        ({"c": "fifty"}, "c"),
+        ({"gamma": -0.1}, "gamma"),
+        ({"gamma": math.nan}, "gamma"),
+        ({"L": 0.0}, "L"),
+        ({"L": -2.0}, "L"),
+        ({"p_ref": 0.0}, "p_ref"),
+        ({"R_u": 0.0}, "R_u"),
+        ({"L_u": -1.0}, "L_u"),
+        ({"Re": 0.0}, "Re"),
+        ({"Re": math.inf}, "Re"),
+        ({"c1": 0.0}, "c1"),
+        ({"c3": -1.0}, "c3"),
+    ],
+)
+def test_bad_physics_names_parameter_value_and_range(kwargs, name):
+    with pytest.raises(ValueError) as info:
+        PhysicalParameters(**kwargs)
+    message = str(info.value)
+    assert message.startswith(f"{name} = ")
+    assert repr(kwargs[name]) in message
+    assert "admissible" in message
+
+
+def test_small_c_only_on_request():
+    assert PhysicalParameters(c=2.0, allow_inadmissible_c=True).c == 2.0
+    with pytest.raises(ValueError, match="allow_inadmissible_c"):
+        PhysicalParameters(c=2.0)
+
+
+@pytest.mark.parametrize("n", [0, 2, 3, 7, -4, 2.5, "200", True])
+def test_bad_grid(n):
+    with pytest.raises(ValueError, match=r"^n = .*admissible"):
+        GridParameters(n=n)
+
+
+def test_replace_validates_again():
+    ph = PhysicalParameters()
+    assert ph.replace(c=100.0).c == 100.0
+    with pytest.raises(ValueError, match="^gamma"):
+        ph.replace(gamma=-1.0)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"rtol": 0.0}, "rtol"),
+        ({"rtol": 0.5}, "rtol"),
+        ({"rtol": math.nan}, "rtol"),
+        ({"atol": 0.0}, "atol"),
+        ({"max_order": 6}, "max_order"),
+        ({"max_order": 0}, "max_order"),
+        ({"max_steps": 0}, "max_steps"),
+        ({"max_wall_s": -1.0}, "max_wall_s"),
+        ({"linear_solver": "lu"}, "linear_solver"),
+        ({"jacobian": "numeric"}, "jacobian"),
+    ],
+)
+def test_bad_ida_options(kwargs, name):
+    with pytest.raises(ValueError, match=rf"^{name} = .*admissible"):
+        IDAOptions(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"kind": "pulse"}, "scenario"),
+        ({"eps": 0.0}, "eps"),
+        ({"St": 0.0}, "St"),
+        ({"St": -1.0}, "St"),
+        ({"end": "middle"}, "end"),
+        ({"dp": math.nan}, "dp"),
+        ({"Re_initial": 0.0}, "Re_initial"),
+    ],
+)
+def test_bad_scenario(kwargs, name):
+    with pytest.raises(ValueError, match=rf"^{name} = .*admissible"):
+        Scenario(**kwargs)
+
+
+def test_forcing_amplitude_below_p_ref():
+    with pytest.raises(ValueError, match=r"^eps = .*\(0, 10\)"):
+        Scenario(kind="forced", eps=10.0).pressures(PhysicalParameters())
+    p = Scenario(kind="forced", eps=1.0, St=0.25).pressures(PhysicalParameters())
+    assert p(1.0) == pytest.approx((10.0, 11.0))
+
+
+def test_end_pressures():
+    right = EndPressures(10.0, 10.0, eps=1.0, St=0.5, end="right")
+    left = EndPressures(10.0, 10.0, eps=1.0, St=0.5, end="left")
+    assert right(0.5) == pytest.approx((10.0, 10.0 + math.sin(0.5 * math.pi)))
+    assert left(0.5) == pytest.approx((10.0 + math.sin(0.5 * math.pi), 10.0))
+    assert EndPressures(11.0, 10.0)(123.0) == (11.0, 10.0)

@@ -1,0 +1,63 @@
+import json
+
+import numpy as np
+import pytest
+
+from artery_dae import GridParameters, PhysicalParameters, Scenario, Solution, simulate
+from artery_dae.analysis import end_flow_rates, stretches, summary
+
+
+@pytest.fixture(scope="module")
+def sol():
+    return simulate(PhysicalParameters(c=20.0, gamma=3.0), GridParameters(n=16),
+                    Scenario(dp=2.0), t_end=0.3, dt_out=0.05)
+
+
+def test_save_and_load_round_trip(sol, tmp_path):
+    path = tmp_path / "run.npz"
+    sol.save(path)
+    with np.load(path, allow_pickle=False) as data:
+        assert sorted(data.files) == sorted(["t", "x", "u", "R", "S", "p", "meta"])
+        meta = json.loads(str(data["meta"]))
+    assert meta["physics"]["c"] == 20.0 and meta["scenario"]["dp"] == 2.0
+    assert meta["method"] == "ida" and meta["stats"]["steps"] == sol.stats["steps"]
+    assert "version" in meta and meta["options"]["rtol"] == 1e-6
+    back = Solution.load(path)
+    for name in ("t", "x", "u", "R", "S", "p"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(sol, name))
+    assert back.physics == sol.physics and back.grid == sol.grid
+    assert back.scenario == sol.scenario and back.stats == sol.stats
+    assert back.success and back.message == sol.message
+
+
+def test_field_access(sol):
+    assert sol["R"] is sol.R
+    with pytest.raises(KeyError):
+        sol["T1"]
+    np.testing.assert_array_equal(sol.R_mid, sol.R[:, 8])
+    assert sol.x[sol.mid] == 1.0
+
+
+def test_stretches_and_flow_rates(sol):
+    l1, l2 = stretches(sol)
+    assert l1.shape == l2.shape == (sol.t.size, 16)
+    dx = sol.x[1] - sol.x[0]
+    k, j = 3, 5
+    Rx = (sol.R[k, j + 1] - sol.R[k, j]) / dx
+    Sx = (sol.S[k, j + 1] - sol.S[k, j]) / dx
+    assert l1[k, j] == pytest.approx(np.sqrt(1 + Rx**2) / Sx)
+    assert l2[k, j] == pytest.approx(0.5 * (sol.R[k, j] + sol.R[k, j + 1]))
+    assert np.all(l2 >= 1.0)
+    Q0, QL = end_flow_rates(sol)
+    np.testing.assert_array_equal(Q0, sol.u[:, 0])  # R = 1 at the ends
+    np.testing.assert_array_equal(QL, sol.u[:, -1])
+
+
+def test_summary(sol):
+    s = summary(sol)
+    for key in ("success", "method", "t_end", "R_mid_final", "Q_left_final", "Q_right_final",
+                "max_lambda1", "max_lambda2", "steps", "cpu_s"):
+        assert key in s
+    assert s["t_end"] == 0.3 and s["R_mid_final"] == sol.R_mid[-1]
+    assert s["max_lambda2"] == pytest.approx(stretches(sol)[1].max())
+    json.dumps(s)
