@@ -89,7 +89,7 @@ class _Progress:
         if self.tty:
             print("\r" + text + "   ", end="", file=sys.stderr, flush=True)
             self.shown = True
-        elif elapsed - self._last_line >= 10.0:
+        elif not self._last_line or elapsed - self._last_line >= 10.0:
             self._last_line = elapsed
             print(text, file=sys.stderr, flush=True)
 

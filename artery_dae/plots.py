@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -31,15 +32,20 @@ def plot_R_mid(sol: Solution, path: str | os.PathLike) -> None:
 
 
 def plot_spacetime(sol: Solution, path: str | os.PathLike) -> None:
-    """R(x, t) - R(x, t_last) as a space-time picture.
+    """R(x, t) - R(x, t_last) as a space-time picture of the transient.
 
     The deviation from the last state shows the transient; R - 1 itself is
-    dominated by the steady bulge and the layers at the clamped ends.
+    dominated by the steady bulge and the layers at the clamped ends.  The
+    time axis stops once the deviation has fallen below 1 % of its peak.
     """
     dev = sol.R - sol.R[-1]
-    vmax = float(abs(dev).max()) or 1.0
+    size = np.abs(dev).max(axis=1)
+    vmax = float(size.max()) or 1.0
+    alive = np.flatnonzero(size >= 0.01 * vmax)
+    k_end = sol.t.size if alive.size == 0 else min(sol.t.size, int(1.2 * alive[-1]) + 2)
+    k_end = max(k_end, min(sol.t.size, 2))
     fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
-    mesh = ax.pcolormesh(sol.x, sol.t, dev, shading="auto", cmap="RdBu_r",
+    mesh = ax.pcolormesh(sol.x, sol.t[:k_end], dev[:k_end], shading="auto", cmap="RdBu_r",
                          vmin=-vmax, vmax=vmax, rasterized=True)
     fig.colorbar(mesh, ax=ax, label=f"R(x, t) - R(x, t = {sol.t[-1]:g})")
     ax.set_xlabel("x")

@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from membrane_bvp import static_membrane
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, simulate
 from artery_dae.boundary import EndPressures
+from artery_dae.reference import static_membrane
 from artery_dae.scenarios import steady_state
 
 
@@ -59,3 +59,21 @@ def test_spatial_order_of_the_steady_deformation(c, grids):
     # The error against the continuous solution shrinks at the same order.
     err = np.abs(R - static_membrane(ph).sol(1.0)[0])
     assert np.all(np.abs(np.log2(err[1:-1] / err[2:]) - 2.0) <= 0.2), err
+
+
+@pytest.mark.parametrize("c", [5.0, 50.0, 1000.0])
+def test_reference_bvp_satisfies_its_equations(c):
+    """The reference itself: boundary conditions, symmetry about L/2, the plateau value."""
+    ph = PhysicalParameters(c=c)
+    ref = static_membrane(ph)
+    R, a, S, b = ref.sol(np.array([0.0, 0.5, 1.0, 1.5, 2.0]))
+    np.testing.assert_allclose(R[[0, -1]], 1.0, atol=1e-10)
+    np.testing.assert_allclose([S[0], S[-1]], [0.0, ph.L_u], atol=1e-10)
+    assert R[1] == pytest.approx(R[3], abs=1e-9) and abs(a[2]) < 1e-8
+    assert R[2] > 1.0
+    # Far from the clamped ends a long tube inflates uniformly: T2e(l1, R)/R = p_ref there.
+    from artery_dae.wall import tensions
+
+    l1 = np.sqrt(1 + a[2] ** 2) / b[2]
+    T2 = tensions(l1, R[2], ph.c, ph.c1, ph.c3)[1]
+    assert T2 / R[2] == pytest.approx(ph.p_ref, rel=1e-3)

@@ -1,5 +1,8 @@
 """Independent reference: the steady membrane as a two-point BVP of the continuous equations.
 
+Used to check the discretisation (tests, ``validation/steady_states.py``); it
+shares only the wall law with the model.
+
 Steady, inviscid, with a constant flux Q = R^2 u through the tube (Q = 0 is the
 static membrane under uniform p_ref).  Bernoulli along the tube gives
 p(x) = p_ref + (Q^2 / 2)(1 - 1 / R^4) (R = 1 at both ends).  The unknowns are
@@ -24,7 +27,26 @@ from artery_dae.wall import tensions_and_derivatives
 
 
 def static_membrane(physics: PhysicalParameters, Q: float = 0.0, tol: float = 1e-8):
-    """Solve the steady membrane BVP; returns scipy's result (``sol(x)`` -> R, a, S, b)."""
+    """Solve the steady membrane BVP of the continuous equations.
+
+    Parameters
+    ----------
+    physics : PhysicalParameters
+        Wall and tube; the fluid is taken inviscid.
+    Q : float
+        Flux R^2 u through the tube (0: the static membrane under p_ref).
+    tol : float
+        Tolerance of scipy.integrate.solve_bvp.
+
+    Returns
+    -------
+    scipy's BVP result: ``.sol(x)`` gives (R, R', S, S') at x.
+
+    Raises
+    ------
+    RuntimeError
+        If solve_bvp does not converge.
+    """
     ph = physics
 
     def rhs(x, z):
