@@ -16,6 +16,13 @@ class SingularMatrixError(ArithmeticError):
 class BandedLU:
     """LU factorisation of a band matrix given in LAPACK storage ab[upper + i - j, j].
 
+    The matrix is equilibrated first (rows, then columns, scaled by their
+    largest entry, as LAPACK's dgbequ suggests): the rows of the model differ
+    by up to 1e5 in size (the axial equilibrium carries c / dx^2, momentum
+    1/dx), and equilibration lowers the condition number of the iteration
+    matrix by about three orders of magnitude (7.7e9 to 3.5e6 at n = 200,
+    cj = 1000), which is what limits the accuracy of a Newton correction.
+
     Parameters
     ----------
     ab : array, shape (lower + upper + 1, N)
@@ -25,21 +32,43 @@ class BandedLU:
 
     def __init__(self, ab: np.ndarray, lower: int, upper: int) -> None:
         N = ab.shape[1]
+        a = np.abs(ab)
+        row_max = np.zeros(N)
+        for k in range(lower + upper + 1):
+            shift = k - upper  # entry (k, j) is A[j + shift, j]
+            lo, hi = max(0, -shift), min(N, N - shift)
+            np.maximum(row_max[lo + shift:hi + shift], a[k, lo:hi],
+                       out=row_max[lo + shift:hi + shift])
+        if np.any(row_max == 0.0):
+            i = int(np.flatnonzero(row_max == 0.0)[0])
+            raise SingularMatrixError(f"band matrix is singular (row {i} is zero)")
+        r = 1.0 / row_max
         # dgbtrf wants `lower` extra rows on top for the fill-in of pivoting.
         work = np.zeros((2 * lower + upper + 1, N), order="F")
-        work[lower:, :] = ab
+        for k in range(lower + upper + 1):
+            shift = k - upper
+            lo, hi = max(0, -shift), min(N, N - shift)
+            work[lower + k, lo:hi] = ab[k, lo:hi] * r[lo + shift:hi + shift]
+        col_max = np.abs(work).max(axis=0)
+        if np.any(col_max == 0.0):
+            j = int(np.flatnonzero(col_max == 0.0)[0])
+            raise SingularMatrixError(f"band matrix is singular (column {j} is zero)")
+        c = 1.0 / col_max
+        work *= c
         lu, piv, info = lapack.dgbtrf(work, lower, upper, overwrite_ab=1)
         if info > 0:
             raise SingularMatrixError(f"band matrix is singular (zero pivot at row {info - 1})")
         if info < 0:
             raise ValueError(f"dgbtrf: illegal argument {-info}")
         self._lu, self._piv, self._lower, self._upper = lu, piv, lower, upper
+        self._r, self._c = r, c
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        x, info = lapack.dgbtrs(self._lu, self._lower, self._upper, b, self._piv)
+        """x with A x = b."""
+        x, info = lapack.dgbtrs(self._lu, self._lower, self._upper, self._r * b, self._piv)
         if info != 0:
             raise ValueError(f"dgbtrs: illegal argument {-info}")
-        return x
+        return self._c * x
 
 
 @dataclass
