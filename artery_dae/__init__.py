@@ -18,7 +18,7 @@ from __future__ import annotations
 from .params import GridParameters, PhysicalParameters
 from .scenarios import InitialStateError, Problem, Scenario, build_problem
 from .solution import Solution, SolverFailure
-from .solvers import METHODS, IDAOptions, solve_ida
+from .solvers import METHODS, IDAOptions, TrapezoidOptions, solve_ida, solve_trapezoid
 from .solvers.base import ProgressCallback
 
 
@@ -44,9 +44,10 @@ def simulate(
     t_end : float
         Final time, default 10.
     method : str
-        A key of :data:`METHODS` ("ida").
+        A key of :data:`METHODS`: "ida" (default) or "trapezoid".
     options :
-        The method's options object (:class:`IDAOptions` for "ida").
+        The method's options object: :class:`IDAOptions` for "ida",
+        :class:`TrapezoidOptions` for "trapezoid".
     t_eval, dt_out, progress :
         See :func:`artery_dae.solvers.ida.solve_ida`.
 
@@ -73,5 +74,6 @@ def simulate(
 
 __all__ = [
     "GridParameters", "IDAOptions", "InitialStateError", "METHODS", "PhysicalParameters",
-    "Problem", "Scenario", "Solution", "SolverFailure", "build_problem", "simulate", "solve_ida",
+    "Problem", "Scenario", "Solution", "SolverFailure", "TrapezoidOptions", "build_problem",
+    "simulate", "solve_ida", "solve_trapezoid",
 ]

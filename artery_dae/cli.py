@@ -19,9 +19,10 @@ from . import analysis, plots
 from .params import GridParameters, PhysicalParameters
 from .scenarios import SCENARIOS, InitialStateError, Scenario, build_problem
 from .solution import Solution, SolverFailure
-from .solvers import IDAOptions, solve_ida
+from .solvers import METHODS, IDAOptions, TrapezoidOptions
 
 PROG = "artery-dae"
+_METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,7 +44,8 @@ def _parser() -> argparse.ArgumentParser:
         help="simulate one case and write data and figures",
         description="Simulate one case (defaults: the paper's relaxation run, c = 50, "
         "gamma = 2, n = 200, t_end = 10, IDA at rtol 1e-6) and write solution.npz, "
-        "R_mid.png, R_spacetime.png and summary.json into --out.",
+        "R_mid.png, R_spacetime.png and summary.json into --out. --method trapezoid "
+        "runs the paper's fixed-step trapezoidal rule instead.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     run.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
@@ -51,8 +53,12 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
     run.add_argument("--t-end", type=float, default=10.0, help="final time")
     run.add_argument("--dt-out", type=float, default=0.01, help="spacing of the output times")
+    run.add_argument("--method", choices=tuple(METHODS), default="ida",
+                     help="time integrator: SUNDIALS IDA (adaptive BDF) or the fixed-step "
+                     "trapezoidal rule")
     run.add_argument("--rtol", type=float, default=1e-6, help="IDA relative tolerance")
     run.add_argument("--atol", type=float, default=1e-8, help="IDA absolute tolerance")
+    run.add_argument("--dt", type=float, default=1e-3, help="trapezoid time step")
     run.add_argument("--max-steps", type=int, default=5_000_000, help="step budget")
     run.add_argument("--scenario", choices=SCENARIOS, default="relaxation",
                      help="end pressures: (3.6) relaxation or (3.7) forced")
@@ -135,15 +141,19 @@ def _run(args: argparse.Namespace) -> int:
     )
     grid = GridParameters(n=args.n)
     scenario = Scenario(kind=args.scenario, eps=args.eps, St=args.st, end=args.end, dp=args.dp)
-    options = IDAOptions(rtol=args.rtol, atol=args.atol, max_steps=args.max_steps)
+    if args.method == "ida":
+        options = IDAOptions(rtol=args.rtol, atol=args.atol, max_steps=args.max_steps)
+    else:
+        options = TrapezoidOptions(dt=args.dt, max_steps=args.max_steps)
+    solve = METHODS[args.method][1]
     out = Path(args.out)
     progress = _Progress()
     failure: SolverFailure | None = None
     with _stdout_to_stderr():
         problem = build_problem(physics, grid, scenario)
         try:
-            sol = solve_ida(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
-                            progress=progress)
+            sol = solve(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
+                        progress=progress)
         except SolverFailure as exc:
             failure = exc
             sol = exc.partial
@@ -151,7 +161,8 @@ def _run(args: argparse.Namespace) -> int:
             progress.close()
     files = _write_outputs(sol, out, "partial_solution" if failure else "solution",
                            not args.no_plots)
-    summary = analysis.summary(sol) if sol.t.size else {"success": False, "method": "ida"}
+    summary = analysis.summary(sol) if sol.t.size else {"success": False,
+                                                        "method": args.method}
     if failure:
         summary.update(success=False, message=failure.reason, t_reached=failure.t_reached,
                        steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
@@ -163,7 +174,8 @@ def _run(args: argparse.Namespace) -> int:
         pass
     else:
         print(
-            f"IDA reached t = {summary['t_end']:g} in {summary['steps']} steps "
+            f"{_METHOD_NAMES[args.method]} reached t = {summary['t_end']:g} in "
+            f"{summary['steps']} steps "
             f"({summary['cpu_s']:.1f} s CPU).\n"
             f"R(L/2) final = {summary['R_mid_final']:.6f}; flow rate Q = R^2 u final: "
             f"left {summary['Q_left_final']:.6f}, right {summary['Q_right_final']:.6f}\n"

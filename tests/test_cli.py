@@ -27,6 +27,12 @@ BAD_INPUTS = [
     ["run", "--scenario", "forced", "--eps", "10"],
     ["run", "--scenario", "forced", "--st", "0"],
     ["run", "--end", "middle"],
+    ["run", "--method", "rk4"],
+    ["run", "--method", "trapezoid", "--dt", "0"],
+    ["run", "--method", "trapezoid", "--dt", "-1e-3"],
+    ["run", "--method", "trapezoid", "--dt", "nan"],
+    ["run", "--method", "trapezoid", "--dt", "2", "--t-end", "1"],
+    ["run", "--method", "trapezoid", "--dt", "1e-9", "--max-steps", "100"],
     ["run", "--bogus"],
     ["fly"],
     [],
@@ -97,3 +103,17 @@ def test_solver_failure_saves_the_partial_solution(tmp_path):
     part = Solution.load(out / "partial_solution.npz")
     assert not part.success and np.all(np.isfinite(part.R))
     assert not (out / "solution.npz").exists()
+
+
+def test_trapezoid_run_says_which_method_ran(tmp_path):
+    out = tmp_path / "o"
+    proc = subprocess.run(
+        [sys.executable, "-m", "artery_dae", "run", "--method", "trapezoid", "--dt", "1e-3",
+         "--n", "16", "--t-end", "0.2", "--out", str(out), "--json"],
+        capture_output=True, text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads(proc.stdout)
+    assert summary["method"] == "trapezoid" and summary["steps"] == 200
+    sol = Solution.load(out / "solution.npz")
+    assert sol.method == "trapezoid" and sol.options["dt"] == 1e-3

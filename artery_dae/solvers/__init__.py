@@ -1,8 +1,12 @@
 """Time integrators on the same residual; each returns a Solution."""
 
 from .ida import IDAOptions, solve_ida
+from .trapezoid import TrapezoidOptions, solve_trapezoid
 
 #: method name -> (options class, solve function)
-METHODS = {"ida": (IDAOptions, solve_ida)}
+METHODS = {
+    "ida": (IDAOptions, solve_ida),
+    "trapezoid": (TrapezoidOptions, solve_trapezoid),
+}
 
-__all__ = ["METHODS", "IDAOptions", "solve_ida"]
+__all__ = ["METHODS", "IDAOptions", "TrapezoidOptions", "solve_ida", "solve_trapezoid"]

@@ -1,0 +1,313 @@
+"""The paper's time integrator: the fixed-step trapezoidal rule with a globalised Newton method.
+
+Each step solves F(t_(k+1), y_(k+1), y'_(k+1)) = 0 with
+
+    y'_(k+1) = 2 (y_(k+1) - y_k) / dt - y'_k            (trapezoidal rule)
+
+for the differential components; the algebraic ones (p, and S when gamma = 0)
+have no derivative in F and are simply solved for.  The Newton matrix is the
+model's iteration matrix dF/dy + cj dF/dy' with cj = 2/dt, factorised by a
+banded LU (LAPACK dgbtrf) and reused across iterations and steps while
+Newton converges fast.  Globalisation: a backtracking line search with
+Deuflhard's natural monotonicity test (the weighted norm of the simplified
+correction J^-1 F must decrease; NLEQ-ERR), which, unlike the 2-norm of F,
+does not depend on how the equations are scaled.  When it fails with an old
+factorisation, the matrix is refreshed at the current iterate.  Convergence is
+tested on the Newton correction in a weighted RMS norm like IDA's.
+
+The rule is A-stable but not L-stable: it does not damp stiff modes (its
+amplification factor tends to -1), which matters on the paper's layout.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..newton import BandedLU, SingularMatrixError
+from ..params import check_int, check_range
+from ..scenarios import Problem
+from ..solution import Solution, SolverFailure
+from .base import Clock, ProgressCallback, make_solution, output_times
+
+#: Newton corrections are accepted once the estimated remaining error is below
+#: this fraction of the WRMS unit (IDA uses 0.33 of its error-test norm).
+NEWTON_TOL = 0.1
+#: Contraction rate above which the factorisation is refreshed at the iterate.
+SLOW_RATE = 0.3
+
+
+@dataclass(frozen=True)
+class TrapezoidOptions:
+    """Options of the trapezoidal solver.
+
+    Parameters
+    ----------
+    dt : float
+        Time step, > 0 and at most t_end - t0. The run takes
+        ceil((t_end - t0) / dt) equal steps (so the last one lands on t_end).
+        Paper: 1e-3.
+    rtol, atol : float
+        Weights of the Newton convergence test, 1 / (rtol |y| + atol);
+        rtol in [1e-14, 1e-2]. Defaults 1e-10 and 1e-12 (well below the
+        truncation error of any useful dt).
+    max_newton_iters : int
+        Newton iterations per attempt before the matrix is refreshed or the
+        step fails, 2..100.
+    max_steps : int
+        Step budget; a run that needs more steps is refused before starting.
+    max_wall_s : float or None
+        Wall-clock limit in seconds, or None.
+    """
+
+    dt: float = 1e-3
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    max_newton_iters: int = 10
+    max_steps: int = 10_000_000
+    max_wall_s: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "dt", check_range("dt", self.dt, 0.0, low_open=True))
+        object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 1e-14, 1e-2))
+        object.__setattr__(self, "atol", check_range("atol", self.atol, 0.0, low_open=True))
+        object.__setattr__(
+            self, "max_newton_iters", check_int("max_newton_iters", self.max_newton_iters, 2, 100)
+        )
+        object.__setattr__(self, "max_steps", check_int("max_steps", self.max_steps, 1))
+        if self.max_wall_s is not None:
+            object.__setattr__(
+                self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
+            )
+
+
+class _StepFailure(Exception):
+    pass
+
+
+class _Newton:
+    """Newton iterations of one trapezoidal step, with a reusable banded LU."""
+
+    def __init__(self, model, options: TrapezoidOptions, cj: float) -> None:
+        self.model = model
+        self.options = options
+        self.cj = cj
+        self.diff = model.differential
+        self.lu: BandedLU | None = None
+        # newton_failures: steps whose Newton iteration with a reused matrix
+        # failed and that were solved again by damped full Newton.
+        self.stats = {"newton_iters": 0, "residual_evals": 0, "jacobian_evals": 0,
+                      "backtracks": 0, "newton_failures": 0}
+
+    def _residual(self, t, z, y_k, yp_k):
+        yp = np.where(self.diff, self.cj * (z - y_k) - yp_k, 0.0)
+        self.stats["residual_evals"] += 1
+        return self.model.residual(t, z, yp), yp
+
+    def _factorise(self, t, z, yp) -> None:
+        m = self.model
+        self.stats["jacobian_evals"] += 1
+        try:
+            self.lu = BandedLU(m.to_banded(m.iteration_matrix(t, z, yp, self.cj)),
+                               m.lband, m.uband)
+        except SingularMatrixError as exc:
+            raise _StepFailure(f"singular Newton matrix: {exc}") from None
+
+    def _wrms(self, delta, z) -> float:
+        w = self.options.rtol * np.abs(z) + self.options.atol
+        return math.sqrt(float(np.mean((delta / w) ** 2)))
+
+    def step(self, t, y_k, yp_k, z):
+        """Solve F = 0 for y_(k+1) from the predictor z; returns (y, y').
+
+        First with the factorisation kept from earlier iterations and steps,
+        refreshed at the current iterate when the contraction rate exceeds
+        SLOW_RATE or the damping fails; if that does not converge, again from
+        the predictor with a matrix refreshed at every iterate (damped full
+        Newton). Only a failure of the latter ends the run.
+        """
+        try:
+            return self._solve(t, y_k, yp_k, z, full=False)
+        except _StepFailure:
+            self.stats["newton_failures"] += 1
+            self.lu = None
+            return self._solve(t, y_k, yp_k, z, full=True)
+
+    def _solve(self, t, y_k, yp_k, z, full):
+        G, yp = self._residual(t, z, y_k, yp_k)
+        if not np.all(np.isfinite(G)):
+            raise _StepFailure("non-finite residual at the predictor")
+        at_z = self.lu is None
+        if at_z:
+            self._factorise(t, z, yp)
+        delta = self.lu.solve(-G)
+        norm = self._wrms(delta, z)
+        rate = None
+        iters = 0  # corrections applied; a refresh of the matrix is not one
+        while True:
+            if not math.isfinite(norm):
+                raise _StepFailure("non-finite Newton correction")
+            if (rate is None and norm <= NEWTON_TOL) or (
+                rate is not None and rate < 1.0 and rate / (1.0 - rate) * norm <= NEWTON_TOL
+            ):
+                self.stats["newton_iters"] += 1
+                z = z + delta
+                G, yp = self._residual(t, z, y_k, yp_k)
+                if not np.all(np.isfinite(G)):
+                    raise _StepFailure("non-finite residual")
+                return z, yp
+            if iters >= self.options.max_newton_iters:
+                raise _StepFailure(
+                    f"no convergence in {self.options.max_newton_iters} Newton iterations"
+                )
+            if not at_z and (full or (rate is not None and rate > SLOW_RATE)):
+                self._factorise(t, z, yp)
+                at_z = True
+                delta = self.lu.solve(-G)
+                norm = self._wrms(delta, z)
+                rate = None
+                continue
+            # Damping by Deuflhard's natural monotonicity test: the simplified
+            # correction J^-1 F(z + lam delta) must shrink in the weighted norm.
+            # Unlike |F|, this is invariant to the scaling of the equations
+            # (the radial equilibrium rows are O(p_ref), the others not).
+            lam = 1.0
+            while lam >= 2.0**-10:
+                z_try = z + lam * delta
+                G_try, yp_try = self._residual(t, z_try, y_k, yp_k)
+                if np.all(np.isfinite(G_try)):
+                    delta_try = self.lu.solve(-G_try)
+                    norm_try = self._wrms(delta_try, z_try)
+                    if norm_try <= (1.0 - 0.25 * lam) * norm:
+                        break
+                lam *= 0.5
+                self.stats["backtracks"] += 1
+            else:
+                if at_z:
+                    raise _StepFailure("damped Newton cannot reduce the correction")
+                self._factorise(t, z, yp)
+                at_z = True
+                delta = self.lu.solve(-G)
+                norm = self._wrms(delta, z)
+                rate = None
+                continue
+            rate = norm_try / norm if lam == 1.0 else None
+            z, G, yp, delta, norm = z_try, G_try, yp_try, delta_try, norm_try
+            at_z = False
+            iters += 1
+            self.stats["newton_iters"] += 1
+
+
+def _hermite(t, t0, t1, y0, y1, yp0, yp1, diff):
+    """Cubic Hermite interpolation (differential components), linear for the algebraic."""
+    h = t1 - t0
+    s = (t - t0) / h
+    h00 = (1 + 2 * s) * (1 - s) ** 2
+    h10 = s * (1 - s) ** 2
+    h01 = s * s * (3 - 2 * s)
+    h11 = s * s * (s - 1)
+    cubic = h00 * y0 + h10 * h * yp0 + h01 * y1 + h11 * h * yp1
+    return np.where(diff, cubic, (1 - s) * y0 + s * y1)
+
+
+def solve_trapezoid(
+    problem: Problem,
+    t_end: float,
+    options: TrapezoidOptions | None = None,
+    *,
+    t_eval=None,
+    dt_out: float | None = None,
+    progress: ProgressCallback | None = None,
+) -> Solution:
+    """Integrate with the fixed-step trapezoidal rule from the consistent start.
+
+    Parameters
+    ----------
+    problem : Problem
+    t_end : float
+        Final time.
+    options : TrapezoidOptions
+    t_eval, dt_out, progress :
+        As for :func:`artery_dae.solvers.ida.solve_ida`. Outputs between two
+        step points are interpolated (cubic Hermite with the rule's own
+        derivatives; linear for the algebraic components).
+
+    Returns
+    -------
+    Solution
+        ``stats``: steps, newton_iters, residual_evals, jacobian_evals
+        (factorisations), backtracks, newton_failures (recovered or not),
+        cpu_s, wall_s, t_reached; ``options["dt_used"]`` is the step taken.
+
+    Raises
+    ------
+    ValueError
+        dt larger than t_end - t0, or more steps than ``max_steps``.
+    SolverFailure
+        A step whose Newton iteration cannot converge, or non-finite values;
+        carries the partial solution up to the last good step.
+    """
+    options = TrapezoidOptions() if options is None else options
+    model = problem.model
+    t0 = problem.t0
+    t_out = output_times(t0, t_end, t_eval, dt_out)
+    t_end = float(t_out[-1]) if t_eval is not None else float(t_end)
+    span = t_end - t0
+    if options.dt > span * (1.0 + 1e-12):
+        raise ValueError(
+            f"dt = {options.dt!r} is out of range; admissible: (0, t_end - t0] = (0, {span:g}]"
+        )
+    n_steps = max(1, math.ceil(span / options.dt * (1.0 - 1e-12)))
+    if n_steps > options.max_steps:
+        raise ValueError(
+            f"dt = {options.dt!r} needs {n_steps} steps; admissible: at most "
+            f"max_steps = {options.max_steps}"
+        )
+    dt = span / n_steps
+    newton = _Newton(model, options, 2.0 / dt)
+    record = {**asdict(options), "dt_used": dt}
+    clock = Clock(progress)
+    Y = np.empty((t_out.size, model.size))
+    y, yp, t = problem.y0.copy(), problem.yp0.copy(), t0
+    y_prev = None
+    k_out = 0
+    while k_out < t_out.size and t_out[k_out] <= t0:
+        Y[k_out] = y
+        k_out += 1
+    failure = None
+    steps = 0
+    with np.errstate(all="ignore"):
+        for j in range(1, n_steps + 1):
+            t_new = t0 + j * dt if j < n_steps else t_end
+            # Predictor: linear extrapolation of the last two step values, i.e.
+            # y_k + dt (y'_(k-1) + y'_k) / 2. Not y_k + dt y'_k: the rule's y'
+            # keeps the undamped ringing of stiff modes and predicts badly.
+            predictor = y + dt * yp if y_prev is None else 2.0 * y - y_prev
+            try:
+                y_new, yp_new = newton.step(t_new, y, yp, predictor)
+            except _StepFailure as exc:
+                failure = f"trapezoidal step to t = {t_new:.6g} failed: {exc}"
+                break
+            while k_out < t_out.size and t_out[k_out] <= t_new + 1e-12 * dt:
+                if abs(t_out[k_out] - t_new) <= 1e-12 * dt:
+                    Y[k_out] = y_new
+                else:
+                    Y[k_out] = _hermite(t_out[k_out], t, t_new, y, y_new, yp, yp_new,
+                                        model.differential)
+                k_out += 1
+            y_prev, y, yp, t = y, y_new, yp_new, t_new
+            steps = j
+            if options.max_wall_s is not None and clock.wall() > options.max_wall_s:
+                if j < n_steps:
+                    failure = f"wall-clock limit max_wall_s = {options.max_wall_s:g} s reached"
+                break
+            clock.tick(t, t_end, steps)
+    stats = {"steps": steps, **newton.stats, "cpu_s": clock.cpu(), "wall_s": clock.wall(),
+             "t_reached": t}
+    if failure is not None:
+        partial = make_solution(problem, t_out[:k_out], Y[:k_out], "trapezoid", record, stats,
+                                False, failure)
+        raise SolverFailure(failure, partial, t, stats)
+    return make_solution(problem, t_out, Y, "trapezoid", record, stats)
