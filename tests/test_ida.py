@@ -77,6 +77,10 @@ def test_finite_difference_jacobian_agrees(problem):
     fd = solve_ida(problem, 0.1, IDAOptions(rtol=1e-9, atol=1e-11, linear_solver="dense",
                                             jacobian="finite-difference"), t_eval=[0.0, 0.1])
     np.testing.assert_allclose(fd.p[-1], ref.p[-1], atol=1e-7)
+    assert fd.stats["nonlinear_iters"] is None and fd.stats["error_test_failures"] is None
+    assert fd.stats["jacobian_evals"] > 0
+    # Each difference-quotient Jacobian costs N residual calls.
+    assert fd.stats["residual_evals"] > problem.model.size * fd.stats["jacobian_evals"]
 
 
 @pytest.mark.parametrize("max_order", [1, 2])

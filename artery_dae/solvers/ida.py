@@ -12,7 +12,10 @@ whose last Newton sequence (since the last Jacobian evaluation) used
 ``max_nonlin_iters`` residual calls is counted as a convergence failure, any
 other as an error-test failure.  This split is inferred, not read from IDA;
 an attempt that converged in exactly ``max_nonlin_iters`` iterations and then
-failed the error test is miscounted as a convergence failure.
+failed the error test is miscounted as a convergence failure.  With
+``jacobian="finite-difference"`` SUNDIALS' own difference-quotient calls are
+indistinguishable from Newton iterations: those counts are then None, and the
+Jacobian count is scikit-sundae's.
 """
 
 from __future__ import annotations
@@ -218,6 +221,7 @@ def solve_ida(
     k = 0
     steps = 0
     t = t0
+    last_njev = 0
     failure = None
     with np.errstate(all="ignore"), warnings.catch_warnings():
         # scikit-sundae warns that its own coloured finite-difference Jacobian
@@ -244,6 +248,7 @@ def solve_ida(
                 continue
             steps += 1
             t = r.t
+            last_njev = r.njev
             counters.on_step(t)
             while k < t_out.size and t_out[k] <= t:
                 Y[k] = r.y if t_out[k] == t else solver.step(t_out[k], method="normal").y
@@ -255,13 +260,16 @@ def solve_ida(
                 failure = f"wall-clock limit max_wall_s = {options.max_wall_s:g} s reached"
                 break
             clock.tick(t, t_end, steps)
+    analytic = options.jacobian == "analytic"
+    # With SUNDIALS' difference-quotient Jacobian its extra residual calls
+    # cannot be told from Newton iterations: those counts are not measurable.
     stats = {
         "steps": steps,
         "residual_evals": counters.residual_evals,
-        "jacobian_evals": counters.jacobian_evals,
-        "nonlinear_iters": counters.nonlinear_iters,
-        "nonlinear_conv_failures": counters.conv_failures,
-        "error_test_failures": counters.error_test_failures,
+        "jacobian_evals": counters.jacobian_evals if analytic else int(last_njev),
+        "nonlinear_iters": counters.nonlinear_iters if analytic else None,
+        "nonlinear_conv_failures": counters.conv_failures if analytic else None,
+        "error_test_failures": counters.error_test_failures if analytic else None,
         "cpu_s": clock.cpu(),
         "wall_s": clock.wall(),
         "t_reached": t,
