@@ -54,13 +54,15 @@ def test_outputs_do_not_change_the_integration(problem):
 
 
 def test_error_shrinks_with_rtol(problem):
-    ref = solve_ida(problem, 0.5, IDAOptions(rtol=1e-11, atol=1e-13), t_eval=[0.0, 0.5])
+    """Down to rtol 1e-9, without failures (against IDA at rtol 1e-12)."""
+    ref = solve_ida(problem, 0.5, IDAOptions(rtol=1e-12, atol=1e-14), dt_out=0.01)
     errors = []
-    for rtol in (1e-4, 1e-6, 1e-8):
-        sol = solve_ida(problem, 0.5, IDAOptions(rtol=rtol, atol=rtol * 1e-2), t_eval=[0.0, 0.5])
-        errors.append(np.max(np.abs(sol.R[-1] - ref.R[-1])))
-    assert errors[0] > errors[1] > errors[2]
-    assert errors[2] < 1e-7
+    for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+        sol = solve_ida(problem, 0.5, IDAOptions(rtol=rtol, atol=rtol * 1e-2), dt_out=0.01)
+        assert sol.success
+        errors.append(np.max(np.abs(sol.R - ref.R)))
+    assert all(a > b for a, b in zip(errors[:-1], errors[1:], strict=True)), errors
+    assert errors[-1] < 1e-9
 
 
 @pytest.mark.parametrize("linear_solver", ["sparse", "dense"])
