@@ -12,8 +12,10 @@ Newton converges fast.  Globalisation: a backtracking line search with
 Deuflhard's natural monotonicity test (the weighted norm of the simplified
 correction J^-1 F must decrease; NLEQ-ERR), which, unlike the 2-norm of F,
 does not depend on how the equations are scaled.  When it fails with an old
-factorisation, the matrix is refreshed at the current iterate.  Convergence is
-tested on the Newton correction in a weighted RMS norm like IDA's.
+factorisation, the matrix is refreshed at the current iterate; if the
+iteration with reused matrices fails, the step is solved again by damped
+full Newton.  Convergence is tested on the Newton correction in a weighted
+RMS norm like IDA's.
 
 The rule is A-stable but not L-stable: it does not damp stiff modes (its
 amplification factor tends to -1), which matters on the paper's layout.
@@ -54,8 +56,9 @@ class TrapezoidOptions:
         rtol in [1e-14, 1e-2]. Defaults 1e-10 and 1e-12 (well below the
         truncation error of any useful dt).
     max_newton_iters : int
-        Newton iterations per attempt before the matrix is refreshed or the
-        step fails, 2..100.
+        Newton corrections per attempt (refreshing the matrix is not one),
+        2..100; after that the reused-matrix attempt gives way to damped full
+        Newton, and a full-Newton attempt fails the step.
     max_steps : int
         Step budget; a run that needs more steps is refused before starting.
     max_wall_s : float or None
