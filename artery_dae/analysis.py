@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -34,11 +35,15 @@ def summary(sol: Solution) -> dict[str, Any]:
 
     Keys: success, method, t_end, R_mid_final, Q_left_final, Q_right_final,
     max_lambda1, max_lambda2 (over the midpoints and the output times),
-    steps, cpu_s, and the parameters that identify the run.
+    steps, cpu_s, the parameters that identify the run; for relaxation runs
+    St_star, decay_rate (and their errors) and R_inf from
+    :func:`natural_oscillation`, for forced runs amp_R_mid and amp_p_mid from
+    :func:`forced_amplitudes` (None, with ``oscillation_note``, when the run
+    is too short to measure them).
     """
     lambda1, lambda2 = stretches(sol)
     Q_left, Q_right = end_flow_rates(sol)
-    return {
+    out = {
         "success": bool(sol.success),
         "method": sol.method,
         "scenario": sol.scenario.kind,
@@ -55,3 +60,181 @@ def summary(sol: Solution) -> dict[str, Any]:
         "cpu_s": float(sol.stats.get("cpu_s", float("nan"))),
         "wall_s": float(sol.stats.get("wall_s", float("nan"))),
     }
+    # The oscillation measures need a long enough run: None (with the reason)
+    # rather than a failed summary when they cannot be measured.
+    if sol.scenario.kind == "relaxation":
+        try:
+            osc = natural_oscillation(sol)
+            out.update(St_star=osc.St_star, St_star_err=osc.St_star_err,
+                       decay_rate=osc.decay_rate, decay_rate_err=osc.decay_rate_err,
+                       R_inf=osc.R_inf)
+        except (ValueError, RuntimeError) as exc:
+            out.update(St_star=None, decay_rate=None, oscillation_note=str(exc))
+    else:
+        try:
+            out.update(forced_amplitudes(sol))
+        except ValueError as exc:
+            out.update(amp_R_mid=None, amp_p_mid=None, oscillation_note=str(exc))
+    return out
+
+
+@dataclass(frozen=True)
+class Oscillation:
+    """Natural oscillation of R(1, t) in a relaxation run (section 4 of the paper).
+
+    Attributes
+    ----------
+    St_star : float
+        Natural frequency, oscillations per unit time (the paper's St*), from
+        a least-squares fit of a damped sinusoid; ``St_star_err`` its
+        standard error.
+    decay_rate : float
+        alpha in A e^(-alpha t) cos(2 pi St* t + phi), 1/time; ``decay_rate_err``.
+    St_fft : float
+        The spectral estimate (peak of the windowed, zero-padded FFT) that
+        starts the fit.
+    amplitude : float
+        A at the start of the fit window.
+    R_inf : float
+        The constant of the fit: the steady value R(1, inf).
+    window : (float, float)
+        The fitted time window.
+    """
+
+    St_star: float
+    St_star_err: float
+    decay_rate: float
+    decay_rate_err: float
+    St_fft: float
+    amplitude: float
+    R_inf: float
+    window: tuple[float, float]
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _uniform(t: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray]:
+    dt = np.diff(t)
+    if dt.size == 0 or np.ptp(dt) > 1e-6 * dt.mean():
+        raise ValueError("the output times are not uniform; admissible: a run with dt_out")
+    return float(dt.mean()), x
+
+
+def spectral_peak(t: np.ndarray, x: np.ndarray) -> float:
+    """Frequency (cycles per unit time) of the largest peak of |FFT(x - mean)|.
+
+    Hann window, zero padding to 16 times the length, and a parabolic fit of
+    the log magnitude around the peak.
+    """
+    dt, x = _uniform(t, x)
+    y = (x - x.mean()) * np.hanning(x.size)
+    m = 16 * x.size
+    mag = np.abs(np.fft.rfft(y, m))
+    f = np.fft.rfftfreq(m, dt)
+    k = int(np.argmax(mag[1:])) + 1
+    if 1 <= k < mag.size - 1:
+        a, b, c = np.log(mag[k - 1:k + 2] + 1e-300)
+        shift = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+        return float(f[k] + shift * (f[1] - f[0]))
+    return float(f[k])
+
+
+def natural_oscillation(
+    sol: Solution, *, t_min: float | None = None, t_max: float | None = None,
+    skip_periods: float = 5.0, floor: float = 1e-3,
+) -> Oscillation:
+    """Natural frequency St* and decay rate of the free oscillations of R(1, t).
+
+    The spectral estimate (as the paper did) starts a least-squares fit of
+    R_inf + A e^(-alpha (t - t_min)) cos(2 pi St (t - t_min) + phi).
+
+    Parameters
+    ----------
+    sol : Solution
+        A relaxation run with uniform output times, several periods long.
+    t_min : float, optional
+        Start of the fit; default t0 + ``skip_periods`` periods, when the
+        higher modes (which decay faster) have died out.
+    t_max : float, optional
+        End of the fit; default where the envelope has fallen to ``floor``
+        times its value at t_min (below that the grid-scale ringing and the
+        solver tolerance dominate), or the end of the run.
+
+    Raises
+    ------
+    ValueError
+        Fewer than three periods in the window, or no oscillation.
+    """
+    from scipy.optimize import curve_fit
+
+    t, x = sol.t, sol.R_mid
+    f0 = spectral_peak(t, x)
+    if not np.isfinite(f0) or f0 <= 0:
+        raise ValueError("no oscillation found in R(1, t)")
+    period = 1.0 / f0
+    t_min = t[0] + skip_periods * period if t_min is None else float(t_min)
+    if t_min + 3.0 * period > t[-1]:
+        raise ValueError(
+            f"the run ends at t = {t[-1]:g}, before 3 periods of St = {f0:.4g} after "
+            f"t_min = {t_min:g}; admissible: a longer run"
+        )
+    if t_max is None:
+        sel = t >= t_min
+        dev = np.abs(x[sel] - x[-1])
+        per = max(1, int(round(period / (t[1] - t[0]))))
+        env = np.array([dev[i:i + per].max() for i in range(0, dev.size, per)])
+        below = np.flatnonzero(env < floor * env[0])
+        t_max = t[sel][min(dev.size - 1, below[0] * per)] if below.size else t[-1]
+    w = (t >= t_min) & (t <= t_max)
+    tau, xw = t[w] - t_min, x[w]
+    if tau.size < 8 or tau[-1] < 3.0 * period:
+        raise ValueError(
+            f"fit window [{t_min:g}, {t_max:g}] holds fewer than 3 periods of St = {f0:.4g}; "
+            "admissible: a longer run"
+        )
+    # Start: the decay from the envelope, then amplitude and phase linearly.
+    peaks = [np.abs(xw[(tau >= a) & (tau < a + period)] - x[-1]).max()
+             for a in np.arange(0.0, tau[-1] - period, period)]
+    alpha0 = -np.polyfit(np.arange(len(peaks)) * period, np.log(peaks), 1)[0]
+    e = np.exp(-alpha0 * tau)
+    basis = np.column_stack([np.ones_like(tau), e * np.cos(2 * np.pi * f0 * tau),
+                             e * np.sin(2 * np.pi * f0 * tau)])
+    C0, a0, b0 = np.linalg.lstsq(basis, xw, rcond=None)[0]
+
+    def model(tt, C, A, alpha, f, phi):
+        return C + A * np.exp(-alpha * tt) * np.cos(2 * np.pi * f * tt + phi)
+
+    p0 = [C0, np.hypot(a0, b0), alpha0, f0, np.arctan2(-b0, a0)]
+    popt, pcov = curve_fit(model, tau, xw, p0=p0, maxfev=20000)
+    err = np.sqrt(np.diag(pcov))
+    return Oscillation(
+        St_star=float(popt[3]), St_star_err=float(err[3]), decay_rate=float(popt[2]),
+        decay_rate_err=float(err[2]), St_fft=f0, amplitude=float(abs(popt[1])),
+        R_inf=float(popt[0]), window=(float(t_min), float(t_max)),
+    )
+
+
+def forced_amplitudes(sol: Solution, *, periods: int | None = None) -> dict[str, float]:
+    """Amplitudes of R(1, t) and p(1, t) at the forcing frequency, after the transient.
+
+    Least squares of C + a cos(2 pi St t) + b sin(2 pi St t) over the last
+    ``periods`` whole forcing periods (default: those in the second half of
+    the run); amplitude sqrt(a^2 + b^2).
+    """
+    St = sol.scenario.St
+    if sol.scenario.kind != "forced":
+        raise ValueError(f"scenario = {sol.scenario.kind!r}; admissible: 'forced'")
+    span = sol.t[-1] - sol.t[0]
+    m = int(np.floor(0.5 * span * St)) if periods is None else int(periods)
+    if m < 1 or m / St > span:
+        raise ValueError(f"periods = {m} does not fit the run; admissible: 1..{int(span * St)}")
+    w = sol.t >= sol.t[-1] - m / St - 1e-12
+    tt = sol.t[w]
+    basis = np.column_stack([np.ones_like(tt), np.cos(2 * np.pi * St * tt),
+                             np.sin(2 * np.pi * St * tt)])
+    out = {}
+    for name, series in (("R_mid", sol.R_mid), ("p_mid", sol.p_mid)):
+        _, a, b = np.linalg.lstsq(basis, series[w], rcond=None)[0]
+        out[f"amp_{name}"] = float(np.hypot(a, b))
+    return out

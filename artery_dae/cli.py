@@ -16,6 +16,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from . import analysis, plots
+from .modes import linear_modes, lowest_oscillatory_mode
 from .params import GridParameters, PhysicalParameters
 from .scenarios import SCENARIOS, InitialStateError, Scenario, build_problem
 from .solution import Solution, SolverFailure
@@ -74,7 +75,42 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true",
                      help="print one JSON summary on stdout instead of the text summary")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    modes = sub.add_parser(
+        "modes",
+        help="linear modes about the static state (no time integration)",
+        description="Lowest modes of the semi-discrete model linearised about the static "
+        "membrane under p_ref: frequency St and decay rate of each, and St_star, "
+        "decay_rate of the lowest oscillatory mode seen at x = L/2.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    modes.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
+    modes.add_argument("--gamma", type=float, default=2.0, help="wall viscosity gamma (>= 0)")
+    modes.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
+    modes.add_argument("--k", type=int, default=24, help="number of eigenvalues computed")
+    modes.add_argument("--allow-inadmissible-c", action="store_true",
+                       help="accept 0 < c < 5 (outside the paper's admissible range)")
+    modes.add_argument("--json", action="store_true", help="print one JSON object")
     return parser
+
+
+def _modes(args: argparse.Namespace) -> int:
+    physics = PhysicalParameters(
+        c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
+    )
+    found = linear_modes(physics, GridParameters(n=args.n), k=args.k)
+    low = lowest_oscillatory_mode(found)
+    result = {"c": physics.c, "gamma": physics.gamma, "n": args.n,
+              "St_star": low.St, "decay_rate": low.decay_rate,
+              "modes": [m.to_dict() for m in found]}
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"lowest oscillatory mode seen at x = L/2: St* = {low.St:.6g}, "
+              f"decay rate = {low.decay_rate:.6g}")
+        print("      St   decay rate   R(L/2) weight")
+        for m in found:
+            print(f"{m.St:8.4f}   {m.decay_rate:10.5g}   {m.R_mid_weight:6.3f}")
+    return 0
 
 
 class _Progress:
@@ -181,6 +217,7 @@ def _run(args: argparse.Namespace) -> int:
             f"left {summary['Q_left_final']:.6f}, right {summary['Q_right_final']:.6f}\n"
             f"max lambda1 = {summary['max_lambda1']:.5f}, "
             f"max lambda2 = {summary['max_lambda2']:.5f}\n"
+            + _oscillation_line(summary) +
             f"Wrote {', '.join(files.values())}"
         )
     if failure:
@@ -190,12 +227,24 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _oscillation_line(summary: dict) -> str:
+    if summary.get("St_star") is not None:
+        return (f"natural frequency St* = {summary['St_star']:.5f}, decay rate = "
+                f"{summary['decay_rate']:.5f}\n")
+    if summary.get("amp_R_mid") is not None:
+        return (f"forced amplitudes at x = L/2: R {summary['amp_R_mid']:.4e}, "
+                f"p {summary['amp_p_mid']:.4e}\n")
+    return f"({summary.get('oscillation_note', 'no oscillation measure')})\n"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``artery-dae`` console script."""
     try:
         args = _parser().parse_args(argv)
         if args.command == "run":
             return _run(args)
+        if args.command == "modes":
+            return _modes(args)
     except _UsageError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2

@@ -36,6 +36,9 @@ BAD_INPUTS = [
     ["run", "--bogus"],
     ["fly"],
     [],
+    ["modes", "--c", "1"],
+    ["modes", "--k", "1"],
+    ["modes", "--n", "9"],
 ]
 
 
@@ -117,3 +120,11 @@ def test_trapezoid_run_says_which_method_ran(tmp_path):
     assert summary["method"] == "trapezoid" and summary["steps"] == 200
     sol = Solution.load(out / "solution.npz")
     assert sol.method == "trapezoid" and sol.options["dt"] == 1e-3
+
+
+def test_modes_json(capsys):
+    assert main(["modes", "--c", "50", "--gamma", "2", "--n", "40", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["St_star"] == pytest.approx(6.13, rel=0.01)
+    assert 1.0 < result["decay_rate"] < 1.5
+    assert len(result["modes"]) > 5

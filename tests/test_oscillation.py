@@ -1,0 +1,75 @@
+"""The oscillation measures on signals with known answers."""
+
+import numpy as np
+import pytest
+
+from artery_dae import GridParameters, PhysicalParameters, Scenario, Solution
+from artery_dae.analysis import forced_amplitudes, natural_oscillation, spectral_peak, summary
+
+
+def _solution(t, R_mid, p_mid=None, scenario=None):
+    n = 4
+    R = np.ones((t.size, n + 1))
+    R[:, 1:-1] = R_mid[:, None]
+    p = np.full((t.size, n + 1), 10.0)
+    if p_mid is not None:
+        p[:, 1:-1] = p_mid[:, None]
+    S = np.tile(np.linspace(0, 2, n + 1), (t.size, 1))
+    return Solution(t=t, x=np.linspace(0, 2, n + 1), u=np.zeros_like(R), R=R, S=S, p=p,
+                    physics=PhysicalParameters(), grid=GridParameters(n=n),
+                    scenario=scenario or Scenario(), method="ida", stats={"steps": 1})
+
+
+def test_spectral_peak_of_a_sinusoid():
+    t = np.arange(0, 20, 0.01)
+    assert spectral_peak(t, np.sin(2 * np.pi * 3.3 * t)) == pytest.approx(3.3, abs=2e-3)
+
+
+def test_damped_sinusoid_is_recovered():
+    t = np.arange(0, 10, 0.005)
+    x = 1.0084 + 4e-4 * np.exp(-1.2 * t) * np.cos(2 * np.pi * 6.1 * t + 0.3)
+    osc = natural_oscillation(_solution(t, x))
+    assert osc.St_star == pytest.approx(6.1, rel=1e-8)
+    assert osc.decay_rate == pytest.approx(1.2, rel=1e-8)
+    assert osc.R_inf == pytest.approx(1.0084, abs=1e-12)
+    assert osc.window[0] == pytest.approx(5 / 6.1, rel=1e-3)
+
+
+def test_a_faster_higher_mode_biases_the_fit_at_most_by_its_share():
+    """A second mode decaying at 10 is 2e-4 e^-8.2 / 1.5e-4 = 3.7e-4 of the signal at t_min."""
+    t = np.arange(0, 10, 0.005)
+    x = 1.0084 + 4e-4 * np.exp(-1.2 * t) * np.cos(2 * np.pi * 6.1 * t + 0.3)
+    x += 2e-4 * np.exp(-10.0 * t) * np.cos(2 * np.pi * 18.5 * t)
+    osc = natural_oscillation(_solution(t, x))
+    assert osc.St_star == pytest.approx(6.1, rel=3.7e-4)
+    assert osc.decay_rate == pytest.approx(1.2, rel=3.7e-4)
+
+
+def test_too_short_a_run_is_refused():
+    t = np.arange(0, 0.5, 0.005)
+    with pytest.raises(ValueError, match="longer run"):
+        natural_oscillation(_solution(t, 1 + 1e-3 * np.cos(2 * np.pi * 6 * t)))
+
+
+def test_non_uniform_times_are_refused():
+    t = np.sort(np.random.default_rng(0).random(400)) * 10
+    with pytest.raises(ValueError, match="not uniform"):
+        natural_oscillation(_solution(t, 1 + 1e-3 * np.cos(2 * np.pi * 6 * t)))
+
+
+def test_forced_amplitudes():
+    sc = Scenario(kind="forced", eps=1.0, St=2.5)
+    t = np.arange(0, 8, 0.002)
+    R = 1.01 + 3e-3 * np.sin(2 * np.pi * 2.5 * t + 1.0) + 1e-3 * np.exp(-3 * t)
+    p = 10 + 0.7 * np.cos(2 * np.pi * 2.5 * t)
+    amp = forced_amplitudes(_solution(t, R, p, sc))
+    assert amp["amp_R_mid"] == pytest.approx(3e-3, rel=1e-4)
+    assert amp["amp_p_mid"] == pytest.approx(0.7, rel=1e-6)
+    with pytest.raises(ValueError, match="forced"):
+        forced_amplitudes(_solution(t, R))
+
+
+def test_summary_reports_why_an_oscillation_is_missing():
+    t = np.arange(0, 0.3, 0.01)
+    s = summary(_solution(t, 1 + 1e-3 * np.cos(2 * np.pi * 6 * t)))
+    assert s["St_star"] is None and "longer run" in s["oscillation_note"]
