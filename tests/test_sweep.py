@@ -1,0 +1,223 @@
+"""Parameter sweeps on a process pool, a thread pool and a local dask.distributed cluster."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import pickle
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from artery_dae.sweep import Case, grid_cases, run_case, run_sweep
+
+#: Small and short, so that a case takes about 0.1 s.
+QUICK = {"n": 8, "t_end": 0.1, "dt_out": 0.01}
+#: The quantities a run determines exactly (timings excluded).
+DETERMINISTIC = ("R_mid_final", "Q_left_final", "Q_right_final", "max_lambda1", "steps")
+#: Cases that must fail: (case, error_type, words of the reason).
+BAD = [
+    (Case(c=2.0, **QUICK), "ValueError", "c = 2"),
+    (Case(method="trapezoid", dt=1.0, **QUICK), "ValueError", "dt = 1"),
+    (Case(max_steps=3, **QUICK), "SolverFailure", "max_steps"),
+]
+
+
+def good_cases() -> list[Case]:
+    """24 forced cases: c from 5 to 1000, two gamma, three St."""
+    return grid_cases(
+        c=[5, 20, 100, 1000], gamma=[0.5, 2.0], St=[0.5, 1.0, 2.0], scenario="forced", **QUICK
+    )
+
+
+def sweep_cases() -> list[Case]:
+    """The good cases with the bad ones spread among them (positions 8, 17, 26)."""
+    good = good_cases()
+    bad = [case for case, _, _ in BAD]
+    return good[:8] + bad[:1] + good[8:16] + bad[1:2] + good[16:] + bad[2:]
+
+
+def _check_sweep(result, cases) -> None:
+    assert len(result) == len(cases)
+    assert [r["case"] for r in result] == [case.to_dict() for case in cases]
+    assert [r["label"] for r in result] == [case.label() for case in cases]
+    bad = {case: (kind, words) for case, kind, words in BAD}
+    for case, record in zip(cases, result, strict=True):
+        if case in bad:
+            assert record["status"] == "failed", record
+            assert record["error_type"] == bad[case][0]
+            assert bad[case][1] in record["reason"]
+        else:
+            assert record["status"] == "ok", record
+            assert record["result"]["success"]
+            assert all(math.isfinite(record["result"][k]) for k in DETERMINISTIC)
+    assert result.summary_line().startswith(f"{len(cases)} cases: 24 ok, 3 failed")
+
+
+@pytest.fixture(scope="module")
+def pool_sweep():
+    cases = sweep_cases()
+    return cases, run_sweep(cases)
+
+
+# --- cases -------------------------------------------------------------------------------
+
+
+def test_case_defaults_are_the_papers_and_cross_process_boundaries():
+    case = Case()
+    paper = {"c": 50.0, "gamma": 2.0, "n": 200, "scenario": "relaxation", "t_end": 10.0}
+    paper |= {"method": "ida", "rtol": 1e-6, "atol": 1e-8, "dt": 1e-3, "dt_out": 0.01}
+    assert {k: case.to_dict()[k] for k in paper} == paper
+    assert case.label() == "c=50,gamma=2,n=200,relaxation"
+    assert pickle.loads(pickle.dumps(case)) == case
+    numpy_case = Case(c=np.float64(20.0), n=np.int64(16))
+    assert type(numpy_case.n) is int
+    assert Case(**json.loads(json.dumps(numpy_case.to_dict()))) == numpy_case
+
+
+def test_grid_cases_is_the_cartesian_product_in_order():
+    cases = grid_cases(c=[5, 50], gamma=np.array([0.5, 2.0]), St=(0.9, 1.1), n=16, end="left")
+    assert len(cases) == 8
+    first = [(k.c, k.gamma, k.St) for k in cases[:3]]
+    assert first == [(5, 0.5, 0.9), (5, 0.5, 1.1), (5, 2.0, 0.9)]
+    assert all(k.n == 16 and k.end == "left" for k in cases)
+    assert len({k.label() for k in cases}) == 8
+    with pytest.raises(ValueError, match="Re"):
+        grid_cases(c=[5], Re=[1.0])
+    with pytest.raises(ValueError, match="St = \\[\\] is empty"):
+        grid_cases(St=[])
+
+
+@pytest.mark.parametrize(("case", "error_type", "words"), BAD)
+def test_run_case_reports_a_failure_with_its_reason(case, error_type, words):
+    record = run_case(case)
+    assert record["status"] == "failed"
+    assert record["error_type"] == error_type
+    assert words in record["reason"]
+    assert record["case"] == case.to_dict()
+    if error_type == "SolverFailure":
+        assert 0.0 <= record["t_reached"] < case.t_end
+
+
+# --- executors ---------------------------------------------------------------------------
+
+
+def test_sweep_on_the_default_process_pool(pool_sweep):
+    cases, result = pool_sweep
+    _check_sweep(result, cases)
+    here = run_case(cases[0])["result"]
+    assert [result[0]["result"][k] for k in DETERMINISTIC] == [here[k] for k in DETERMINISTIC]
+
+
+def test_table_csv_and_json(pool_sweep, tmp_path):
+    cases, result = pool_sweep
+    rows = result.table()
+    assert len(rows) == len(cases)
+    assert rows[0]["c"] == cases[0].c and "R_mid_final" in rows[0]
+    assert rows[8]["status"] == "failed" and "c = 2" in rows[8]["reason"]
+    with result.to_csv(tmp_path / "sweep.csv").open(newline="") as fh:
+        back = list(csv.DictReader(fh))
+    assert [row["label"] for row in back] == [case.label() for case in cases]
+    assert {"reason", "R_mid_final", "St"} <= set(back[0])
+    assert back[26]["error_type"] == "SolverFailure"
+    doc = json.loads(result.to_json(tmp_path / "sweep.json").read_text())
+    assert doc["summary"] == result.summary_line()
+    assert doc["records"][5]["result"]["steps"] == result[5]["result"]["steps"]
+
+
+def test_thread_pool_keeps_order_under_shuffled_completion_and_stays_open():
+    cases = grid_cases(c=[5, 10, 20, 50, 100, 200], **QUICK)
+    finished = []
+    lock = threading.Lock()
+
+    def slow_first(case):  # the first case sleeps longest, so they finish in reverse order
+        time.sleep(0.03 * (len(cases) - cases.index(case)))
+        with lock:
+            finished.append(case)
+        return {"case": case.to_dict(), "label": case.label(), "status": "ok", "result": {}}
+
+    calls = []
+    with ThreadPoolExecutor(max_workers=len(cases)) as pool:
+        result = run_sweep(cases, pool, runner=slow_first, progress=lambda *a: calls.append(a))
+        assert pool.submit(int, "7").result() == 7  # the caller's executor is not shut down
+    assert finished != cases
+    assert [r["case"]["c"] for r in result] == [case.c for case in cases]
+    assert calls == [(k, len(cases)) for k in range(1, len(cases) + 1)]
+
+
+def test_thread_pool_runs_real_cases():
+    cases = sweep_cases()[6:10]  # three good, one bad
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        result = run_sweep(cases, pool)
+    assert [r["status"] for r in result] == ["ok", "ok", "failed", "ok"]
+
+
+def _raise_for_large_c(case: Case) -> dict:
+    if case.c > 50:
+        raise RuntimeError(f"runner broke on c = {case.c}")
+    return {"case": case.to_dict(), "label": case.label(), "status": "ok", "result": {}}
+
+
+def _die_for_small_c(case: Case) -> dict:
+    if case.c < 10:
+        os._exit(3)
+    time.sleep(0.5)  # still running when the pool breaks
+    return _raise_for_large_c(case)
+
+
+def _not_a_record(case: Case):
+    return None
+
+
+def test_exceptions_in_the_worker_are_failed_cases_not_dropped():
+    cases = grid_cases(c=[5, 20, 100, 1000], **QUICK)
+    result = run_sweep(cases, runner=_raise_for_large_c)
+    assert [r["status"] for r in result] == ["ok", "ok", "failed", "failed"]
+    assert result[2]["error_type"] == "RuntimeError"
+    assert result[3]["reason"] == "runner broke on c = 1000"
+    assert result.summary_line().startswith("4 cases: 2 ok, 2 failed")
+
+
+def test_a_dead_worker_and_a_pickling_error_are_failed_cases():
+    cases = grid_cases(c=[5, 20, 100], **QUICK)
+    result = run_sweep(cases, runner=_die_for_small_c)
+    assert len(result) == 3
+    assert result[0]["error_type"] == "BrokenProcessPool"
+    assert all(r["status"] == "ok" or r["error_type"] == "BrokenProcessPool" for r in result)
+    result = run_sweep(cases[:2], runner=lambda case: case)  # a lambda does not pickle
+    assert all(r["status"] == "failed" and "pickle" in r["reason"] for r in result)
+    assert {r["error_type"] for r in result} <= {"PicklingError", "AttributeError"}
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        result = run_sweep(cases[:1], pool, runner=_not_a_record)
+    assert result[0]["error_type"] == "TypeError" and "None" in result[0]["reason"]
+
+
+def test_an_empty_sweep_starts_no_pool():
+    result = run_sweep([])
+    assert len(result) == 0 and result.summary_line().startswith("0 cases: 0 ok, 0 failed")
+
+
+# A local dask.distributed cluster: 2 worker processes, 1 thread each (5-12 s to start here).
+def test_sweep_on_a_local_dask_cluster(pool_sweep):
+    distributed = pytest.importorskip("distributed")
+    cases, on_pool = pool_sweep
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        result = run_sweep(cases, client.get_executor())
+    _check_sweep(result, cases)
+    for a, b in zip(result, on_pool, strict=True):
+        if a["status"] == "ok":
+            assert {k: a["result"][k] for k in DETERMINISTIC} == {
+                k: b["result"][k] for k in DETERMINISTIC
+            }
+        else:
+            assert (a["error_type"], a["reason"]) == (b["error_type"], b["reason"])
