@@ -380,9 +380,9 @@ def default_case_section(args: argparse.Namespace, rec: Recorder) -> None:
         counts = {(res["stats"]["steps"], res["stats"]["residual_evals"]) for res in ok_runs}
         print(f"1. Ours (IDA, analytic Jacobian, linear solver used: "
               f"{first['linear_solver_used']}), {len(ok_runs)} run(s):")
-        print(f"   wall time  {ours_wall:9.2f} s (median; runs: "
-              + ", ".join(f"{res['stats']['wall_s']:.2f}" for res in ok_runs) + ")")
-        print(f"   CPU time   {ours_cpu:9.2f} s (median)")
+        print(f"   wall time  {ours_wall:9.4g} s (median; runs: "
+              + ", ".join(f"{res['stats']['wall_s']:.4g}" for res in ok_runs) + ")")
+        print(f"   CPU time   {ours_cpu:9.4g} s (median)")
         print(f"   steps      {st['steps']:9d}    residual evals {st['residual_evals']:9d}    "
               f"Jacobian evals {st['jacobian_evals']:6d}")
         print(f"   error-test failures {st['error_test_failures']}, Newton convergence "
@@ -407,9 +407,12 @@ def default_case_section(args: argparse.Namespace, rec: Recorder) -> None:
           f"Jacobian (linear solver used: {dense['linear_solver_used']}), 1 run:")
     state = "completed" if dense["completed"] else f"STOPPED: {dense['message']}"
     print(f"   {state}")
-    print(f"   wall time  {dst['wall_s']:9.2f} s    CPU time {dst['cpu_s']:9.2f} s")
+    print(f"   wall time  {dst['wall_s']:9.4g} s    CPU time {dst['cpu_s']:9.4g} s")
     print(f"   steps      {dst['steps']:9d}    residual evals {dst['residual_evals']:9d} "
           "(incl. the N per difference-quotient Jacobian)")
+    if dst.get("jacobian_evals") is not None:
+        print(f"   Jacobian evals {dst['jacobian_evals']} (scikit-sundae's count); Newton and "
+              "failure counts are not measurable with this Jacobian")
     print(f"   t reached  {dst['t_reached']:.6g} of t_end = {t_end:g}; mean step "
           f"{fmt(ratio(dst['t_reached'], dst['steps']))} (ours: "
           f"{fmt(ratio(t_end, ok_runs[0]['stats']['steps']) if ok_runs else float('nan'))})")
