@@ -91,8 +91,8 @@ class Oscillation:
     decay_rate : float
         alpha in A e^(-alpha t) cos(2 pi St* t + phi), 1/time; ``decay_rate_err``.
     St_fft : float
-        The spectral estimate (peak of the windowed, zero-padded FFT) that
-        starts the fit.
+        The spectral estimate (peak of the windowed, zero-padded FFT of
+        dR(1, t)/dt) that starts the fit.
     amplitude : float
         A at the start of the fit window.
     R_inf : float
@@ -121,18 +121,26 @@ def _uniform(t: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray]:
     return float(dt.mean()), x
 
 
-def spectral_peak(t: np.ndarray, x: np.ndarray) -> float:
+def spectral_peak(
+    t: np.ndarray, x: np.ndarray, *, derivative: bool = False, f_min: float = 0.0
+) -> float:
     """Frequency (cycles per unit time) of the largest peak of |FFT(x - mean)|.
 
     Hann window, zero padding to 16 times the length, and a parabolic fit of
-    the log magnitude around the peak.
+    the log magnitude around the peak. With ``derivative`` the spectrum of
+    dx/dt is used: it weights the spectrum by the frequency, so that a slow
+    drift or the step of a quickly damped run does not hide the oscillation.
+    Frequencies below ``f_min`` are not considered.
     """
     dt, x = _uniform(t, x)
+    if derivative:
+        x = np.gradient(x, dt)
     y = (x - x.mean()) * np.hanning(x.size)
     m = 16 * x.size
     mag = np.abs(np.fft.rfft(y, m))
     f = np.fft.rfftfreq(m, dt)
-    k = int(np.argmax(mag[1:])) + 1
+    k0 = max(1, int(np.ceil(f_min / f[1])))
+    k = int(np.argmax(mag[k0:])) + k0
     if 1 <= k < mag.size - 1:
         a, b, c = np.log(mag[k - 1:k + 2] + 1e-300)
         shift = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
@@ -140,36 +148,64 @@ def spectral_peak(t: np.ndarray, x: np.ndarray) -> float:
     return float(f[k])
 
 
-def natural_oscillation(
-    sol: Solution, *, t_min: float | None = None, t_max: float | None = None,
-    skip_periods: float = 5.0, floor: float = 1e-3,
-) -> Oscillation:
+def natural_oscillation(sol: Solution, **kwargs) -> Oscillation:
     """Natural frequency St* and decay rate of the free oscillations of R(1, t).
 
+    :func:`damped_oscillation_fit` on R(L/2, t) of a relaxation run; keyword
+    arguments are passed on.
+    """
+    return damped_oscillation_fit(sol.t, sol.R_mid, **kwargs)
+
+
+def damped_oscillation_fit(
+    t: np.ndarray, x: np.ndarray, *, t_min: float | None = None, t_max: float | None = None,
+    skip_periods: float | None = None, floor: float = 1e-3,
+) -> Oscillation:
+    """Frequency and decay rate of a decaying oscillation x(t) (uniform times).
+
     The spectral estimate (as the paper did) starts a least-squares fit of
-    R_inf + A e^(-alpha (t - t_min)) cos(2 pi St (t - t_min) + phi).
+    C + A e^(-alpha (t - t_min)) cos(2 pi St (t - t_min) + phi).
 
     Parameters
     ----------
-    sol : Solution
-        A relaxation run with uniform output times, several periods long.
+    t, x : arrays
+        Uniform times and the signal, several periods long.
     t_min : float, optional
         Start of the fit; default t0 + ``skip_periods`` periods, when the
         higher modes (which decay faster) have died out.
     t_max : float, optional
         End of the fit; default where the envelope has fallen to ``floor``
-        times its value at t_min (below that the grid-scale ringing and the
-        solver tolerance dominate), or the end of the run.
+        times the largest deviation of the record from its final value
+        (below that the grid-scale ringing and the solver tolerance
+        dominate), or the end of the run.
+    skip_periods : float, optional
+        Default: the first of 5, 3, 2, 1, 0.5 that leaves three periods above
+        the floor (a strongly damped run, gamma = 8, needs fewer; the higher
+        modes, which decay faster still, then weigh a little more).
 
     Raises
     ------
     ValueError
         Fewer than three periods in the window, or no oscillation.
     """
+    if skip_periods is None and t_min is None:
+        for skip in (5.0, 3.0, 2.0, 1.0, 0.5):
+            try:
+                return damped_oscillation_fit(t, x, t_max=t_max, skip_periods=skip, floor=floor)
+            except ValueError as exc:
+                if "periods" not in str(exc) or skip == 0.5:
+                    raise
+    skip_periods = 5.0 if skip_periods is None else skip_periods
     from scipy.optimize import curve_fit
 
-    t, x = sol.t, sol.R_mid
-    f0 = spectral_peak(t, x)
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    # The spectrum of the part of the record that still rings: a window over
+    # the whole record would weight a quickly damped run's oscillation ~0.
+    dev = np.abs(x - x[-1])
+    alive = np.flatnonzero(dev >= floor * dev.max()) if dev.max() > 0 else np.array([0])
+    end = max(int(alive[-1]) + 1, min(16, x.size))
+    # A frequency with fewer than 3 periods in that part could not be fitted.
+    f0 = spectral_peak(t[:end], x[:end], derivative=True, f_min=3.0 / (t[end - 1] - t[0]))
     if not np.isfinite(f0) or f0 <= 0:
         raise ValueError("no oscillation found in R(1, t)")
     period = 1.0 / f0
@@ -180,18 +216,20 @@ def natural_oscillation(
             f"t_min = {t_min:g}; admissible: a longer run"
         )
     if t_max is None:
+        # Where the envelope falls below floor times the largest deviation of
+        # the record (not of the window: that may already be in the noise).
         sel = t >= t_min
         dev = np.abs(x[sel] - x[-1])
         per = max(1, int(round(period / (t[1] - t[0]))))
         env = np.array([dev[i:i + per].max() for i in range(0, dev.size, per)])
-        below = np.flatnonzero(env < floor * env[0])
+        below = np.flatnonzero(env < floor * np.abs(x - x[-1]).max())
         t_max = t[sel][min(dev.size - 1, below[0] * per)] if below.size else t[-1]
     w = (t >= t_min) & (t <= t_max)
     tau, xw = t[w] - t_min, x[w]
     if tau.size < 8 or tau[-1] < 3.0 * period:
         raise ValueError(
-            f"fit window [{t_min:g}, {t_max:g}] holds fewer than 3 periods of St = {f0:.4g}; "
-            "admissible: a longer run"
+            f"fit window [{t_min:g}, {t_max:g}] holds fewer than 3 periods of St = {f0:.4g} "
+            "above the floor; admissible: a longer or less damped run"
         )
     # Start: the decay from the envelope, then amplitude and phase linearly.
     peaks = [np.abs(xw[(tau >= a) & (tau < a + period)] - x[-1]).max()

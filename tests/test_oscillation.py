@@ -73,3 +73,19 @@ def test_summary_reports_why_an_oscillation_is_missing():
     t = np.arange(0, 0.3, 0.01)
     s = summary(_solution(t, 1 + 1e-3 * np.cos(2 * np.pi * 6 * t)))
     assert s["St_star"] is None and "longer run" in s["oscillation_note"]
+
+
+def test_strongly_damped_oscillation_after_a_step():
+    """gamma = 8-like: the ringing is over within a tenth of the record, after a drop.
+
+    A window over the whole record, or a floor relative to the window, fitted
+    the noise here; the fit must find the oscillation.
+    """
+    t = np.arange(0, 10, 0.005)
+    # As in the c = 10, gamma = 8 run: a drop faster than the ringing, smaller than it.
+    x = 1.0404 + 3e-4 * np.exp(-40 * t) + 8e-4 * np.exp(-5.0 * t) * np.cos(2 * np.pi * 2.87 * t)
+    x += 1e-9 * np.sin(2 * np.pi * 40 * t)  # a trace of grid-scale ringing
+    osc = natural_oscillation(_solution(t, x))
+    assert osc.St_star == pytest.approx(2.87, rel=1e-3)
+    assert osc.decay_rate == pytest.approx(5.0, rel=1e-2)
+    assert osc.window[1] < 2.0
