@@ -7,7 +7,7 @@ temporal
     the same grid (n = 200, t in [0, 10]): max over t of |R(1,t) - R_ref| and
     |p(1,t) - p_ref|, max over x and t of |R - R_ref|, observed orders.
 ida
-    IDA at rtol 1e-3 ... 1e-9 against IDA at rtol 1e-12 (checked against the
+    IDA at rtol 1e-3 ... 1e-9 against IDA at rtol 1e-11 (checked against the
     Richardson extrapolation of the two finest trapezoid runs, when the
     temporal part ran): errors, steps, failures.
 spatial
@@ -17,7 +17,7 @@ spatial
     successive grids and the Richardson estimate of the grid-converged value.
 
 Writes CSV tables and log-log PNGs into ``validation/out/`` and prints the
-observed orders. The full study takes about 15 minutes on 2 cores.
+observed orders. The full study takes about half an hour on 2 cores.
 
 Run: ``python validation/convergence.py [--parts temporal ida spatial] [--n 200]``.
 """
@@ -119,10 +119,11 @@ def temporal(problem, t_end: float, out: Path) -> dict:
     return {"richardson_R_mid": finer.R_mid + (finer.R_mid - fine.R_mid) / 3.0, "t": finer.t}
 
 
-def ida_sweep(problem, t_end: float, out: Path, richardson: dict | None) -> None:
+def ida_sweep(problem, t_end: float, out: Path, richardson: dict | None,
+              ref_rtol: float) -> None:
     t0 = time.perf_counter()
-    ref = solve_ida(problem, t_end, IDAOptions(rtol=1e-12, atol=1e-14), dt_out=0.01)
-    print(f"[ida] reference IDA rtol 1e-12: {ref.stats['steps']} steps, "
+    ref = solve_ida(problem, t_end, IDAOptions(rtol=ref_rtol, atol=ref_rtol * 1e-2), dt_out=0.01)
+    print(f"[ida] reference IDA rtol {ref_rtol:g}: {ref.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.0f} s")
     if richardson is not None:
         gap = np.abs(richardson["richardson_R_mid"] - ref.R_mid).max()
@@ -157,7 +158,7 @@ def ida_sweep(problem, t_end: float, out: Path, richardson: dict | None) -> None
     write_csv(out / "convergence_ida.csv", rows)
     loglog(out / "convergence_ida.png", RTOLS,
            {"max_t |R(1,t) - ref|": errs, "max_t |p(1,t) - ref|": [r["err_p_mid"] for r in rows]},
-           "rtol", f"IDA against IDA rtol 1e-12, n = {problem.grid.n}")
+           "rtol", f"IDA against IDA rtol {ref_rtol:g}, n = {problem.grid.n}")
 
 
 def spatial(physics, t_end: float, grids, out: Path) -> None:
@@ -204,6 +205,8 @@ def main() -> None:
                         default=["temporal", "ida", "spatial"])
     parser.add_argument("--n", type=int, default=200, help="grid of the temporal studies")
     parser.add_argument("--t-end", type=float, default=10.0, help="end of the temporal studies")
+    parser.add_argument("--ref-rtol", type=float, default=1e-11,
+                        help="tolerance of the IDA reference of the IDA part")
     parser.add_argument("--spatial-t-end", type=float, default=0.5)
     parser.add_argument("--grids", type=int, nargs="+", default=list(GRIDS))
     parser.add_argument("--out", default=str(Path(__file__).parent / "out"))
@@ -219,7 +222,7 @@ def main() -> None:
         if "temporal" in args.parts:
             richardson = temporal(problem, args.t_end, out)
         if "ida" in args.parts:
-            ida_sweep(problem, args.t_end, out, richardson)
+            ida_sweep(problem, args.t_end, out, richardson, args.ref_rtol)
     if "spatial" in args.parts:
         spatial(physics, args.spatial_t_end, tuple(args.grids), out)
     print(f"wrote CSV and PNG files into {out}")
