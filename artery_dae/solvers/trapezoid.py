@@ -118,6 +118,12 @@ class _Newton:
         except SingularMatrixError as exc:
             raise _StepFailure(f"singular Newton matrix: {exc}") from None
 
+    def _refresh(self, t, z, yp, G):
+        """Factorise at the iterate z; the Newton correction there and its norm."""
+        self._factorise(t, z, yp)
+        delta = self.lu.solve(-G)
+        return delta, self._wrms(delta, z)
+
     def _wrms(self, delta, z) -> float:
         w = self.options.rtol * np.abs(z) + self.options.atol
         return math.sqrt(float(np.mean((delta / w) ** 2)))
@@ -166,11 +172,8 @@ class _Newton:
                     f"no convergence in {self.options.max_newton_iters} Newton iterations"
                 )
             if not at_z and (full or (rate is not None and rate > SLOW_RATE)):
-                self._factorise(t, z, yp)
-                at_z = True
-                delta = self.lu.solve(-G)
-                norm = self._wrms(delta, z)
-                rate = None
+                delta, norm = self._refresh(t, z, yp, G)
+                at_z, rate = True, None
                 continue
             # Damping by Deuflhard's natural monotonicity test: the simplified
             # correction J^-1 F(z + lam delta) must shrink in the weighted norm.
@@ -190,11 +193,8 @@ class _Newton:
             else:
                 if at_z:
                     raise _StepFailure("damped Newton cannot reduce the correction")
-                self._factorise(t, z, yp)
-                at_z = True
-                delta = self.lu.solve(-G)
-                norm = self._wrms(delta, z)
-                rate = None
+                delta, norm = self._refresh(t, z, yp, G)
+                at_z, rate = True, None
                 continue
             rate = norm_try / norm if lam == 1.0 else None
             z, G, yp, delta, norm = z_try, G_try, yp_try, delta_try, norm_try
