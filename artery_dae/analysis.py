@@ -114,11 +114,12 @@ class Oscillation:
         return asdict(self)
 
 
-def _uniform(t: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray]:
+def _uniform_step(t: np.ndarray) -> float:
+    """The spacing of uniform output times (ValueError if they are not uniform)."""
     dt = np.diff(t)
     if dt.size == 0 or np.ptp(dt) > 1e-6 * dt.mean():
         raise ValueError("the output times are not uniform; admissible: a run with dt_out")
-    return float(dt.mean()), x
+    return float(dt.mean())
 
 
 def spectral_peak(
@@ -132,7 +133,7 @@ def spectral_peak(
     drift or the step of a quickly damped run does not hide the oscillation.
     Frequencies below ``f_min`` are not considered.
     """
-    dt, x = _uniform(t, x)
+    dt = _uniform_step(t)
     if derivative:
         x = np.gradient(x, dt)
     y = (x - x.mean()) * np.hanning(x.size)

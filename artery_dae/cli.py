@@ -37,6 +37,15 @@ class _UsageError(Exception):
     pass
 
 
+def _add_case_arguments(parser: argparse.ArgumentParser) -> None:
+    """The wall and grid options that every subcommand shares."""
+    parser.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
+    parser.add_argument("--gamma", type=float, default=2.0, help="wall viscosity gamma (>= 0)")
+    parser.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
+    parser.add_argument("--allow-inadmissible-c", action="store_true",
+                        help="accept 0 < c < 5 (outside the paper's admissible range)")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Pulse and pressure waves in a deformable artery.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -49,9 +58,7 @@ def _parser() -> argparse.ArgumentParser:
         "runs the paper's fixed-step trapezoidal rule instead.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    run.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
-    run.add_argument("--gamma", type=float, default=2.0, help="wall viscosity gamma (>= 0)")
-    run.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
+    _add_case_arguments(run)
     run.add_argument("--t-end", type=float, default=10.0, help="final time")
     run.add_argument("--dt-out", type=float, default=0.01, help="spacing of the output times")
     run.add_argument("--method", choices=tuple(METHODS), default="ida",
@@ -69,8 +76,6 @@ def _parser() -> argparse.ArgumentParser:
                      help="forced end (forced)")
     run.add_argument("--dp", type=float, default=1.0,
                      help="pressure drop of the initial viscous steady flow")
-    run.add_argument("--allow-inadmissible-c", action="store_true",
-                     help="accept 0 < c < 5 (outside the paper's admissible range)")
     run.add_argument("--out", default="artery-dae-out", help="output folder")
     run.add_argument("--json", action="store_true",
                      help="print one JSON summary on stdout instead of the text summary")
@@ -83,12 +88,8 @@ def _parser() -> argparse.ArgumentParser:
         "decay_rate of the lowest oscillatory mode seen at x = L/2.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    modes.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
-    modes.add_argument("--gamma", type=float, default=2.0, help="wall viscosity gamma (>= 0)")
-    modes.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
+    _add_case_arguments(modes)
     modes.add_argument("--k", type=int, default=24, help="number of eigenvalues computed")
-    modes.add_argument("--allow-inadmissible-c", action="store_true",
-                       help="accept 0 < c < 5 (outside the paper's admissible range)")
     modes.add_argument("--json", action="store_true", help="print one JSON object")
     return parser
 

@@ -217,6 +217,18 @@ def grid_cases(**fields_: Any) -> list[Case]:
     ]
 
 
+def simulate_case(case: Case):
+    """The Solution of one case (raises on bad input or a failed run)."""
+    physics = PhysicalParameters(
+        c=case.c, gamma=case.gamma, allow_inadmissible_c=case.allow_inadmissible_c
+    )
+    scenario = Scenario(kind=case.scenario, eps=case.eps, St=case.St, end=case.end, dp=case.dp)
+    options = case.options()
+    _, solve = METHODS[case.method]
+    problem = build_problem(physics, GridParameters(n=case.n), scenario)
+    return solve(problem, case.t_end, options, dt_out=case.dt_out)
+
+
 def run_case(case: Case) -> dict[str, Any]:
     """Run one case; a failure is a record, not an exception.
 
@@ -232,15 +244,7 @@ def run_case(case: Case) -> dict[str, Any]:
     """
     record: dict[str, Any] = {"case": case.to_dict(), "label": case.label()}
     try:
-        physics = PhysicalParameters(
-            c=case.c, gamma=case.gamma, allow_inadmissible_c=case.allow_inadmissible_c
-        )
-        scenario = Scenario(kind=case.scenario, eps=case.eps, St=case.St, end=case.end, dp=case.dp)
-        options = case.options()
-        _, solve = METHODS[case.method]
-        problem = build_problem(physics, GridParameters(n=case.n), scenario)
-        sol = solve(problem, case.t_end, options, dt_out=case.dt_out)
-        result = summary(sol)
+        result = summary(simulate_case(case))
     except SolverFailure as exc:
         return {**record, **_failure(exc, exc.reason), "t_reached": float(exc.t_reached)}
     except (ValueError, InitialStateError) as exc:

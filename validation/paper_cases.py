@@ -15,9 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from artery_dae import GridParameters, PhysicalParameters, Scenario, simulate
-from artery_dae.analysis import Oscillation, damped_oscillation_fit, summary
-from artery_dae.sweep import Case, run_sweep
+from artery_dae.analysis import Oscillation, damped_oscillation_fit, stretches, summary
+from artery_dae.sweep import Case, run_sweep, simulate_case
 
 CACHE = Path(__file__).parent / "out" / "paper_cache"
 #: Wall parameters of Fig. 2 and 3 (the paper's range 5 <= c <= 1000).
@@ -30,15 +29,8 @@ def _key(case: Case) -> str:
 
 def run_with_series(case: Case) -> dict:
     """Run one case; its summary plus the R(1, t) and p(1, t) series (picklable runner)."""
-    sol = simulate(
-        PhysicalParameters(c=case.c, gamma=case.gamma),
-        GridParameters(n=case.n),
-        Scenario(kind=case.scenario, eps=case.eps, St=case.St, end=case.end, dp=case.dp),
-        t_end=case.t_end, options=case.options(), method=case.method, dt_out=case.dt_out,
-    )
-    from artery_dae.analysis import stretches
-
-    lambda1, lambda2 = stretches(sol)
+    sol = simulate_case(case)
+    _, lambda2 = stretches(sol)
     return {
         "case": case.to_dict(), "label": case.label(), "status": "ok",
         "result": summary(sol),
