@@ -1,29 +1,35 @@
-"""The staggered grid and the node-interleaved layout of the unknowns.
+"""The grid and the bookkeeping of the unknown vector, shared by both layouts.
 
-Nodes x_i = i dx, i = 0..n, carry u, R, S, p; the n midpoints
-xi_(i+1/2) = (x_i + x_(i+1)) / 2 carry strains, strain rates and tensions
-(section 4 of the paper).  R, S and p are given at the two end nodes, u is
-not, so the unknown vector is
+Nodes x_i = i dx, i = 0..n, carry R, S, p (given at the two end nodes); the
+n midpoints xi_(j+1/2) = (x_j + x_(j+1)) / 2 carry strains, strain rates and
+tensions (section 4 of the paper).  Where the velocity u lives is what tells
+the two layouts apart:
 
-    y = [u_0 | u_1 R_1 S_1 p_1 | ... | u_(n-1) R_(n-1) S_(n-1) p_(n-1) | u_n]
+- ``"paper"`` (:mod:`artery_dae.layouts.paper`): u at the n+1 nodes, as in
+  the paper;
+- ``"staggered"`` (:mod:`artery_dae.layouts.staggered`): u at the n
+  midpoints.
 
-of length 4n - 2.  Ordering node by node keeps the Jacobian banded with a
-bandwidth independent of n.  Equations use the same order: the row of u_i is
-the momentum equation (M) at node i, the row of R_i continuity (C), of S_i the
-axial equilibrium (X) and of p_i the radial equilibrium (P).
+Each layout orders the unknowns node by node, so that the Jacobian is banded
+with a bandwidth independent of n, and gives each equation the row of one
+unknown: the momentum equation (M) the row of its u, continuity (C) that of
+R, the axial equilibrium (X) that of S and the radial equilibrium (P) that
+of p.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-#: Position of each field inside an inner node's block of four unknowns.
 FIELDS = ("u", "R", "S", "p")
-_OFFSET = {name: k for k, name in enumerate(FIELDS)}
 
 
 class Layout:
     """Index bookkeeping of the unknown vector on a grid of n cells.
+
+    Subclasses define :attr:`name`, :attr:`size`, :meth:`index` (where each
+    unknown sits) and :meth:`nodal_velocity` (u at the nodes from the
+    unknowns).
 
     Parameters
     ----------
@@ -33,36 +39,51 @@ class Layout:
         Tube length.
     """
 
+    name = ""
+    #: True when u is stored at the midpoints rather than at the nodes.
+    velocity_at_midpoints = False
+
     def __init__(self, n: int, L: float) -> None:
         self.n = int(n)
         self.L = float(L)
         self.dx = self.L / self.n
-        self.size = 4 * self.n - 2
+        self.size = self._size()
         self.x = np.linspace(0.0, self.L, self.n + 1)
         self.x_mid = 0.5 * (self.x[1:] + self.x[:-1])
+        self._indices = {f: self._all_indices(f) for f in FIELDS}
 
-    def index(self, field: str, nodes) -> np.ndarray:
-        """Global indices of ``field`` at ``nodes``; -1 where the value is a boundary datum."""
-        i = np.asarray(nodes, dtype=np.int64)
-        k = _OFFSET[field]
-        inner = 1 + 4 * (i - 1) + k
-        if field == "u":
-            out = np.where(i == 0, 0, np.where(i == self.n, self.size - 1, inner))
-        else:
-            out = np.where((i >= 1) & (i <= self.n - 1), inner, -1)
-        return np.where((i < 0) | (i > self.n), -1, out)
+    def _size(self) -> int:
+        raise NotImplementedError
 
-    def inner_block(self, v: np.ndarray) -> np.ndarray:
-        """View of the inner-node part of a state vector as an (n-1, 4) array."""
-        return v[1:-1].reshape(self.n - 1, 4)
+    def index(self, field: str, points) -> np.ndarray:
+        """Global indices of ``field`` at ``points``; -1 where there is no unknown.
+
+        ``points`` are node numbers (0..n) for R, S, p; for u they are node
+        numbers in the paper's layout and midpoint numbers (0..n-1, midpoint
+        j lies between nodes j and j+1) in the staggered one.
+        """
+        raise NotImplementedError
+
+    @property
+    def velocity_points(self) -> np.ndarray:
+        """Positions of the velocity unknowns."""
+        return self.x_mid if self.velocity_at_midpoints else self.x
+
+    def _all_indices(self, field: str) -> np.ndarray:
+        points = np.arange(self.velocity_points.size if field == "u" else self.n + 1)
+        idx = self.index(field, points)
+        return idx[idx >= 0]
+
+    def indices(self, field: str) -> np.ndarray:
+        """Positions in y of all unknowns of ``field``, in order along the tube."""
+        return self._indices[field]
 
     def differential_mask(self, gamma: float) -> np.ndarray:
         """True for differential components: u, R, and S when gamma > 0 (p is algebraic)."""
         mask = np.ones(self.size, dtype=bool)
-        block = self.inner_block(mask)
-        block[:, 3] = False
+        mask[self.indices("p")] = False
         if gamma == 0.0:
-            block[:, 2] = False
+            mask[self.indices("S")] = False
         return mask
 
     def algebraic_indices(self, gamma: float) -> np.ndarray:
@@ -70,41 +91,58 @@ class Layout:
         return np.flatnonzero(~self.differential_mask(gamma))
 
     def pack(self, u: np.ndarray, R: np.ndarray, S: np.ndarray, p: np.ndarray) -> np.ndarray:
-        """State vector from node fields of length n+1 (their boundary values are dropped)."""
+        """State vector from the velocity unknowns and node fields of length n+1.
+
+        ``u`` has one value per velocity point (:attr:`velocity_points`); the
+        boundary values of R, S and p are dropped.
+        """
         y = np.empty(self.size)
-        y[0] = u[0]
-        y[-1] = u[-1]
-        block = self.inner_block(y)
-        block[:, 0] = u[1:-1]
-        block[:, 1] = R[1:-1]
-        block[:, 2] = S[1:-1]
-        block[:, 3] = p[1:-1]
+        y[self.indices("u")] = u
+        for name, f in (("R", R), ("S", S), ("p", p)):
+            y[self.indices(name)] = np.asarray(f)[1:-1]
         return y
 
+    def nodal_velocity(self, u: np.ndarray) -> np.ndarray:
+        """u at the n+1 nodes from the velocity unknowns (shape (..., points))."""
+        raise NotImplementedError
+
     def unpack(self, Y: np.ndarray, R_end: float, S_end: tuple[float, float], p_end) -> dict:
-        """Node fields of shape (..., n+1) from state vectors of shape (..., 4n-2).
+        """Node fields of shape (..., n+1) from state vectors of shape (..., size).
 
         Parameters
         ----------
-        Y : array, shape (..., 4n-2)
+        Y : array, shape (..., size)
         R_end : float
             R at both ends.
         S_end : (float, float)
             S at x = 0 and x = L.
         p_end : (array, array)
             p at x = 0 and x = L, broadcastable to ``Y.shape[:-1]``.
+
+        Returns
+        -------
+        dict with "u", "R", "S", "p" at the nodes and, in a layout with the
+        velocity at the midpoints, "u_mid" (the unknowns themselves).
         """
         Y = np.asarray(Y)
         lead = Y.shape[:-1]
-        inner = Y[..., 1:-1].reshape(*lead, self.n - 1, 4)
-        out = {name: np.empty((*lead, self.n + 1)) for name in FIELDS}
-        out["u"][..., 0] = Y[..., 0]
-        out["u"][..., -1] = Y[..., -1]
+        out = {name: np.empty((*lead, self.n + 1)) for name in ("R", "S", "p")}
         out["R"][..., [0, -1]] = R_end
         out["S"][..., 0] = S_end[0]
         out["S"][..., -1] = S_end[1]
         out["p"][..., 0] = p_end[0]
         out["p"][..., -1] = p_end[1]
-        for k, name in enumerate(FIELDS):
-            out[name][..., 1:-1] = inner[..., k]
+        for name in ("R", "S", "p"):
+            out[name][..., 1:-1] = Y[..., self.indices(name)]
+        u = Y[..., self.indices("u")]
+        out["u"] = self.nodal_velocity(u)
+        if self.velocity_at_midpoints:
+            out["u_mid"] = u
         return out
+
+
+def make_layout(name: str, n: int, L: float) -> Layout:
+    """The layout called ``name`` ("staggered" or "paper") on n cells of a tube of length L."""
+    from .layouts import LAYOUT_CLASSES
+
+    return LAYOUT_CLASSES[name][0](n, L)

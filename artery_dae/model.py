@@ -1,4 +1,4 @@
-"""The semi-discrete model: residual F(t, y, y') = 0 and its analytic Jacobians.
+"""The semi-discrete model F(t, y, y') = 0: what both grid layouts share.
 
 Equations (paper, sections 2-3; notation of ``shared/MODEL.md``):
 
@@ -7,17 +7,13 @@ Equations (paper, sections 2-3; notation of ``shared/MODEL.md``):
     (X)  R_x (T1 - T2) + R (T1)_x - tau R R_x = 0,  tau = -4 u / (Re R)     (3.5.1), (3.3)
     (P)  -R_xx T1 / (1 + R_x^2)^(3/2) + T2 / (R (1 + R_x^2)^(1/2)) - p = 0  (3.5.2)
 
-with T1, T2 the viscoelastic tensions (2.3) evaluated at the midpoints of the
-staggered grid (section 4).  (M), (C), (X), (P) are centred at the n-1 inner
-nodes.  The velocities at the two end nodes are closed by (M) with
-second-order one-sided differences (choice (a) of MODEL.md; see
-``docs/model.md`` for why).
-
-The Jacobians dF/dy and dF/dy' are assembled on one fixed sparsity pattern
-(the union of both), so that the iteration matrix dF/dy + cj dF/dy' of IDA and
-of the trapezoidal rule is one vector of values in canonical CSC order, which
-maps without search onto LAPACK band storage, SUNDIALS' band or sparse
-matrices, or a dense array.
+with T1, T2 the viscoelastic tensions (2.3).  How these are discretised is
+the layout's business (:mod:`artery_dae.layouts`); this module holds what the
+solvers see of any layout: the residual, the Jacobians dF/dy and dF/dy'
+assembled on one fixed sparsity pattern (the union of both), so that the
+iteration matrix dF/dy + cj dF/dy' of IDA and of the trapezoidal rule is one
+vector of values in canonical CSC order, which maps without search onto
+LAPACK band storage, SUNDIALS' band or sparse matrices, or a dense array.
 """
 
 from __future__ import annotations
@@ -28,14 +24,13 @@ import scipy.sparse as sp
 from .boundary import EndPressures
 from .grid import Layout
 from .params import GridParameters, PhysicalParameters
-from .wall import tensions, tensions_and_derivatives
 
 #: Which unknown's row holds which equation.
-_ROW_OF = {"M": "u", "C": "R", "X": "S", "P": "p"}
+ROW_OF = {"M": "u", "C": "R", "X": "S", "P": "p"}
 
 
-class ArteryDAE:
-    """The discretised problem F(t, y, y') = 0 on the paper's staggered grid.
+class SemiDiscreteDAE:
+    """The discretised problem F(t, y, y') = 0 on one grid layout.
 
     Parameters
     ----------
@@ -46,9 +41,14 @@ class ArteryDAE:
 
     Notes
     -----
-    The residual reuses work buffers owned by the instance: one instance must
-    not be evaluated from two threads at once.
+    Subclasses (one per layout) define ``layout_class``, :meth:`residual`,
+    :meth:`_jacobian_terms` and ``_point_sets`` (the point numbers at which
+    each family of equations is written).  The residual reuses work buffers
+    owned by the instance: one instance must not be evaluated from two
+    threads at once.
     """
+
+    layout_class: type[Layout] = Layout
 
     def __init__(
         self, physics: PhysicalParameters, grid: GridParameters, pressures: EndPressures
@@ -56,7 +56,7 @@ class ArteryDAE:
         self.physics = physics
         self.grid = grid
         self.pressures = pressures
-        self.layout = Layout(grid.n, physics.L)
+        self.layout = self.layout_class(grid.n, physics.L)
         self.n = grid.n
         self.dx = self.layout.dx
         self.size = self.layout.size
@@ -65,318 +65,56 @@ class ArteryDAE:
         self.differential = self.layout.differential_mask(physics.gamma)
         self.algebraic_idx = np.flatnonzero(~self.differential)
         n = self.n
-        self._u = np.empty(n + 1)
         self._R = np.empty(n + 1)
         self._S = np.empty(n + 1)
         self._p = np.empty(n + 1)
-        self._ut = np.empty(n + 1)
         self._Rt = np.zeros(n + 1)
         self._St = np.zeros(n + 1)
         self._R[[0, -1]] = 1.0
         self._S[0] = 0.0
         self._S[-1] = physics.L_u
-        # Views of the node buffers used by the residual (they follow the
-        # buffers, which are only ever written in place).
-        self._R_hi, self._R_lo = self._R[1:], self._R[:-1]
-        self._S_hi, self._S_lo = self._S[1:], self._S[:-1]
-        self._Rt_hi, self._Rt_lo = self._Rt[1:], self._Rt[:-1]
-        self._St_hi, self._St_lo = self._St[1:], self._St[:-1]
-        self._u_hi2, self._u_lo2 = self._u[2:], self._u[:-2]
-        self._p_hi2, self._p_lo2 = self._p[2:], self._p[:-2]
+        self._setup()
         self._build_pattern()
 
-    # ------------------------------------------------------------------ state
-    def _load(self, t: float, y: np.ndarray, yp: np.ndarray) -> None:
-        """Copy y, y' into node arrays that include the boundary data."""
-        block = y[1:-1].reshape(self.n - 1, 4)
-        u, R, S, p = self._u, self._R, self._S, self._p
-        u[0] = y[0]
-        u[-1] = y[-1]
-        u[1:-1] = block[:, 0]
-        R[1:-1] = block[:, 1]
-        S[1:-1] = block[:, 2]
-        p[1:-1] = block[:, 3]
-        p[0], p[-1] = self.pressures(t)
-        bp = yp[1:-1].reshape(self.n - 1, 4)
-        self._ut[0] = yp[0]
-        self._ut[-1] = yp[-1]
-        self._ut[1:-1] = bp[:, 0]
-        self._Rt[1:-1] = bp[:, 1]
-        self._St[1:-1] = bp[:, 2]
+    def _setup(self) -> None:
+        """Layout-specific buffers (called before the pattern is built)."""
 
+    # ------------------------------------------------------------------ state
     def fields(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:
         """Node fields u, R, S, p (length n+1, boundary values included) of one state."""
         p0, pL = self.pressures(t)
         return self.layout.unpack(y, 1.0, (0.0, self.physics.L_u), (p0, pL))
 
-    # --------------------------------------------------------------- residual
+    def flat_state(self) -> np.ndarray:
+        """Undeformed tube at rest: R = 1, S = x (L_u / L), u = p = 0."""
+        lay = self.layout
+        return lay.pack(np.zeros(lay.velocity_points.size), np.ones(self.n + 1),
+                        lay.x * (self.physics.L_u / self.physics.L), np.zeros(self.n + 1))
+
     def residual(
         self, t: float, y: np.ndarray, yp: np.ndarray, out: np.ndarray | None = None
     ) -> np.ndarray:
-        """F(t, y, y'), vectorised over the nodes.
+        """F(t, y, y'), vectorised over the grid (``out`` is filled in place if given)."""
+        raise NotImplementedError
 
-        Parameters
-        ----------
-        t : float
-        y, yp : arrays of length 4n-2
-        out : array of length 4n-2, optional
-            Filled in place (IDA's ``res``).
+    def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
+        """Partial derivatives as (kind, equation, points, unknown, offset, values).
 
-        Notes
-        -----
-        This is the hot path of every solver: it works on differences of
-        neighbouring nodes (dR = dx R_x at the midpoints) and on views made
-        once in ``__init__`` to keep the number of numpy calls low.  The
-        Jacobian code spells the same formulas out term by term.
+        ``kind`` is "y" (dF/dy) or "yp" (dF/dy'); ``points`` names a key of
+        ``_point_sets``; the unknown sits at point ``point + offset`` in the
+        numbering of :meth:`Layout.index`.  Terms that land on the same matrix
+        entry are summed when the values are assembled.
         """
-        if out is None:
-            out = np.empty(self.size)
-        ph = self.physics
-        n = self.n
-        dx = self.dx
-        u, R, S, p, ut = self._u, self._R, self._S, self._p, self._ut
-        blk = y[1:-1].reshape(n - 1, 4)
-        u[0] = y[0]
-        u[-1] = y[-1]
-        u[1:-1] = blk[:, 0]
-        R[1:-1] = blk[:, 1]
-        S[1:-1] = blk[:, 2]
-        p[1:-1] = blk[:, 3]
-        p[0], p[-1] = self.pressures(t)
-        bp = yp[1:-1].reshape(n - 1, 4)
-        ut[0] = yp[0]
-        ut[-1] = yp[-1]
-
-        # Midpoints: stretches and tensions (2.3); dR = dx R_x, dS = dx S_x.
-        dR = self._R_hi - self._R_lo
-        dS = self._S_hi - self._S_lo
-        s = np.sqrt(dR * dR * (1.0 / (dx * dx)) + 1.0)
-        l1 = (s / dS) * dx
-        l2 = (self._R_hi + self._R_lo) * (0.5 / ph.R_u)
-        T1, T2 = tensions(l1, l2, ph.c, ph.c1, ph.c3)
-        if ph.gamma > 0.0:
-            Rt = self._Rt
-            Rt[1:-1] = bp[:, 1]
-            self._St[1:-1] = bp[:, 2]
-            dRt = self._Rt_hi - self._Rt_lo
-            l1t = (dR * dRt / (s * dx) - (s * dx) * (self._St_hi - self._St_lo) / dS) / dS
-            l2t = (self._Rt_hi + self._Rt_lo) * (0.5 / ph.R_u)
-            g = ph.gamma
-            T1 += g * l1t + (0.5 * g) * l2t
-            T2 += g * l2t + (0.5 * g) * l1t
-        else:
-            Rt = None
-
-        # Inner nodes.
-        uc = u[1:-1]
-        Rc = R[1:-1]
-        h2 = 0.5 / dx
-        dR_hi = dR[1:]
-        dR_lo = dR[:-1]
-        Rxc = (dR_hi + dR_lo) * h2
-        Rxx = (dR_hi - dR_lo) * (1.0 / (dx * dx))
-        T1_hi = T1[1:]
-        T1_lo = T1[:-1]
-        T1n = (T1_hi + T1_lo) * 0.5
-        T2n = (T2[1:] + T2[:-1]) * 0.5
-        uxc = (self._u_hi2 - self._u_lo2) * h2
-        q = Rxc * Rxc + 1.0
-
-        block = out[1:-1].reshape(n - 1, 4)
-        inv_Re = self.inv_Re
-        M = bp[:, 0] + uc * uxc + (self._p_hi2 - self._p_lo2) * h2
-        X = Rxc * (T1n - T2n) + Rc * (T1_hi - T1_lo) * (1.0 / dx)
-        if inv_Re:
-            M += (8.0 * inv_Re) * uc / (Rc * Rc)
-            X += (4.0 * inv_Re) * uc * Rxc
-        block[:, 0] = M
-        block[:, 1] = 0.5 * Rc * uxc + uc * Rxc
-        if Rt is None:
-            block[:, 1] += bp[:, 1]
-        else:
-            block[:, 1] += Rt[1:-1]
-        block[:, 2] = X
-        block[:, 3] = (T2n / Rc - Rxx * T1n / q) / np.sqrt(q) - p[1:-1]
-
-        # End nodes: (M) with second-order one-sided differences, R = 1 there.
-        u0, u1, u2 = u[0], u[1], u[2]
-        out[0] = (
-            ut[0]
-            + (u0 * (-3.0 * u0 + 4.0 * u1 - u2) + (-3.0 * p[0] + 4.0 * p[1] - p[2])) * h2
-            + 8.0 * inv_Re * u0
-        )
-        un, un1, un2 = u[-1], u[-2], u[-3]
-        out[-1] = (
-            ut[-1]
-            + (un * (3.0 * un - 4.0 * un1 + un2) + (3.0 * p[-1] - 4.0 * p[-2] + p[-3])) * h2
-            + 8.0 * inv_Re * un
-        )
-        return out
+        raise NotImplementedError
 
     # --------------------------------------------------------------- Jacobian
-    def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray):
-        """Partial derivatives as (kind, equation, nodes, unknown, offset, values).
-
-        ``kind`` is "y" (dF/dy) or "yp" (dF/dy'); ``nodes`` names the node set
-        of the equation ("inner", "left", "right"); the unknown sits at node
-        ``node + offset``.  Terms that land on the same matrix entry are summed
-        when the values are assembled.
-        """
-        self._load(t, y, yp)
-        ph = self.physics
-        dx = self.dx
-        g = ph.gamma
-        inv_Re = self.inv_Re
-        u, R, S = self._u, self._R, self._S
-        Rt, St = self._Rt, self._St
-
-        # Midpoints: stretches and the derivatives of T1, T2 with respect to
-        # a = R_x, b = S_x, r = mean R, and (viscous part) their rates.
-        a = np.diff(R) / dx
-        b = np.diff(S) / dx
-        s = np.sqrt(1.0 + a * a)
-        l1 = s / b
-        l2 = (0.5 / ph.R_u) * (R[1:] + R[:-1])
-        w = tensions_and_derivatives(l1, l2, ph.c, ph.c1, ph.c3)
-        dl1_da = a / (b * s)
-        dl1_db = -l1 / b
-        T1 = w.T1e.copy()
-        T2 = w.T2e.copy()
-        dT1 = {"a": w.dT1e_dlambda1 * dl1_da, "b": w.dT1e_dlambda1 * dl1_db,
-               "r": w.dT1e_dlambda2 / ph.R_u}
-        dT2 = {"a": w.dT2e_dlambda1 * dl1_da, "b": w.dT2e_dlambda1 * dl1_db,
-               "r": w.dT2e_dlambda2 / ph.R_u}
-        dT1t = dT2t = None
-        if g > 0.0:
-            at = np.diff(Rt) / dx
-            bt = np.diff(St) / dx
-            rt = (0.5 / ph.R_u) * (Rt[1:] + Rt[:-1])
-            l1t = a * at / (b * s) - s * bt / (b * b)
-            T1 += g * (l1t + 0.5 * rt)
-            T2 += g * (rt + 0.5 * l1t)
-            dl1t_da = at / (b * s**3) - a * bt / (s * b * b)
-            dl1t_db = -a * at / (b * b * s) + 2.0 * s * bt / b**3
-            dT1["a"] = dT1["a"] + g * dl1t_da
-            dT1["b"] = dT1["b"] + g * dl1t_db
-            dT2["a"] = dT2["a"] + 0.5 * g * dl1t_da
-            dT2["b"] = dT2["b"] + 0.5 * g * dl1t_db
-            # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
-            dT1t = {"a": g * dl1_da, "b": g * dl1_db,
-                    "r": np.full_like(a, 0.5 * g / ph.R_u)}
-            dT2t = {"a": 0.5 * g * dl1_da, "b": 0.5 * g * dl1_db,
-                    "r": np.full_like(a, g / ph.R_u)}
-
-        uc = u[1:-1]
-        Rc = R[1:-1]
-        h2 = 0.5 / dx
-        uxc = (u[2:] - u[:-2]) * h2
-        Rxc = (R[2:] - R[:-2]) * h2
-        Rxx = (R[2:] - 2.0 * Rc + R[:-2]) / (dx * dx)
-        T1n = 0.5 * (T1[1:] + T1[:-1])
-        T2n = 0.5 * (T2[1:] + T2[:-1])
-        dT1dx = np.diff(T1) / dx
-        q = 1.0 + Rxc * Rxc
-        sq = np.sqrt(q)
-        terms = []
-
-        def midpoint_chain(eq, kind, g1L, g1R, g2L, g2R, d1, d2):
-            # Node equation -> tensions at its two midpoints -> nodes i-1, i, i+1.
-            h = {}
-            for key in ("a", "b", "r"):
-                h["L" + key] = g1L * d1[key][:-1] + g2L * d2[key][:-1]
-                h["R" + key] = g1R * d1[key][1:] + g2R * d2[key][1:]
-            terms.extend([
-                (kind, eq, "inner", "R", -1, -h["La"] / dx + 0.5 * h["Lr"]),
-                (kind, eq, "inner", "R", 0,
-                 (h["La"] - h["Ra"]) / dx + 0.5 * (h["Lr"] + h["Rr"])),
-                (kind, eq, "inner", "R", 1, h["Ra"] / dx + 0.5 * h["Rr"]),
-                (kind, eq, "inner", "S", -1, -h["Lb"] / dx),
-                (kind, eq, "inner", "S", 0, (h["Lb"] - h["Rb"]) / dx),
-                (kind, eq, "inner", "S", 1, h["Rb"] / dx),
-            ])
-
-        # (X): sensitivities to T1, T2 at the left and right midpoints.
-        half_Rxc = 0.5 * Rxc
-        gX = (half_Rxc - Rc / dx, half_Rxc + Rc / dx, -half_Rxc, -half_Rxc)
-        # (P)
-        gP1 = -0.5 * Rxx / (q * sq)
-        gP2 = 0.5 / (Rc * sq)
-        gP = (gP1, gP1, gP2, gP2)
-        for eq, gg in (("X", gX), ("P", gP)):
-            midpoint_chain(eq, "y", *gg, dT1, dT2)
-            if dT1t is not None:
-                midpoint_chain(eq, "yp", *gg, dT1t, dT2t)
-
-        dX_dRxc = T1n - T2n + 4.0 * inv_Re * uc
-        dP_dRxx = -T1n / (q * sq)
-        dP_dRxc = Rxc * (3.0 * Rxx * T1n / q - T2n / Rc) / (q * sq)
-        inv_dx2 = 1.0 / (dx * dx)
-        terms.extend([
-            ("y", "X", "inner", "R", -1, -dX_dRxc * h2),
-            ("y", "X", "inner", "R", 0, dT1dx),
-            ("y", "X", "inner", "R", 1, dX_dRxc * h2),
-            ("y", "X", "inner", "u", 0, 4.0 * inv_Re * Rxc),
-            ("y", "P", "inner", "R", -1, dP_dRxx * inv_dx2 - dP_dRxc * h2),
-            ("y", "P", "inner", "R", 0, -2.0 * dP_dRxx * inv_dx2 - T2n / (Rc * Rc * sq)),
-            ("y", "P", "inner", "R", 1, dP_dRxx * inv_dx2 + dP_dRxc * h2),
-            ("y", "P", "inner", "p", 0, -1.0),
-            # (M)
-            ("y", "M", "inner", "u", -1, -uc * h2),
-            ("y", "M", "inner", "u", 0, uxc + 8.0 * inv_Re / (Rc * Rc)),
-            ("y", "M", "inner", "u", 1, uc * h2),
-            ("y", "M", "inner", "p", -1, -h2),
-            ("y", "M", "inner", "p", 1, h2),
-            ("y", "M", "inner", "R", 0, -16.0 * inv_Re * uc / (Rc * Rc * Rc)),
-            ("yp", "M", "inner", "u", 0, 1.0),
-            # (C)
-            ("y", "C", "inner", "R", -1, -uc * h2),
-            ("y", "C", "inner", "R", 0, 0.5 * uxc),
-            ("y", "C", "inner", "R", 1, uc * h2),
-            ("y", "C", "inner", "u", -1, -0.5 * Rc * h2),
-            ("y", "C", "inner", "u", 0, Rxc),
-            ("y", "C", "inner", "u", 1, 0.5 * Rc * h2),
-            ("yp", "C", "inner", "R", 0, 1.0),
-        ])
-        # End closures.
-        u0, u1, u2 = u[0], u[1], u[2]
-        un, un1, un2 = u[-1], u[-2], u[-3]
-        terms.extend([
-            ("y", "M", "left", "u", 0, (-3.0 * u0 + 4.0 * u1 - u2) * h2 - 3.0 * u0 * h2
-             + 8.0 * inv_Re),
-            ("y", "M", "left", "u", 1, 4.0 * u0 * h2),
-            ("y", "M", "left", "u", 2, -u0 * h2),
-            ("y", "M", "left", "p", 1, 4.0 * h2),
-            ("y", "M", "left", "p", 2, -h2),
-            ("yp", "M", "left", "u", 0, 1.0),
-            ("y", "M", "right", "u", 0, (3.0 * un - 4.0 * un1 + un2) * h2 + 3.0 * un * h2
-             + 8.0 * inv_Re),
-            ("y", "M", "right", "u", -1, -4.0 * un * h2),
-            ("y", "M", "right", "u", -2, un * h2),
-            ("y", "M", "right", "p", -1, -4.0 * h2),
-            ("y", "M", "right", "p", -2, h2),
-            ("yp", "M", "right", "u", 0, 1.0),
-        ])
-        if dT1t is None:
-            # gamma = 0: S_t does not enter, but keep the pattern of dF/dy'
-            # the same for every gamma so that one structure serves all.
-            for eq in ("X", "P"):
-                for var in ("R", "S"):
-                    for off in (-1, 0, 1):
-                        terms.append(("yp", eq, "inner", var, off, 0.0))
-        return terms
-
     def _build_pattern(self) -> None:
         lay = self.layout
-        nodes = {"inner": np.arange(1, self.n), "left": np.array([0]),
-                 "right": np.array([self.n])}
-        y0 = np.zeros(self.size)
-        lay.inner_block(y0)[:, 1] = 1.0
-        lay.inner_block(y0)[:, 2] = lay.x[1:-1]
-        terms = self._jacobian_terms(0.0, y0, np.zeros(self.size))
+        terms = self._jacobian_terms(0.0, self.flat_state(), np.zeros(self.size))
         rows, cols, kinds, lengths = [], [], [], []
         for kind, eq, where, var, off, _ in terms:
-            i = nodes[where]
-            rows.append(lay.index(_ROW_OF[eq], i))
+            i = self._point_sets[where]
+            rows.append(lay.index(ROW_OF[eq], i))
             cols.append(lay.index(var, i + off))
             kinds.append(np.full(i.size, kind == "y"))
             lengths.append(i.size)
@@ -430,6 +168,7 @@ class ArteryDAE:
                              shape=(self.size, self.size))
 
     def to_dense(self, values: np.ndarray) -> np.ndarray:
+        """The matrix as a dense array."""
         A = np.zeros((self.size, self.size))
         A[self.rows, self.cols] = values
         return A
@@ -437,3 +176,12 @@ class ArteryDAE:
     def sparsity(self) -> sp.csc_matrix:
         """The structural pattern, ones at every entry (for SUNDIALS' sparse solver)."""
         return self.to_csc(np.ones(self.nnz))
+
+
+def make_model(
+    physics: PhysicalParameters, grid: GridParameters, pressures: EndPressures
+) -> SemiDiscreteDAE:
+    """The semi-discrete model in the layout that ``grid.layout`` names."""
+    from .layouts import LAYOUT_CLASSES
+
+    return LAYOUT_CLASSES[grid.layout][1](physics, grid, pressures)

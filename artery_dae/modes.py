@@ -29,7 +29,7 @@ import scipy.sparse.linalg as spla
 from scipy import fft
 
 from .boundary import EndPressures
-from .model import ArteryDAE
+from .model import make_model
 from .params import GridParameters, PhysicalParameters, check_int, check_range
 from .scenarios import steady_state
 
@@ -81,7 +81,7 @@ def static_state(physics: PhysicalParameters, grid: GridParameters):
     # Friction on only to make the steady Newton problem regular in u (u = 0
     # either way); the modes are those of the run's own (inviscid) physics.
     _, y = steady_state(physics.replace(Re=1.0), grid, pressures)
-    return ArteryDAE(physics, grid, pressures), y
+    return make_model(physics, grid, pressures), y
 
 
 def linear_modes(
@@ -124,7 +124,7 @@ def linear_modes(
     s = sigma - 1.0 / mu
     modes = []
     for j in np.flatnonzero(s.imag >= -1e-9 * np.abs(s)):
-        v_R = model.layout.inner_block(V[:, j])[:, 1]
+        v_R = V[model.layout.indices("R"), j]
         R = np.zeros(grid.n + 1)
         R[1:-1] = np.abs(v_R)
         R_max = R.max()

@@ -13,6 +13,8 @@ from typing import Any
 
 #: Smallest wall parameter the paper calls physically admissible (section 4).
 C_ADMISSIBLE_MIN = 5.0
+#: Grid layouts, the default first (their models live in :mod:`artery_dae.layouts`).
+LAYOUT_NAMES = ("staggered", "paper")
 
 
 def check_finite(name: str, value: Any, admissible: str = "a finite real number") -> float:
@@ -150,17 +152,22 @@ class PhysicalParameters:
 
 @dataclass(frozen=True)
 class GridParameters:
-    """The staggered grid: n cells of width dx = L / n (section 4).
+    """The grid: n cells of width dx = L / n (section 4), and the layout of the unknowns.
 
     Parameters
     ----------
     n : int
         Number of cells. Paper: dx = 1e-2 on L = 2, so n = 200. Must be even
         (so that the mid-tube point x = L/2 is a node) and at least 4 (the
-        second-order one-sided end closure reaches two nodes inwards).
+        stencils reach two nodes inwards from each end).
+    layout : {"staggered", "paper"}
+        Where the unknowns live (``docs/layouts.md``). "staggered" (default):
+        the velocity at the midpoints and T2 at the nodes, with no undamped
+        grid-scale modes. "paper": the paper's layout, u at the nodes.
     """
 
     n: int = 200
+    layout: str = "paper"
 
     def __post_init__(self) -> None:
         n = check_int("n", self.n, 4)
@@ -170,6 +177,10 @@ class GridParameters:
                 "(x = L/2 must be a grid node)"
             )
         object.__setattr__(self, "n", n)
+        if self.layout not in LAYOUT_NAMES:
+            raise ValueError(
+                f"layout = {self.layout!r} is not known; admissible: {', '.join(LAYOUT_NAMES)}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .boundary import ENDS, EndPressures
-from .model import ArteryDAE
+from .model import SemiDiscreteDAE, make_model
 from .newton import newton
 from .params import GridParameters, PhysicalParameters, check_range
 
@@ -94,20 +94,10 @@ class Problem:
     physics: PhysicalParameters
     grid: GridParameters
     scenario: Scenario
-    model: ArteryDAE
+    model: SemiDiscreteDAE
     t0: float
     y0: np.ndarray
     yp0: np.ndarray
-
-
-def _flat_state(model: ArteryDAE) -> np.ndarray:
-    """Undeformed tube at rest: R = 1, S = x (L_u / L), u = p = 0."""
-    lay = model.layout
-    y = np.zeros(model.size)
-    block = lay.inner_block(y)
-    block[:, 1] = 1.0
-    block[:, 2] = lay.x[1:-1] * (model.physics.L_u / model.physics.L)
-    return y
 
 
 def steady_state(
@@ -116,7 +106,7 @@ def steady_state(
     pressures: EndPressures,
     *,
     max_halvings: int = 12,
-) -> tuple[ArteryDAE, np.ndarray]:
+) -> tuple[SemiDiscreteDAE, np.ndarray]:
     """Steady state F(y, y' = 0) = 0 under constant end pressures, by Newton.
 
     The end pressures are reached by continuation from the undeformed tube at
@@ -129,9 +119,9 @@ def steady_state(
     """
     if pressures.eps:
         raise ValueError("steady_state needs constant end pressures (eps = 0)")
-    model = ArteryDAE(physics, grid, pressures)
+    model = make_model(physics, grid, pressures)
     zero = np.zeros(model.size)
-    y = _flat_state(model)
+    y = model.flat_state()
     target = np.array([pressures.p_left, pressures.p_right])
     s, ds = 0.0, 0.25
     halvings = 0
@@ -162,7 +152,7 @@ def steady_state(
 
 
 def consistent_start(
-    model: ArteryDAE, t0: float, y_guess: np.ndarray
+    model: SemiDiscreteDAE, t0: float, y_guess: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Complete (y, y') at t0 so that F(t0, y, y') = 0.
 
@@ -214,6 +204,6 @@ def build_problem(
     _, y_steady = steady_state(
         initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
     )
-    model = ArteryDAE(physics, grid, run_pressures)
+    model = make_model(physics, grid, run_pressures)
     y0, yp0 = consistent_start(model, 0.0, y_steady)
     return Problem(physics, grid, scenario, model, 0.0, y0, yp0)

@@ -48,6 +48,10 @@ class Solution:
         False for the partial solution carried by :class:`SolverFailure`.
     message : str
         How the run ended.
+    u_mid : array, shape (m, n), or None
+        In the staggered layout, the velocity unknowns at the midpoints
+        (``u`` is then their second-order interpolation onto the nodes);
+        None in the paper's layout, whose unknowns are ``u`` itself.
     """
 
     t: np.ndarray
@@ -64,11 +68,17 @@ class Solution:
     stats: dict[str, Any] = field(default_factory=dict)
     success: bool = True
     message: str = "final time reached"
+    u_mid: np.ndarray | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in FIELD_NAMES:
             raise KeyError(f"unknown field {name!r}; fields: {', '.join(FIELD_NAMES)}")
         return getattr(self, name)
+
+    @property
+    def velocity_unknowns(self) -> np.ndarray:
+        """The velocity as the layout stores it: ``u_mid`` if present, else ``u``."""
+        return self.u if self.u_mid is None else self.u_mid
 
     @property
     def mid(self) -> int:
@@ -103,10 +113,11 @@ class Solution:
         }
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write one .npz with arrays t, x, u, R, S, p and a JSON string ``meta``."""
+        """Write one .npz with arrays t, x, u, R, S, p (and u_mid) and a JSON string ``meta``."""
+        extra = {} if self.u_mid is None else {"u_mid": self.u_mid}
         np.savez_compressed(
             path,
-            t=self.t, x=self.x, u=self.u, R=self.R, S=self.S, p=self.p,
+            t=self.t, x=self.x, u=self.u, R=self.R, S=self.S, p=self.p, **extra,
             meta=np.array(json.dumps(self.meta())),
         )
 
@@ -115,6 +126,8 @@ class Solution:
         """Read a file written by :meth:`save`."""
         with np.load(path, allow_pickle=False) as data:
             arrays = {k: data[k] for k in ("t", "x", *FIELD_NAMES)}
+            if "u_mid" in data:
+                arrays["u_mid"] = data["u_mid"]
             meta = json.loads(str(data["meta"]))
         return cls(
             **arrays,

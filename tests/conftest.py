@@ -5,37 +5,41 @@ from __future__ import annotations
 import numpy as np
 
 from artery_dae.boundary import EndPressures
-from artery_dae.model import ArteryDAE
+from artery_dae.model import SemiDiscreteDAE
+from artery_dae.model import make_model as _make_model
 from artery_dae.params import GridParameters, PhysicalParameters
 
 
-def random_state(model: ArteryDAE, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def random_state(
+    model: SemiDiscreteDAE, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
     """A random admissible state: inflated tube, stretched wall, some flow, random rates."""
     lay = model.layout
     m = model.n - 1
     y = np.empty(model.size)
-    y[0], y[-1] = 0.05 + 0.1 * rng.random(2)
-    block = lay.inner_block(y)
-    block[:, 0] = 0.1 * rng.random(m) - 0.02
-    block[:, 1] = 1.0 + 0.08 * rng.random(m)
+    nu = lay.indices("u").size
+    y[lay.indices("u")] = 0.1 * rng.random(nu) - 0.02
+    y[lay.indices("R")] = 1.0 + 0.08 * rng.random(m)
     # S increasing with slope near 1, so that lambda1 stays near 1.
     dS = (1.0 + 0.04 * (rng.random(model.n) - 0.5)) * model.dx
     S = np.concatenate([[0.0], np.cumsum(dS)])
     S *= model.physics.L_u / S[-1]
-    block[:, 2] = S[1:-1]
-    block[:, 3] = model.physics.p_ref + rng.standard_normal(m)
+    y[lay.indices("S")] = S[1:-1]
+    y[lay.indices("p")] = model.physics.p_ref + rng.standard_normal(m)
     yp = 0.2 * rng.standard_normal(model.size)
     return y, yp
 
 
-def make_model(n: int = 10, pressures: EndPressures | None = None, **physics) -> ArteryDAE:
+def make_model(
+    n: int = 10, pressures: EndPressures | None = None, layout: str = "paper", **physics
+) -> SemiDiscreteDAE:
     ph = PhysicalParameters(**physics)
     if pressures is None:
         pressures = EndPressures(ph.p_ref, ph.p_ref)
-    return ArteryDAE(ph, GridParameters(n=n), pressures)
+    return _make_model(ph, GridParameters(n=n, layout=layout), pressures)
 
 
-def fd_jacobians(model: ArteryDAE, t: float, y: np.ndarray, yp: np.ndarray, h: float = 1e-6):
+def fd_jacobians(model: SemiDiscreteDAE, t: float, y: np.ndarray, yp: np.ndarray, h: float = 1e-6):
     """Central finite differences of F with respect to y and y' (dense)."""
     N = model.size
     Jy = np.empty((N, N))

@@ -13,12 +13,17 @@ SCENARIO_PRESSURES = {
 }
 
 
+LAYOUTS = ["staggered", "paper"]
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("gamma", [0.0, 2.0, 8.0])
 @pytest.mark.parametrize("scenario", sorted(SCENARIO_PRESSURES))
 @pytest.mark.parametrize("Re", [None, 1.0])
-def test_jacobians_match_finite_differences(gamma, scenario, Re):
+def test_jacobians_match_finite_differences(layout, gamma, scenario, Re):
     rng = np.random.default_rng(zlib.crc32(repr((gamma, scenario, Re)).encode()))
-    model = make_model(n=12, pressures=SCENARIO_PRESSURES[scenario], c=50.0, gamma=gamma, Re=Re)
+    model = make_model(n=12, pressures=SCENARIO_PRESSURES[scenario], layout=layout, c=50.0,
+                       gamma=gamma, Re=Re)
     for t in (0.0, 0.13):
         y, yp = random_state(model, rng)
         J_y, J_yp = model.jacobian_values(t, y, yp)
@@ -33,25 +38,29 @@ def test_jacobians_match_finite_differences(gamma, scenario, Re):
         assert np.abs(FD_yp[outside]).max() == 0.0
 
 
+@pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("c", [5.0, 1000.0])
-def test_jacobian_at_the_ends_of_the_wall_range(c):
+def test_jacobian_at_the_ends_of_the_wall_range(layout, c):
     rng = np.random.default_rng(7)
-    model = make_model(n=10, c=c, gamma=2.0)
+    model = make_model(n=10, layout=layout, c=c, gamma=2.0)
     y, yp = random_state(model, rng)
     J_y, _ = model.jacobian_values(0.0, y, yp)
     FD_y, _ = fd_jacobians(model, 0.0, y, yp)
     assert np.abs(model.to_dense(J_y) - FD_y).max() <= 1e-6 * np.abs(FD_y).max()
 
 
-def test_bandwidth_does_not_grow_with_n():
-    bands = {n: (make_model(n=n).lband, make_model(n=n).uband) for n in (4, 10, 50, 400)}
+@pytest.mark.parametrize("layout, widest", [("paper", 8), ("staggered", 6)])
+def test_bandwidth_does_not_grow_with_n(layout, widest):
+    models = {n: make_model(n=n, layout=layout) for n in (4, 10, 50, 400)}
+    bands = {n: (m.lband, m.uband) for n, m in models.items()}
     assert len(set(bands.values())) == 1
-    assert max(bands[400]) <= 8
+    assert max(bands[400]) <= widest
 
 
-def test_iteration_matrix_storage_formats_agree():
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_iteration_matrix_storage_formats_agree(layout):
     rng = np.random.default_rng(3)
-    model = make_model(n=8, gamma=2.0)
+    model = make_model(n=8, layout=layout, gamma=2.0)
     y, yp = random_state(model, rng)
     values = model.iteration_matrix(0.0, y, yp, cj=37.0)
     J_y, J_yp = model.jacobian_values(0.0, y, yp)
@@ -69,7 +78,7 @@ def test_iteration_matrix_storage_formats_agree():
 def test_residual_is_affine_in_the_derivatives():
     """F is linear in y' (what makes the consistent start and the ODE form one solve)."""
     rng = np.random.default_rng(5)
-    model = make_model(n=10, gamma=2.0)
+    model = make_model(n=10, layout="staggered", gamma=2.0)
     y, yp = random_state(model, rng)
     d = rng.standard_normal(model.size)
     F0 = model.residual(0.0, y, yp)

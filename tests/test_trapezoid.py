@@ -60,7 +60,8 @@ def test_every_step_satisfies_the_dae(problem):
     dt = 5e-3
     sol = solve_trapezoid(problem, 0.1, TrapezoidOptions(dt=dt), dt_out=dt)
     model = problem.model
-    Y = [model.layout.pack(sol.u[k], sol.R[k], sol.S[k], sol.p[k]) for k in range(sol.t.size)]
+    Y = [model.layout.pack(sol.velocity_unknowns[k], sol.R[k], sol.S[k], sol.p[k])
+         for k in range(sol.t.size)]
     yp = problem.yp0
     for k in range(1, len(Y)):
         yp = np.where(model.differential, 2.0 * (Y[k] - Y[k - 1]) / dt - yp, 0.0)

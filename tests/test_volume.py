@@ -13,9 +13,9 @@ def _balance(n, times):
     sol = solve_ida(pb, times[-1], IDAOptions(rtol=1e-8, atol=1e-10), t_eval=times)
     mismatch, flux = [], []
     for k, t in enumerate(sol.t):
-        y = model.layout.pack(sol.u[k], sol.R[k], sol.S[k], sol.p[k])
+        y = model.layout.pack(sol.velocity_unknowns[k], sol.R[k], sol.S[k], sol.p[k])
         _, yp = consistent_start(model, t, y)
-        R_t = model.layout.inner_block(yp)[:, 1]
+        R_t = yp[model.layout.indices("R")]
         # Trapezoidal volume; R_t = 0 at the clamped ends.
         dV_dt = model.dx * np.sum(2.0 * sol.R[k, 1:-1] * R_t)
         Q = sol.flow_rate[k]

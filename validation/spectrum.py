@@ -44,7 +44,7 @@ def spectrum(physics: PhysicalParameters, n: int) -> list[dict]:
     w, V = sl.eig(model.to_dense(J_y), -model.to_dense(J_yp))
     rows = []
     for j in np.flatnonzero(np.isfinite(w) & (w.imag >= 0)):
-        v_R = model.layout.inner_block(V[:, j])[:, 1]
+        v_R = V[model.layout.indices("R"), j]
         c = np.abs(fft.dst(v_R.real, type=1)) ** 2 + np.abs(fft.dst(v_R.imag, type=1)) ** 2
         total = c.sum()
         rows.append({

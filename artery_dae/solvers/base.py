@@ -91,7 +91,7 @@ def make_solution(
     success: bool = True,
     message: str = "final time reached",
 ) -> Solution:
-    """Node fields from state vectors Y of shape (len(t), 4n-2)."""
+    """Node fields from state vectors Y of shape (len(t), model.size)."""
     model = problem.model
     ends = np.array([model.pressures(tk) for tk in t]).reshape(len(t), 2)
     f = model.layout.unpack(Y, 1.0, (0.0, problem.physics.L_u), (ends[:, 0], ends[:, 1]))

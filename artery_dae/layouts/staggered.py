@@ -1,0 +1,353 @@
+"""The staggered layout: u at the midpoints, R, S, p at the nodes, T2 at the nodes.
+
+Unknowns, ordered node by node (u_(j+1/2) written v_j, j = 0..n-1):
+
+    y = [v_0 | R_1 S_1 p_1 v_1 | ... | R_(n-1) S_(n-1) p_(n-1) v_(n-1)]
+
+of length 4n - 3.  The equations:
+
+- (M) at the n midpoints, with the compact p_x = (p_(j+1) - p_j) / dx and the
+  advection written as (u^2 / 2)_x, the difference of the kinetic energy
+  K = ubar^2 / 2 at the two neighbouring nodes (ubar: mean of the two
+  neighbouring midpoint velocities; second-order extrapolation at the end
+  nodes).  The momentum equation needs no closure at the ends.
+- (C) at the inner nodes in flux form, R_t + (F_(i+1/2) - F_(i-1/2)) /
+  (2 R_i dx) = 0 with F = Rbar^2 v (Rbar the midpoint mean): (C) times 2R is
+  (R^2)_t + (R^2 u)_x = 0, so the discrete tube volume changes exactly by the
+  fluxes through the first and last midpoints.
+- (X) and (P) at the inner nodes, with T1 from the midpoints (its x-derivative
+  compact, its value at the node the mean) and T2 evaluated at the node from
+  the nodal stretches (centred R_x, S_x, and lambda2 = R_i / R_u).
+
+Why: in the paper's layout the centred u_x and p_x do not see a two-cell
+wiggle of u or p, and the averaged T2 does not see a two-cell wiggle of R, so
+those modes are almost undamped.  Here the compact differences couple every
+wiggle of u and p, and the nodal T2 gives a wiggle of R the viscous hoop
+damping gamma R_t / R_u of the continuum (``docs/layouts.md``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..grid import Layout
+from ..model import SemiDiscreteDAE
+from ..wall import tensions, tensions_and_derivatives
+
+#: Position of each field inside node i's block [R_i S_i p_i v_i] (v_0 comes first, alone).
+_OFFSET = {"R": -3, "S": -2, "p": -1}
+
+
+class StaggeredLayout(Layout):
+    """u at the n midpoints; y = [v_0 | R_i S_i p_i v_i (i = 1..n-1)]."""
+
+    name = "staggered"
+    velocity_at_midpoints = True
+
+    def _size(self) -> int:
+        return 4 * self.n - 3
+
+    def index(self, field: str, points) -> np.ndarray:
+        k = np.asarray(points, dtype=np.int64)
+        if field == "u":
+            return np.where((k >= 0) & (k <= self.n - 1), 4 * k, -1)
+        return np.where((k >= 1) & (k <= self.n - 1), 4 * k + _OFFSET[field], -1)
+
+    def nodal_velocity(self, u: np.ndarray) -> np.ndarray:
+        """Means of neighbouring midpoints; second-order extrapolation at the end nodes."""
+        u = np.asarray(u, dtype=float)
+        out = np.empty((*u.shape[:-1], self.n + 1))
+        out[..., 1:-1] = 0.5 * (u[..., 1:] + u[..., :-1])
+        out[..., 0] = 1.5 * u[..., 0] - 0.5 * u[..., 1]
+        out[..., -1] = 1.5 * u[..., -1] - 0.5 * u[..., -2]
+        return out
+
+
+class StaggeredDAE(SemiDiscreteDAE):
+    """F(t, y, y') = 0 in the staggered layout (velocity at the midpoints).
+
+    Notes
+    -----
+    ``_t2_at_nodes = False`` averages T2 from the midpoints as the paper
+    does; it exists only for the layout study (``validation/layouts.py``),
+    which measures what each of the two changes does to the spectrum.
+    """
+
+    layout_class = StaggeredLayout
+    _t2_at_nodes = True
+
+    def _setup(self) -> None:
+        n = self.n
+        self._point_sets = {"mid": np.arange(n), "inner": np.arange(1, n)}
+        self._ubar = np.empty(n + 1)
+
+    def _load(self, t: float, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
+        """Node buffers from y, y' (boundary data included); returns the midpoint velocities."""
+        self._R[1:-1] = y[1::4]
+        self._S[1:-1] = y[2::4]
+        self._p[1:-1] = y[3::4]
+        self._p[0], self._p[-1] = self.pressures(t)
+        self._Rt[1:-1] = yp[1::4]
+        self._St[1:-1] = yp[2::4]
+        v = y[0::4]
+        ub = self._ubar
+        ub[1:-1] = 0.5 * (v[1:] + v[:-1])
+        ub[0] = 1.5 * v[0] - 0.5 * v[1]
+        ub[-1] = 1.5 * v[-1] - 0.5 * v[-2]
+        return v
+
+    # --------------------------------------------------------------- residual
+    def residual(
+        self, t: float, y: np.ndarray, yp: np.ndarray, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """F(t, y, y'), vectorised over the grid.
+
+        Parameters
+        ----------
+        t : float
+        y, yp : arrays of length 4n-3
+        out : array of length 4n-3, optional
+            Filled in place (IDA's ``res``).
+        """
+        if out is None:
+            out = np.empty(self.size)
+        ph = self.physics
+        dx = self.dx
+        h2 = 0.5 / dx
+        g = ph.gamma
+        v = self._load(t, y, yp)
+        R, S, p, Rt, St, ub = self._R, self._S, self._p, self._Rt, self._St, self._ubar
+        Rc = R[1:-1]
+
+        # Midpoints: T1 (2.3) from the two neighbouring nodes; dR = dx R_x.
+        dR = R[1:] - R[:-1]
+        dS = S[1:] - S[:-1]
+        s = np.sqrt(dR * dR * (1.0 / (dx * dx)) + 1.0)
+        Rbar = 0.5 * (R[1:] + R[:-1])
+        l1 = (s / dS) * dx
+        T1, T2m = tensions(l1, Rbar * (1.0 / ph.R_u), ph.c, ph.c1, ph.c3)
+        A = (R[2:] - R[:-2]) * h2
+        q = A * A + 1.0
+        sq = np.sqrt(q)
+        if self._t2_at_nodes:
+            # Nodes: T2 from lambda2 = R_i / R_u and the mean of the two
+            # midpoint lambda1 (mirroring T1, which sees the mean of the nodal
+            # lambda2): the cross couplings stay transposes of each other.
+            _, T2 = tensions(0.5 * (l1[1:] + l1[:-1]), Rc * (1.0 / ph.R_u), ph.c, ph.c1, ph.c3)
+        if g > 0.0:
+            dRt = Rt[1:] - Rt[:-1]
+            l1t = (dR * dRt / (s * dx) - (s * dx) * (St[1:] - St[:-1]) / dS) / dS
+            l2t = (Rt[1:] + Rt[:-1]) * (0.5 / ph.R_u)
+            T1 += g * l1t + (0.5 * g) * l2t
+            if self._t2_at_nodes:
+                T2 += g * (Rt[1:-1] * (1.0 / ph.R_u)) + (0.25 * g) * (l1t[1:] + l1t[:-1])
+            else:
+                T2m += g * l2t + (0.5 * g) * l1t
+        if not self._t2_at_nodes:
+            T2 = 0.5 * (T2m[1:] + T2m[:-1])
+
+        T1n = 0.5 * (T1[1:] + T1[:-1])
+        Rxx = (dR[1:] - dR[:-1]) * (1.0 / (dx * dx))
+        F = Rbar * Rbar * v
+        inv_Re = self.inv_Re
+
+        K = 0.5 * ub * ub
+        M = yp[0::4] + (K[1:] - K[:-1] + p[1:] - p[:-1]) * (1.0 / dx)
+        X = A * (T1n - T2) + Rc * (T1[1:] - T1[:-1]) * (1.0 / dx)
+        if inv_Re:
+            M += (8.0 * inv_Re) * v / (Rbar * Rbar)
+            X += (4.0 * inv_Re) * ub[1:-1] * A
+        out[0::4] = M
+        out[1::4] = yp[1::4] + (F[1:] - F[:-1]) * h2 / Rc
+        out[2::4] = X
+        out[3::4] = (T2 / Rc - Rxx * T1n / q) / sq - p[1:-1]
+        return out
+
+    # --------------------------------------------------------------- Jacobian
+    def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
+        ph = self.physics
+        dx = self.dx
+        h2 = 0.5 / dx
+        g = ph.gamma
+        inv_Re = self.inv_Re
+        v = self._load(t, y, yp).copy()
+        R, S, Rt, St, ub = self._R, self._S, self._Rt, self._St, self._ubar.copy()
+        n = self.n
+        Rc = R[1:-1]
+
+        # Midpoints: T1, and T2 for the averaged variant, with their
+        # derivatives with respect to a = R_x, b = S_x, r = mean R and rates.
+        a = np.diff(R) / dx
+        b = np.diff(S) / dx
+        s = np.sqrt(1.0 + a * a)
+        l1 = s / b
+        Rbar = 0.5 * (R[1:] + R[:-1])
+        mid = _tension_derivatives(ph, g, a, b, s, l1, Rbar, np.diff(Rt) / dx,
+                                   np.diff(St) / dx, 0.5 * (Rt[1:] + Rt[:-1]))
+        A = (R[2:] - R[:-2]) * h2
+        q = 1.0 + A * A
+        sq = np.sqrt(q)
+        if self._t2_at_nodes:
+            # T2 at the nodes from lambda2 = R_i / R_u and the midpoint mean of lambda1.
+            l1_node = 0.5 * (l1[1:] + l1[:-1])
+            wn = tensions_and_derivatives(l1_node, Rc / ph.R_u, ph.c, ph.c1, ph.c3)
+            T2 = wn.T2e.copy()
+            if g > 0.0:
+                T2 += g * Rt[1:-1] / ph.R_u + 0.25 * g * (mid.l1t[1:] + mid.l1t[:-1])
+        else:
+            T2 = 0.5 * (mid.T2[1:] + mid.T2[:-1])
+        T1 = mid.T1
+        T1n = 0.5 * (T1[1:] + T1[:-1])
+        dT1dx = np.diff(T1) / dx
+        Rxx = (R[2:] - 2.0 * Rc + R[:-2]) / (dx * dx)
+        terms = []
+
+        def midpoint_chain(eq, kind, gL, gR, d):
+            # Node equation -> a tension at its two midpoints -> nodes i-1, i, i+1.
+            hL = {k: gL * d[k][:-1] for k in ("a", "b", "r")}
+            hR = {k: gR * d[k][1:] for k in ("a", "b", "r")}
+            terms.extend([
+                (kind, eq, "inner", "R", -1, -hL["a"] / dx + 0.5 * hL["r"]),
+                (kind, eq, "inner", "R", 0, (hL["a"] - hR["a"]) / dx + 0.5 * (hL["r"] + hR["r"])),
+                (kind, eq, "inner", "R", 1, hR["a"] / dx + 0.5 * hR["r"]),
+                (kind, eq, "inner", "S", -1, -hL["b"] / dx),
+                (kind, eq, "inner", "S", 0, (hL["b"] - hR["b"]) / dx),
+                (kind, eq, "inner", "S", 1, hR["b"] / dx),
+            ])
+
+        def node_chain(eq, g2):
+            # Node equation -> T2 at the node -> lambda1 at midpoints i-1/2, i+1/2 and R_i.
+            half = 0.5 * g2
+            midpoint_chain(eq, "y", half * wn.dT2e_dlambda1, half * wn.dT2e_dlambda1, mid.dl1)
+            terms.append(("y", eq, "inner", "R", 0, g2 * wn.dT2e_dlambda2 / ph.R_u))
+            if g > 0.0:
+                midpoint_chain(eq, "y", 0.5 * g * half, 0.5 * g * half, mid.dl1t)
+                # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
+                midpoint_chain(eq, "yp", 0.5 * g * half, 0.5 * g * half, mid.dl1)
+                terms.append(("yp", eq, "inner", "R", 0, g * g2 / ph.R_u))
+
+        def tension_chain(eq, gL, gR, g2):
+            # gL, gR: sensitivities of the equation to T1 at midpoints i-1/2, i+1/2; g2 to T2.
+            kinds = [("y", "dT1", "dT2")] + ([("yp", "dT1t", "dT2t")] if g > 0.0 else [])
+            for kind, k1, k2 in kinds:
+                midpoint_chain(eq, kind, gL, gR, getattr(mid, k1))
+                if not self._t2_at_nodes:
+                    midpoint_chain(eq, kind, 0.5 * g2, 0.5 * g2, getattr(mid, k2))
+            if self._t2_at_nodes:
+                node_chain(eq, g2)
+
+        # (X): sensitivities to T1 at the two midpoints and to T2.
+        tension_chain("X", 0.5 * A - Rc / dx, 0.5 * A + Rc / dx, -A)
+        # (P)
+        gP1 = -0.5 * Rxx / (q * sq)
+        tension_chain("P", gP1, gP1, 1.0 / (Rc * sq))
+
+        dX_dA = T1n - T2 + 4.0 * inv_Re * ub[1:-1]
+        dP_dRxx = -T1n / (q * sq)
+        dP_dA = A * (3.0 * Rxx * T1n / q - T2 / Rc) / (q * sq)
+        inv_dx2 = 1.0 / (dx * dx)
+        terms.extend([
+            ("y", "X", "inner", "R", -1, -dX_dA * h2),
+            ("y", "X", "inner", "R", 0, dT1dx),
+            ("y", "X", "inner", "R", 1, dX_dA * h2),
+            ("y", "X", "inner", "u", -1, 2.0 * inv_Re * A),
+            ("y", "X", "inner", "u", 0, 2.0 * inv_Re * A),
+            ("y", "P", "inner", "R", -1, dP_dRxx * inv_dx2 - dP_dA * h2),
+            ("y", "P", "inner", "R", 0, -2.0 * dP_dRxx * inv_dx2 - T2 / (Rc * Rc * sq)),
+            ("y", "P", "inner", "R", 1, dP_dRxx * inv_dx2 + dP_dA * h2),
+            ("y", "P", "inner", "p", 0, -1.0),
+        ])
+
+        # (C) in flux form: R_t + (F_(i+1/2) - F_(i-1/2)) / (2 R_i dx), F = Rbar^2 v.
+        Rb_hi, Rb_lo = Rbar[1:], Rbar[:-1]
+        v_hi, v_lo = v[1:], v[:-1]
+        w = h2 / Rc
+        F = Rbar * Rbar * v
+        terms.extend([
+            ("y", "C", "inner", "u", 0, Rb_hi * Rb_hi * w),
+            ("y", "C", "inner", "u", -1, -Rb_lo * Rb_lo * w),
+            ("y", "C", "inner", "R", 1, Rb_hi * v_hi * w),
+            ("y", "C", "inner", "R", -1, -Rb_lo * v_lo * w),
+            ("y", "C", "inner", "R", 0, (Rb_hi * v_hi - Rb_lo * v_lo) * w
+             - (F[1:] - F[:-1]) * w / Rc),
+            ("yp", "C", "inner", "R", 0, 1.0),
+        ])
+
+        # (M) at midpoint j: v_t + (K_(j+1) - K_j + p_(j+1) - p_j) / dx + friction,
+        # K = ubar^2 / 2 with ubar = W v (W: means inside, extrapolation at the ends).
+        j = np.arange(n)
+        W_next_same = np.where(j == n - 1, 1.5, 0.5)   # d ubar_(j+1) / d v_j
+        W_same = np.where(j == 0, 1.5, 0.5)            # d ubar_j / d v_j
+        W_next_prev = np.where(j == n - 1, -0.5, 0.0)  # d ubar_(j+1) / d v_(j-1)
+        W_prev = 0.5                                   # d ubar_j / d v_(j-1), j >= 1
+        W_next_next = 0.5                              # d ubar_(j+1) / d v_(j+1), j <= n-2
+        W_next = np.where(j == 0, -0.5, 0.0)           # d ubar_j / d v_(j+1)
+        u_hi, u_lo = ub[1:], ub[:-1]
+        terms.extend([
+            ("yp", "M", "mid", "u", 0, 1.0),
+            ("y", "M", "mid", "u", 0, (u_hi * W_next_same - u_lo * W_same) / dx
+             + 8.0 * inv_Re / (Rbar * Rbar)),
+            ("y", "M", "mid", "u", -1, (u_hi * W_next_prev - u_lo * W_prev) / dx),
+            ("y", "M", "mid", "u", 1, (u_hi * W_next_next - u_lo * W_next) / dx),
+            ("y", "M", "mid", "p", 1, 1.0 / dx),
+            ("y", "M", "mid", "p", 0, -1.0 / dx),
+            ("y", "M", "mid", "R", 0, -8.0 * inv_Re * v / Rbar**3),
+            ("y", "M", "mid", "R", 1, -8.0 * inv_Re * v / Rbar**3),
+        ])
+        if g == 0.0:
+            # S_t does not enter, but keep the pattern of dF/dy' the same for
+            # every gamma so that one structure serves all.
+            for eq in ("X", "P"):
+                for var in ("R", "S"):
+                    for off in (-1, 0, 1):
+                        terms.append(("yp", eq, "inner", var, off, 0.0))
+        return terms
+
+
+class _Tensions:
+    """T1, T2 with their partial derivatives at a set of points (see below)."""
+
+    __slots__ = ("T1", "T2", "dT1", "dT2", "dT1t", "dT2t", "l1t", "dl1", "dl1t")
+
+
+def _tension_derivatives(ph, g, a, b, s, l1, r, at, bt, rt) -> _Tensions:
+    """Viscoelastic tensions (2.3) and their derivatives at points with R_x = a, S_x = b, R = r.
+
+    ``at``, ``bt``, ``rt`` are the rates of a, b, r.  The derivatives are
+    returned as dicts keyed "a", "b", "r": with respect to the state
+    (``dT1``, ``dT2``) and to the rates (``dT1t``, ``dT2t``; None when
+    gamma = 0).
+    """
+    w = tensions_and_derivatives(l1, r / ph.R_u, ph.c, ph.c1, ph.c3)
+    dl1_da = a / (b * s)
+    dl1_db = -l1 / b
+    out = _Tensions()
+    out.T1 = w.T1e.copy()
+    out.T2 = w.T2e.copy()
+    out.dT1 = {"a": w.dT1e_dlambda1 * dl1_da, "b": w.dT1e_dlambda1 * dl1_db,
+               "r": w.dT1e_dlambda2 / ph.R_u}
+    out.dT2 = {"a": w.dT2e_dlambda1 * dl1_da, "b": w.dT2e_dlambda1 * dl1_db,
+               "r": w.dT2e_dlambda2 / ph.R_u}
+    out.dT1t = out.dT2t = None
+    zero = np.zeros_like(a)
+    out.dl1 = {"a": dl1_da, "b": dl1_db, "r": zero}
+    out.l1t = zero
+    out.dl1t = {"a": zero, "b": zero, "r": zero}
+    if g > 0.0:
+        l1t = a * at / (b * s) - s * bt / (b * b)
+        out.l1t = l1t
+        l2t = rt / ph.R_u
+        out.T1 += g * (l1t + 0.5 * l2t)
+        out.T2 += g * (l2t + 0.5 * l1t)
+        dl1t_da = at / (b * s**3) - a * bt / (s * b * b)
+        dl1t_db = -a * at / (b * b * s) + 2.0 * s * bt / b**3
+        out.dl1t = {"a": dl1t_da, "b": dl1t_db, "r": zero}
+        out.dT1["a"] = out.dT1["a"] + g * dl1t_da
+        out.dT1["b"] = out.dT1["b"] + g * dl1t_db
+        out.dT2["a"] = out.dT2["a"] + 0.5 * g * dl1t_da
+        out.dT2["b"] = out.dT2["b"] + 0.5 * g * dl1t_db
+        # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
+        out.dT1t = {"a": g * dl1_da, "b": g * dl1_db, "r": np.full_like(a, 0.5 * g / ph.R_u)}
+        out.dT2t = {"a": 0.5 * g * dl1_da, "b": 0.5 * g * dl1_db,
+                    "r": np.full_like(a, g / ph.R_u)}
+    return out
