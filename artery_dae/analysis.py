@@ -50,6 +50,7 @@ def summary(sol: Solution) -> dict[str, Any]:
         "c": sol.physics.c,
         "gamma": sol.physics.gamma,
         "n": sol.grid.n,
+        "layout": sol.grid.layout,
         "t_end": float(sol.t[-1]),
         "R_mid_final": float(sol.R_mid[-1]),
         "Q_left_final": float(Q_left[-1]),

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from . import analysis, plots
 from .modes import linear_modes, lowest_oscillatory_mode
-from .params import GridParameters, PhysicalParameters
+from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters
 from .scenarios import SCENARIOS, InitialStateError, Scenario, build_problem
 from .solution import Solution, SolverFailure
 from .solvers import METHODS, IDAOptions, TrapezoidOptions
@@ -42,6 +42,9 @@ def _add_case_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
     parser.add_argument("--gamma", type=float, default=2.0, help="wall viscosity gamma (>= 0)")
     parser.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
+    parser.add_argument("--layout", choices=LAYOUT_NAMES, default=LAYOUT_NAMES[0],
+                        help="grid layout: velocity at the midpoints (staggered, no undamped "
+                        "grid-scale modes) or the paper's (velocity at the nodes)")
     parser.add_argument("--allow-inadmissible-c", action="store_true",
                         help="accept 0 < c < 5 (outside the paper's admissible range)")
 
@@ -98,9 +101,9 @@ def _modes(args: argparse.Namespace) -> int:
     physics = PhysicalParameters(
         c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
     )
-    found = linear_modes(physics, GridParameters(n=args.n), k=args.k)
+    found = linear_modes(physics, GridParameters(n=args.n, layout=args.layout), k=args.k)
     low = lowest_oscillatory_mode(found)
-    result = {"c": physics.c, "gamma": physics.gamma, "n": args.n,
+    result = {"c": physics.c, "gamma": physics.gamma, "n": args.n, "layout": args.layout,
               "St_star": low.St, "decay_rate": low.decay_rate,
               "modes": [m.to_dict() for m in found]}
     if args.json:
@@ -176,7 +179,7 @@ def _run(args: argparse.Namespace) -> int:
     physics = PhysicalParameters(
         c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
     )
-    grid = GridParameters(n=args.n)
+    grid = GridParameters(n=args.n, layout=args.layout)
     scenario = Scenario(kind=args.scenario, eps=args.eps, St=args.st, end=args.end, dp=args.dp)
     if args.method == "ida":
         options = IDAOptions(rtol=args.rtol, atol=args.atol, max_steps=args.max_steps)

@@ -167,7 +167,7 @@ class GridParameters:
     """
 
     n: int = 200
-    layout: str = "paper"
+    layout: str = "staggered"
 
     def __post_init__(self) -> None:
         n = check_int("n", self.n, 4)

@@ -89,6 +89,8 @@ class Case:
         Wall viscosity coefficient, >= 0.
     n : int
         Number of grid cells, even, >= 4.
+    layout : {"staggered", "paper"}
+        Grid layout (:class:`artery_dae.GridParameters`).
     t_end : float
         Final time.
     scenario : {"relaxation", "forced"}
@@ -116,6 +118,7 @@ class Case:
     c: float = 50.0
     gamma: float = 2.0
     n: int = 200
+    layout: str = "staggered"
     t_end: float = 10.0
     scenario: str = "relaxation"
     eps: float = 1.0
@@ -225,7 +228,7 @@ def simulate_case(case: Case):
     scenario = Scenario(kind=case.scenario, eps=case.eps, St=case.St, end=case.end, dp=case.dp)
     options = case.options()
     _, solve = METHODS[case.method]
-    problem = build_problem(physics, GridParameters(n=case.n), scenario)
+    problem = build_problem(physics, GridParameters(n=case.n, layout=case.layout), scenario)
     return solve(problem, case.t_end, options, dt_out=case.dt_out)
 
 

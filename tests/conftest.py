@@ -31,7 +31,7 @@ def random_state(
 
 
 def make_model(
-    n: int = 10, pressures: EndPressures | None = None, layout: str = "paper", **physics
+    n: int = 10, pressures: EndPressures | None = None, layout: str = "staggered", **physics
 ) -> SemiDiscreteDAE:
     ph = PhysicalParameters(**physics)
     if pressures is None:

@@ -31,7 +31,7 @@ def test_lowest_mode_is_symmetric_and_the_next_antisymmetric():
 
 def test_spurious_two_cell_modes_are_recognised():
     """Coarse grid, stiff wall: an almost undamped grid-scale mode lies below the physical one."""
-    modes = linear_modes(PhysicalParameters(c=200.0), GridParameters(n=40))
+    modes = linear_modes(PhysicalParameters(c=200.0), GridParameters(n=40, layout="paper"))
     spurious = [m for m in modes if m.oscillatory and m.St > 0 and m.grid_scale > 0.5]
     physical = lowest_oscillatory_mode(modes)
     below = [m for m in spurious if m.St < physical.St]
@@ -63,3 +63,13 @@ def test_bad_mode_arguments():
         linear_modes(k=1)
     with pytest.raises(ValueError, match="^sigma = "):
         linear_modes(sigma=0.0)
+
+
+def test_staggered_layout_has_no_weakly_damped_grid_modes():
+    """The same coarse, stiff case in the staggered layout: every mode decays at least as
+    fast as the physical one (the paper's layout has modes 100 times slower, above)."""
+    modes = linear_modes(PhysicalParameters(c=200.0), GridParameters(n=40), k=60)
+    physical = lowest_oscillatory_mode(modes)
+    decaying = [m for m in modes if m.St > 0]
+    assert len(decaying) > 20
+    assert min(m.decay_rate for m in decaying) >= 0.99 * physical.decay_rate

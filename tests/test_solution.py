@@ -17,14 +17,15 @@ def test_save_and_load_round_trip(sol, tmp_path):
     path = tmp_path / "run.npz"
     sol.save(path)
     with np.load(path, allow_pickle=False) as data:
-        assert sorted(data.files) == sorted(["t", "x", "u", "R", "S", "p", "meta"])
+        assert sorted(data.files) == sorted(["t", "x", "u", "R", "S", "p", "u_mid", "meta"])
         meta = json.loads(str(data["meta"]))
     assert meta["physics"]["c"] == 20.0 and meta["scenario"]["dp"] == 2.0
     assert meta["method"] == "ida" and meta["stats"]["steps"] == sol.stats["steps"]
     assert "version" in meta and meta["options"]["rtol"] == 1e-6
     back = Solution.load(path)
-    for name in ("t", "x", "u", "R", "S", "p"):
+    for name in ("t", "x", "u", "R", "S", "p", "u_mid"):
         np.testing.assert_array_equal(getattr(back, name), getattr(sol, name))
+    assert back.u_mid.shape == (sol.t.size, 16) and back.grid.layout == "staggered"
     assert back.physics == sol.physics and back.grid == sol.grid
     assert back.scenario == sol.scenario and back.stats == sol.stats
     assert back.success and back.message == sol.message

@@ -8,16 +8,19 @@ from artery_dae.boundary import EndPressures
 from artery_dae.reference import static_membrane
 from artery_dae.scenarios import steady_state
 
+LAYOUTS = ["staggered", "paper"]
 
-def _static_R_mid(physics, n):
+
+def _static_R_mid(physics, n, layout):
     """Discrete static membrane under uniform p_ref (u = 0), by Newton on the residual."""
-    model, y = steady_state(physics.replace(Re=1.0), GridParameters(n=n),
+    model, y = steady_state(physics.replace(Re=1.0), GridParameters(n=n, layout=layout),
                             EndPressures(physics.p_ref, physics.p_ref))
     return model.fields(0.0, y)["R"][n // 2]
 
 
+@pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("c", [5.0, 50.0, 500.0])
-def test_relaxation_run_reaches_the_membrane_equilibrium(c):
+def test_relaxation_run_reaches_the_membrane_equilibrium(c, layout):
     """R(1, t_end) of an IDA relaxation run against solve_bvp on the continuous equations.
 
     The run keeps a constant flux Q (inviscid: the flow does not stop), so the
@@ -28,14 +31,14 @@ def test_relaxation_run_reaches_the_membrane_equilibrium(c):
     """
     n = 100
     ph = PhysicalParameters(c=c, gamma=8.0)
-    sol = simulate(ph, GridParameters(n=n), t_end=10.0,
+    sol = simulate(ph, GridParameters(n=n, layout=layout), t_end=10.0,
                    options=IDAOptions(rtol=1e-8, atol=1e-10), dt_out=0.01)
     Q = sol.flow_rate[-1, [0, -1]]
     assert Q.min() > 0.0
     assert abs(Q[0] - Q[1]) < 1e-3 * Q.mean()
     R_run = sol.R_mid[-1]
     R_ref = static_membrane(ph, Q=float(Q.mean())).sol(1.0)[0]
-    disc = abs(_static_R_mid(ph, n) - static_membrane(ph).sol(1.0)[0])
+    disc = abs(_static_R_mid(ph, n, layout) - static_membrane(ph).sol(1.0)[0])
     ringing = np.ptp(sol.R_mid[sol.t >= 9.0])
     assert abs(R_run - R_ref) <= 2.0 * disc + ringing + 1e-9
     # And the deformation itself is right to better than 1e-4 relative.
@@ -50,9 +53,10 @@ def test_relaxation_run_reaches_the_membrane_equilibrium(c):
         (50.0, (100, 200, 400, 800)),
     ],
 )
-def test_spatial_order_of_the_steady_deformation(c, grids):
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_spatial_order_of_the_steady_deformation(c, grids, layout):
     ph = PhysicalParameters(c=c)
-    R = np.array([_static_R_mid(ph, n) for n in grids])
+    R = np.array([_static_R_mid(ph, n, layout) for n in grids])
     d = np.diff(R)
     orders = np.log2(d[:-1] / d[1:])
     assert np.all(np.abs(orders - 2.0) <= 0.2), orders

@@ -26,12 +26,29 @@ def reference(problem):
     return solve_ida(problem, 0.5, IDAOptions(rtol=1e-11, atol=1e-13), dt_out=0.01)
 
 
-def test_temporal_order_is_two(problem, reference):
+@pytest.fixture(scope="module")
+def paper_problem():
+    return build_problem(PhysicalParameters(c=50.0, gamma=2.0),
+                         GridParameters(n=20, layout="paper"))
+
+
+@pytest.fixture(scope="module")
+def paper_reference(paper_problem):
+    return solve_ida(paper_problem, 0.5, IDAOptions(rtol=1e-11, atol=1e-13), dt_out=0.01)
+
+
+@pytest.mark.parametrize("layout", ["staggered", "paper"])
+def test_temporal_order_is_two(layout, request):
     """On a small grid whose modes dt resolves, halving dt divides the error by 4.
 
-    Both in R and in p; p's error constant is large (fast modes feed it).
+    Both in R and in p; p's error constant is large (fast modes feed it).  The
+    staggered layout's fastest modes are about twice as fast as the paper's
+    on the same grid (they are resolved, not folded), so its dt starts lower.
     """
-    dts = (4e-3, 2e-3, 1e-3, 5e-4)
+    prefix = "" if layout == "staggered" else "paper_"
+    problem = request.getfixturevalue(prefix + "problem")
+    reference = request.getfixturevalue(prefix + "reference")
+    dts = (2e-3, 1e-3, 5e-4, 2.5e-4) if layout == "staggered" else (4e-3, 2e-3, 1e-3, 5e-4)
     err_R, err_p = [], []
     for dt in dts:
         sol = solve_trapezoid(problem, 0.5, TrapezoidOptions(dt=dt), dt_out=0.01)
@@ -84,11 +101,39 @@ def test_outputs_between_steps_are_interpolated(problem):
     np.testing.assert_array_equal(off_grid.R[-1], on_grid.R[-1])
 
 
-def test_converges_from_the_impulsive_start_on_the_papers_grid():
+@pytest.mark.parametrize("layout", ["staggered", "paper"])
+def test_converges_from_the_impulsive_start_on_the_papers_grid(layout):
     """The first steps after the t = 0 switch need damping; they must not fail."""
-    pb = build_problem(PhysicalParameters(), GridParameters(n=200))
+    pb = build_problem(PhysicalParameters(), GridParameters(n=200, layout=layout))
     sol = solve_trapezoid(pb, 0.05, TrapezoidOptions(dt=2e-3))
     assert sol.success and np.all(np.isfinite(sol.p))
+
+
+def two_cell_content(p: np.ndarray, k: int = 10) -> float:
+    """Largest |second difference| / 4 of p over the k inner nodes nearest each end.
+
+    An alternating pattern of amplitude a gives a; a smooth profile gives
+    dx^2 |p_xx| / 4.
+    """
+    inner = p[1:-1]
+    w = np.abs(inner[:-2] - 2.0 * inner[1:-1] + inner[2:]) / 4.0
+    return float(max(w[:k].max(), w[-k:].max()))
+
+
+def test_trapezoid_leaves_no_two_cell_pattern_in_the_staggered_layout():
+    """p near the ends at t = 0.2 after the switch, n = 200, dt = 1e-3 (MODEL.md: the
+    paper's layout keeps a persistent two-cell pattern there)."""
+    content = {}
+    for layout in ("staggered", "paper"):
+        pb = build_problem(PhysicalParameters(), GridParameters(n=200, layout=layout))
+        trap = solve_trapezoid(pb, 0.2, TrapezoidOptions(dt=1e-3), t_eval=[0.0, 0.2])
+        ida = solve_ida(pb, 0.2, IDAOptions(rtol=1e-9, atol=1e-11), t_eval=[0.0, 0.2])
+        content[layout] = (two_cell_content(trap.p[-1]), two_cell_content(ida.p[-1]))
+    stag, paper = content["staggered"], content["paper"]
+    # Staggered: only the smooth curvature, the same as IDA's.
+    assert stag[0] < 1e-4 and stag[0] <= 1.5 * stag[1]
+    # Paper: a two-cell pattern 100 times larger, and twice IDA's (undamped ringing).
+    assert paper[0] > 100 * stag[0] and paper[0] > 2 * paper[1]
 
 
 def test_newton_failure_raises_with_the_partial_solution(problem):

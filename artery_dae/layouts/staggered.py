@@ -1,4 +1,4 @@
-"""The staggered layout: u at the midpoints, R, S, p at the nodes, T2 at the nodes.
+"""The staggered layout: u at the midpoints, R, S, p at the nodes.
 
 Unknowns, ordered node by node (u_(j+1/2) written v_j, j = 0..n-1):
 
@@ -15,15 +15,20 @@ of length 4n - 3.  The equations:
   (2 R_i dx) = 0 with F = Rbar^2 v (Rbar the midpoint mean): (C) times 2R is
   (R^2)_t + (R^2 u)_x = 0, so the discrete tube volume changes exactly by the
   fluxes through the first and last midpoints.
-- (X) and (P) at the inner nodes, with T1 from the midpoints (its x-derivative
-  compact, its value at the node the mean) and T2 evaluated at the node from
-  the nodal stretches (centred R_x, S_x, and lambda2 = R_i / R_u).
+- (X) and (P) at the inner nodes as in the paper (T1 from the midpoints, its
+  x-derivative compact and its value at the node the mean; the elastic part
+  of T2 the mean of the two midpoint values), except for the viscous part of
+  T2, gamma (lambda2_t + lambda1_t / 2), which is evaluated at the node with
+  lambda2_t = R_t(x_i) / R_u and lambda1_t the mean of the midpoint rates.
 
 Why: in the paper's layout the centred u_x and p_x do not see a two-cell
 wiggle of u or p, and the averaged T2 does not see a two-cell wiggle of R, so
 those modes are almost undamped.  Here the compact differences couple every
-wiggle of u and p, and the nodal T2 gives a wiggle of R the viscous hoop
-damping gamma R_t / R_u of the continuum (``docs/layouts.md``).
+wiggle of u and p to the wall, and the nodal viscous T2 gives a wiggle of R
+the hoop damping gamma R_t / R_u of the continuum.  Keeping the elastic T2
+averaged keeps the static state of the paper's layout (and its accuracy);
+evaluating it at the nodes as well cost a 40 times larger error of the static
+R(1) (``docs/layouts.md``).
 """
 
 from __future__ import annotations
@@ -68,13 +73,15 @@ class StaggeredDAE(SemiDiscreteDAE):
 
     Notes
     -----
-    ``_t2_at_nodes = False`` averages T2 from the midpoints as the paper
-    does; it exists only for the layout study (``validation/layouts.py``),
-    which measures what each of the two changes does to the spectrum.
+    ``_t2`` says where T2 is evaluated: "nodes" (this layout), "viscous"
+    (its elastic part averaged from the midpoints as in the paper, its
+    viscous part at the nodes) or "midpoints" (all of it averaged, as in the
+    paper).  The other two exist only for the layout study
+    (``validation/layouts.py``), which measures what each choice does.
     """
 
     layout_class = StaggeredLayout
-    _t2_at_nodes = True
+    _t2 = "viscous"
 
     def _setup(self) -> None:
         n = self.n
@@ -129,22 +136,23 @@ class StaggeredDAE(SemiDiscreteDAE):
         A = (R[2:] - R[:-2]) * h2
         q = A * A + 1.0
         sq = np.sqrt(q)
-        if self._t2_at_nodes:
+        if self._t2 == "nodes":
             # Nodes: T2 from lambda2 = R_i / R_u and the mean of the two
             # midpoint lambda1 (mirroring T1, which sees the mean of the nodal
             # lambda2): the cross couplings stay transposes of each other.
             _, T2 = tensions(0.5 * (l1[1:] + l1[:-1]), Rc * (1.0 / ph.R_u), ph.c, ph.c1, ph.c3)
+        else:
+            T2 = 0.5 * (T2m[1:] + T2m[:-1])
         if g > 0.0:
             dRt = Rt[1:] - Rt[:-1]
             l1t = (dR * dRt / (s * dx) - (s * dx) * (St[1:] - St[:-1]) / dS) / dS
             l2t = (Rt[1:] + Rt[:-1]) * (0.5 / ph.R_u)
             T1 += g * l1t + (0.5 * g) * l2t
-            if self._t2_at_nodes:
-                T2 += g * (Rt[1:-1] * (1.0 / ph.R_u)) + (0.25 * g) * (l1t[1:] + l1t[:-1])
+            if self._t2 == "midpoints":
+                T2v = g * l2t + (0.5 * g) * l1t
+                T2 += 0.5 * (T2v[1:] + T2v[:-1])
             else:
-                T2m += g * l2t + (0.5 * g) * l1t
-        if not self._t2_at_nodes:
-            T2 = 0.5 * (T2m[1:] + T2m[:-1])
+                T2 += g * (Rt[1:-1] * (1.0 / ph.R_u)) + (0.25 * g) * (l1t[1:] + l1t[:-1])
 
         T1n = 0.5 * (T1[1:] + T1[:-1])
         Rxx = (dR[1:] - dR[:-1]) * (1.0 / (dx * dx))
@@ -187,15 +195,19 @@ class StaggeredDAE(SemiDiscreteDAE):
         A = (R[2:] - R[:-2]) * h2
         q = 1.0 + A * A
         sq = np.sqrt(q)
-        if self._t2_at_nodes:
+        if self._t2 == "nodes":
             # T2 at the nodes from lambda2 = R_i / R_u and the midpoint mean of lambda1.
             l1_node = 0.5 * (l1[1:] + l1[:-1])
             wn = tensions_and_derivatives(l1_node, Rc / ph.R_u, ph.c, ph.c1, ph.c3)
             T2 = wn.T2e.copy()
-            if g > 0.0:
-                T2 += g * Rt[1:-1] / ph.R_u + 0.25 * g * (mid.l1t[1:] + mid.l1t[:-1])
         else:
-            T2 = 0.5 * (mid.T2[1:] + mid.T2[:-1])
+            T2 = 0.5 * (mid.T2e[1:] + mid.T2e[:-1])
+        if g > 0.0:
+            if self._t2 == "midpoints":
+                T2v = mid.T2 - mid.T2e
+                T2 += 0.5 * (T2v[1:] + T2v[:-1])
+            else:
+                T2 += g * Rt[1:-1] / ph.R_u + 0.25 * g * (mid.l1t[1:] + mid.l1t[:-1])
         T1 = mid.T1
         T1n = 0.5 * (T1[1:] + T1[:-1])
         dT1dx = np.diff(T1) / dx
@@ -215,11 +227,16 @@ class StaggeredDAE(SemiDiscreteDAE):
                 (kind, eq, "inner", "S", 1, hR["b"] / dx),
             ])
 
-        def node_chain(eq, g2):
-            # Node equation -> T2 at the node -> lambda1 at midpoints i-1/2, i+1/2 and R_i.
+        def nodal_t2_chain(eq, g2):
+            # Node equation -> T2 (elastic part at the node or averaged, viscous
+            # part at the node) -> lambda1 at midpoints i-1/2, i+1/2 and R_i.
             half = 0.5 * g2
-            midpoint_chain(eq, "y", half * wn.dT2e_dlambda1, half * wn.dT2e_dlambda1, mid.dl1)
-            terms.append(("y", eq, "inner", "R", 0, g2 * wn.dT2e_dlambda2 / ph.R_u))
+            if self._t2 == "nodes":
+                midpoint_chain(eq, "y", half * wn.dT2e_dlambda1, half * wn.dT2e_dlambda1,
+                               mid.dl1)
+                terms.append(("y", eq, "inner", "R", 0, g2 * wn.dT2e_dlambda2 / ph.R_u))
+            else:
+                midpoint_chain(eq, "y", half, half, mid.dT2e)
             if g > 0.0:
                 midpoint_chain(eq, "y", 0.5 * g * half, 0.5 * g * half, mid.dl1t)
                 # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
@@ -231,10 +248,10 @@ class StaggeredDAE(SemiDiscreteDAE):
             kinds = [("y", "dT1", "dT2")] + ([("yp", "dT1t", "dT2t")] if g > 0.0 else [])
             for kind, k1, k2 in kinds:
                 midpoint_chain(eq, kind, gL, gR, getattr(mid, k1))
-                if not self._t2_at_nodes:
+                if self._t2 == "midpoints":
                     midpoint_chain(eq, kind, 0.5 * g2, 0.5 * g2, getattr(mid, k2))
-            if self._t2_at_nodes:
-                node_chain(eq, g2)
+            if self._t2 != "midpoints":
+                nodal_t2_chain(eq, g2)
 
         # (X): sensitivities to T1 at the two midpoints and to T2.
         tension_chain("X", 0.5 * A - Rc / dx, 0.5 * A + Rc / dx, -A)
@@ -307,7 +324,7 @@ class StaggeredDAE(SemiDiscreteDAE):
 class _Tensions:
     """T1, T2 with their partial derivatives at a set of points (see below)."""
 
-    __slots__ = ("T1", "T2", "dT1", "dT2", "dT1t", "dT2t", "l1t", "dl1", "dl1t")
+    __slots__ = ("T1", "T2", "T2e", "dT1", "dT2", "dT2e", "dT1t", "dT2t", "l1t", "dl1", "dl1t")
 
 
 def _tension_derivatives(ph, g, a, b, s, l1, r, at, bt, rt) -> _Tensions:
@@ -328,6 +345,8 @@ def _tension_derivatives(ph, g, a, b, s, l1, r, at, bt, rt) -> _Tensions:
                "r": w.dT1e_dlambda2 / ph.R_u}
     out.dT2 = {"a": w.dT2e_dlambda1 * dl1_da, "b": w.dT2e_dlambda1 * dl1_db,
                "r": w.dT2e_dlambda2 / ph.R_u}
+    out.T2e = w.T2e
+    out.dT2e = dict(out.dT2)
     out.dT1t = out.dT2t = None
     zero = np.zeros_like(a)
     out.dl1 = {"a": dl1_da, "b": dl1_db, "r": zero}
