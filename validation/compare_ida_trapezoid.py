@@ -43,6 +43,9 @@ def main() -> None:
     parser.add_argument("--c", type=float, default=50.0)
     parser.add_argument("--gamma", type=float, default=2.0)
     parser.add_argument("--n", type=int, default=200)
+    parser.add_argument("--layout", choices=("paper", "staggered"), default="paper",
+                        help="grid layout (docs/solvers.md and docs/model.md measured the "
+                        "paper's)")
     parser.add_argument("--t-end", type=float, default=10.0)
     parser.add_argument("--dt", type=float, default=1e-3, help="trapezoid step (and dt/2)")
     parser.add_argument("--rtol", type=float, default=1e-9, help="IDA reference tolerance")
@@ -53,7 +56,7 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
 
     problem = build_problem(PhysicalParameters(c=args.c, gamma=args.gamma),
-                            GridParameters(n=args.n))
+                            GridParameters(n=args.n, layout=args.layout))
     t0 = time.perf_counter()
     ida = solve_ida(problem, args.t_end, IDAOptions(rtol=args.rtol, atol=args.rtol * 1e-2),
                     dt_out=args.dt_out)

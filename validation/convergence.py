@@ -161,12 +161,12 @@ def ida_sweep(problem, t_end: float, out: Path, richardson: dict | None,
            "rtol", f"IDA against IDA rtol {ref_rtol:g}, n = {problem.grid.n}")
 
 
-def spatial(physics, t_end: float, grids, out: Path) -> None:
+def spatial(physics, t_end: float, grids, out: Path, layout: str = "paper") -> None:
     t_probe = 0.5 * t_end
     sols = {}
     for n in grids:
         t0 = time.perf_counter()
-        pb = build_problem(physics, GridParameters(n=n))
+        pb = build_problem(physics, GridParameters(n=n, layout=layout))
         sols[n] = solve_ida(pb, t_end, IDAOptions(rtol=1e-9, atol=1e-11), dt_out=0.005)
         print(f"[spatial] n = {n}: {sols[n].stats['steps']} IDA steps, "
               f"{time.perf_counter() - t0:.0f} s")
@@ -204,6 +204,9 @@ def main() -> None:
     parser.add_argument("--parts", nargs="+", choices=("temporal", "ida", "spatial"),
                         default=["temporal", "ida", "spatial"])
     parser.add_argument("--n", type=int, default=200, help="grid of the temporal studies")
+    parser.add_argument("--layout", choices=("paper", "staggered"), default="paper",
+                        help="grid layout (docs/solvers.md and docs/model.md measured the "
+                        "paper's)")
     parser.add_argument("--t-end", type=float, default=10.0, help="end of the temporal studies")
     parser.add_argument("--ref-rtol", type=float, default=1e-11,
                         help="tolerance of the IDA reference of the IDA part")
@@ -218,13 +221,13 @@ def main() -> None:
           "wall times on a shared machine")
     richardson = None
     if "temporal" in args.parts or "ida" in args.parts:
-        problem = build_problem(physics, GridParameters(n=args.n))
+        problem = build_problem(physics, GridParameters(n=args.n, layout=args.layout))
         if "temporal" in args.parts:
             richardson = temporal(problem, args.t_end, out)
         if "ida" in args.parts:
             ida_sweep(problem, args.t_end, out, richardson, args.ref_rtol)
     if "spatial" in args.parts:
-        spatial(physics, args.spatial_t_end, tuple(args.grids), out)
+        spatial(physics, args.spatial_t_end, tuple(args.grids), out, args.layout)
     print(f"wrote CSV and PNG files into {out}")
 
 

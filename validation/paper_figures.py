@@ -34,15 +34,18 @@ from artery_dae.sweep import Case  # noqa: E402
 
 OUT = Path(__file__).parent / "out"
 RESONANCE_FACTORS = (0.5, 0.7, 0.8, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.5, 2.0)
+#: The reproduction runs the paper's own scheme (docs/layouts.md: the default
+#: staggered layout agrees to within the discretisation error).
+LAYOUT = "paper"
 
 
 def relaxation(c: float, gamma: float, n: int, **kw) -> Case:
-    return Case(c=c, gamma=gamma, n=n, t_end=10.0, dt_out=0.005, **kw)
+    return Case(c=c, gamma=gamma, n=n, layout=LAYOUT, t_end=10.0, dt_out=0.005, **kw)
 
 
 def forced(c: float, St: float, n: int, end: str = "right") -> Case:
-    return Case(c=c, gamma=2.0, n=n, t_end=12.0, dt_out=0.005, scenario="forced", eps=1.0,
-                St=St, end=end)
+    return Case(c=c, gamma=2.0, n=n, layout=LAYOUT, t_end=12.0, dt_out=0.005,
+                scenario="forced", eps=1.0, St=St, end=end)
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:
@@ -86,8 +89,9 @@ def main() -> None:
 
     # Fig. 2, with the linear-mode curve
     c_fine = np.geomspace(5.0, 1000.0, 25)
-    St_lin = [lowest_oscillatory_mode(linear_modes(PhysicalParameters(c=c, gamma=2.0),
-                                                   GridParameters(n=n))).St for c in c_fine]
+    grid = GridParameters(n=n, layout=LAYOUT)
+    St_lin = [lowest_oscillatory_mode(linear_modes(PhysicalParameters(c=c, gamma=2.0), grid)).St
+              for c in c_fine]
     rows2 = [{"c": r["case"]["c"], "St_star": o.St_star, "St_star_err": o.St_star_err,
               "decay_rate": o.decay_rate, "decay_rate_err": o.decay_rate_err, "R_inf": o.R_inf,
               "R_mid_final": r["result"]["R_mid_final"],

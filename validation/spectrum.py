@@ -1,18 +1,26 @@
-"""The whole linear spectrum of the paper's layout, grid-scale modes marked.
+"""The whole linear spectrum of each grid layout against the continuum's dispersion relation.
 
-For n = 50, 100, 200 (``--grids``) the generalized eigenproblem
-(dF/dy + s dF/dy') v = 0 about the static state is solved densely (all finite
-eigenvalues). For each mode: frequency St = Im(s) / 2 pi, decay rate
--Re(s), the dominant wavenumber index of its R component (the largest
-coefficient of its sine transform over the inner nodes, 1 = half a wave
-over the tube) and its grid-scale energy fraction (upper half of the
-wavenumbers). Modes with grid-scale fraction > 0.5 are marked as grid-scale
-(the two-cell modes of the layout).
+For n = 50, 100, 200 (``--grids``) and each layout, the generalized
+eigenproblem (dF/dy + s dF/dy') v = 0 about the static state is solved
+densely, by the eigenvalues mu of (A + sigma B)^-1 B (s = sigma - 1/mu; the
+algebraic components give mu = 0 and drop out). For each mode: frequency
+St = Im(s) / 2 pi, decay rate -Re(s), the dominant wavenumber index m of its
+R component (largest coefficient of its sine transform over the inner nodes;
+m = 1 is half a wave over the tube, m > n/2 is grid scale) and its grid-scale
+energy fraction (upper half of the wavenumbers).
 
-Writes ``validation/out/spectrum_n{n}.csv`` and ``spectrum.png`` (decay rate
-against frequency, and frequency against wavenumber), and prints a summary:
-the largest frequency whose decay rate is below 1, and how many oscillatory
-modes are grid-scale.
+Layouts: "paper", "staggered" (the library's default), and for the layout
+study the two halves of the staggered change on their own: "u-mid" (velocity
+at the midpoints, T2 averaged as in the paper) and "T2-nodes" (the whole of
+T2 at the nodes, elastic part included).
+
+The continuum curve is :func:`artery_dae.modes.continuum_dispersion` at
+k = m pi / L (infinite uniform tube; the clamped ends shift the lowest modes
+by a few per cent).
+
+Writes ``validation/out/spectrum_{layout}_n{n}.csv`` and ``spectrum.png``, and
+prints per layout and grid: the largest frequency whose decay rate is below 1,
+the smallest decay rate, the number of oscillatory grid-scale modes.
 
 Run: ``python validation/spectrum.py [--grids 50 100 200] [--c 50] [--gamma 2]``.
 """
@@ -28,74 +36,127 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import scipy.linalg as sl  # noqa: E402
 from scipy import fft  # noqa: E402
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
-from artery_dae.modes import static_state  # noqa: E402
+from artery_dae.boundary import EndPressures  # noqa: E402
+from artery_dae.layouts import PaperDAE, StaggeredDAE  # noqa: E402
+from artery_dae.modes import continuum_dispersion  # noqa: E402
+from artery_dae.newton import newton  # noqa: E402
 
 OUT = Path(__file__).parent / "out"
 
 
-def spectrum(physics: PhysicalParameters, n: int) -> list[dict]:
-    """All finite modes with St >= 0 of the layout on n cells."""
-    model, y = static_state(physics, GridParameters(n=n))
+class _VelocityAtMidpointsOnly(StaggeredDAE):
+    _t2 = "midpoints"
+
+
+class _WholeT2AtNodes(StaggeredDAE):
+    _t2 = "nodes"
+
+
+VARIANTS = {"paper": PaperDAE, "staggered": StaggeredDAE, "u-mid": _VelocityAtMidpointsOnly,
+            "T2-nodes": _WholeT2AtNodes}
+
+
+def static_state(cls, physics: PhysicalParameters, n: int):
+    """The model ``cls`` on n cells and its static state under uniform p_ref (continuation)."""
+    grid = GridParameters(n=n, layout="paper" if cls is PaperDAE else "staggered")
+    steady = cls(physics.replace(Re=1.0), grid, EndPressures(0.0, 0.0))
+    zero = np.zeros(steady.size)
+    y = steady.flat_state()
+    for frac in (0.25, 0.5, 0.75, 1.0):
+        steady.pressures = EndPressures(frac * physics.p_ref, frac * physics.p_ref)
+        result = newton(lambda z: steady.residual(0.0, z, zero),
+                        lambda z: steady.to_banded(steady.jacobian_values(0.0, z, zero)[0]),
+                        y, (steady.lband, steady.uband), ftol=1e-11)
+        if not result.converged:
+            raise RuntimeError(f"no static state for {cls.__name__}, n = {n}: {result.message}")
+        y = result.z
+    return cls(physics, grid, EndPressures(physics.p_ref, physics.p_ref)), y
+
+
+def spectrum(cls, physics: PhysicalParameters, n: int, sigma: float = 0.5) -> list[dict]:
+    """All finite modes with St > 0 of the model class ``cls`` on n cells."""
+    model, y = static_state(cls, physics, n)
     J_y, J_yp = model.jacobian_values(0.0, y, np.zeros(model.size))
-    w, V = sl.eig(model.to_dense(J_y), -model.to_dense(J_yp))
+    A, B = model.to_dense(J_y), model.to_dense(J_yp)
+    mu, V = np.linalg.eig(np.linalg.solve(A + sigma * B, B))
+    finite = np.abs(mu) > 1e-13 * np.abs(mu).max()
+    s = np.full(mu.shape, np.nan + 0j)
+    s[finite] = sigma - 1.0 / mu[finite]
     rows = []
-    for j in np.flatnonzero(np.isfinite(w) & (w.imag >= 0)):
-        v_R = V[model.layout.indices("R"), j]
+    R_idx = model.layout.indices("R")
+    for j in np.flatnonzero(finite & (s.imag > 1e-9)):
+        v_R = V[R_idx, j]
         c = np.abs(fft.dst(v_R.real, type=1)) ** 2 + np.abs(fft.dst(v_R.imag, type=1)) ** 2
         total = c.sum()
         rows.append({
-            "n": n, "St": w[j].imag / (2 * np.pi), "decay_rate": -w[j].real,
+            "n": n, "St": s[j].imag / (2 * np.pi), "decay_rate": -s[j].real,
             "wavenumber": int(np.argmax(c)) + 1 if total > 0 else 0,
             "grid_scale": float(c[c.size // 2:].sum() / total) if total > 0 else 0.0,
         })
     return sorted(rows, key=lambda r: r["St"])
 
 
+def describe(rows: list[dict]) -> dict:
+    """The summary figures of one spectrum."""
+    osc = [r for r in rows if 2 * np.pi * r["St"] > abs(r["decay_rate"])]
+    grid = [r for r in osc if r["grid_scale"] > 0.5]
+    weak = [r["St"] for r in rows if r["decay_rate"] < 1.0]
+    return {"modes": len(rows), "oscillatory": len(osc), "grid_scale": len(grid),
+            "largest_St_decay_below_1": max(weak) if weak else None,
+            "min_decay_rate": min(r["decay_rate"] for r in rows),
+            "largest_St": max(r["St"] for r in rows)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grids", type=int, nargs="+", default=[50, 100, 200])
+    parser.add_argument("--layouts", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--c", type=float, default=50.0)
     parser.add_argument("--gamma", type=float, default=2.0)
     args = parser.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     physics = PhysicalParameters(c=args.c, gamma=args.gamma)
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.5), layout="constrained")
-    for n in args.grids:
-        rows = spectrum(physics, n)
-        with open(OUT / f"spectrum_n{n}.csv", "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-        # Underdamped modes; s = 0 (the uniform-flux mode of the inviscid fluid) excluded.
-        osc = [r for r in rows if 2 * np.pi * r["St"] > abs(r["decay_rate"]) and r["St"] > 1e-6]
-        grid = [r for r in osc if r["grid_scale"] > 0.5]
-        weak = [r for r in osc if r["decay_rate"] < 1.0]
-        print(f"n = {n}: {len(rows)} finite modes, {len(osc)} oscillatory, {len(grid)} of them "
-              f"grid-scale; largest St with decay rate < 1: "
-              f"{max((r['St'] for r in weak), default=float('nan')):.1f}; largest St: "
-              f"{max(r['St'] for r in rows):.1f}; grid-scale decay rates "
-              f"{min((r['decay_rate'] for r in grid), default=float('nan')):.2e} .. "
-              f"{max((r['decay_rate'] for r in grid), default=float('nan')):.2e}")
-        for sel, marker, label in ((False, "o", "physical"), (True, "x", "grid-scale")):
-            pts = [r for r in osc if (r["grid_scale"] > 0.5) == sel]
-            a1.loglog([r["St"] for r in pts], [max(r["decay_rate"], 1e-8) for r in pts], marker,
-                      ms=3, label=f"n = {n}, {label}")
-            a2.plot([r["wavenumber"] for r in pts], [r["St"] for r in pts], marker, ms=3,
-                    label=f"n = {n}, {label}")
-    a1.set_xlabel("St")
-    a1.set_ylabel("decay rate")
-    a1.legend(fontsize=7)
-    a2.set_xlabel("dominant wavenumber index of v_R")
-    a2.set_ylabel("St")
-    a2.set_yscale("log")
-    fig.suptitle(f"spectrum of the paper's layout, c = {args.c:g}, gamma = {args.gamma:g}")
-    fig.savefig(OUT / "spectrum.png", dpi=120)
+    fig, axes = plt.subplots(2, len(args.layouts), figsize=(4.2 * len(args.layouts), 7.5),
+                             layout="constrained", squeeze=False)
+    n_max = max(args.grids)
+    m = np.arange(1, n_max)
+    cont = continuum_dispersion(physics, m * np.pi / physics.L)[:, 2]
+    for col, name in enumerate(args.layouts):
+        a1, a2 = axes[0, col], axes[1, col]
+        for n in args.grids:
+            rows = spectrum(VARIANTS[name], physics, n)
+            with open(OUT / f"spectrum_{name}_n{n}.csv", "w", newline="") as fh:
+                w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+            d = describe(rows)
+            weak = d["largest_St_decay_below_1"]
+            print(f"{name:9s} n = {n:4d}: {d['modes']} modes, {d['oscillatory']} oscillatory, "
+                  f"{d['grid_scale']} of them grid-scale; largest St with decay rate < 1: "
+                  f"{'none' if weak is None else f'{weak:.1f}'}; smallest decay rate "
+                  f"{d['min_decay_rate']:.3g}; largest St {d['largest_St']:.0f}")
+            a1.loglog([r["wavenumber"] for r in rows], [r["St"] for r in rows], ".", ms=3,
+                      label=f"n = {n}")
+            a2.loglog([r["St"] for r in rows], [max(r["decay_rate"], 1e-5) for r in rows], ".",
+                      ms=3, label=f"n = {n}")
+        a1.loglog(m, cont.imag / (2 * np.pi), "k-", lw=0.8, label="continuum")
+        a2.loglog(cont.imag / (2 * np.pi), -cont.real, "k-", lw=0.8, label="continuum")
+        a2.axhline(1.0, color="grey", lw=0.5, ls=":")
+        a1.set_title(name)
+        a1.set_xlabel("dominant wavenumber index m of v_R")
+        a1.set_ylabel("St")
+        a2.set_xlabel("St")
+        a2.set_ylabel("decay rate")
+        a1.legend(fontsize=7)
+        a2.legend(fontsize=7)
+    fig.suptitle(f"linear spectra, c = {args.c:g}, gamma = {args.gamma:g} "
+                 "(decay rates below 1e-5 drawn at 1e-5)")
+    fig.savefig(OUT / "spectrum.png", dpi=110)
     plt.close(fig)
-    print(f"wrote spectrum_n*.csv and spectrum.png into {OUT}")
+    print(f"wrote spectrum_*.csv and spectrum.png into {OUT}")
 
 
 if __name__ == "__main__":

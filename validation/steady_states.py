@@ -30,9 +30,9 @@ from artery_dae.scenarios import steady_state
 GRIDS = (50, 100, 200, 400, 800, 1600)
 
 
-def static_R_mid(physics: PhysicalParameters, n: int) -> float:
+def static_R_mid(physics: PhysicalParameters, n: int, layout: str = "paper") -> float:
     """R(L/2) of the discrete static membrane under uniform p_ref."""
-    model, y = steady_state(physics.replace(Re=1.0), GridParameters(n=n),
+    model, y = steady_state(physics.replace(Re=1.0), GridParameters(n=n, layout=layout),
                             EndPressures(physics.p_ref, physics.p_ref))
     return float(model.fields(0.0, y)["R"][n // 2])
 
@@ -42,6 +42,9 @@ def main() -> None:
     parser.add_argument("--c", type=float, nargs="+", default=[5.0, 50.0, 500.0])
     parser.add_argument("--gamma", type=float, default=2.0)
     parser.add_argument("--n", type=int, default=200)
+    parser.add_argument("--layout", choices=("paper", "staggered"), default="paper",
+                        help="grid layout (docs/solvers.md and docs/model.md measured the "
+                        "paper's)")
     parser.add_argument("--t-end", type=float, default=10.0)
     parser.add_argument("--out", default=str(Path(__file__).parent / "out"))
     args = parser.parse_args()
@@ -51,13 +54,13 @@ def main() -> None:
     for c in args.c:
         ph = PhysicalParameters(c=c, gamma=args.gamma)
         t0 = time.perf_counter()
-        sol = simulate(ph, GridParameters(n=args.n), t_end=args.t_end,
+        sol = simulate(ph, GridParameters(n=args.n, layout=args.layout), t_end=args.t_end,
                        options=IDAOptions(rtol=1e-8, atol=1e-10))
         run_s = time.perf_counter() - t0
         Q0, QL = sol.flow_rate[-1, 0], sol.flow_rate[-1, -1]
         bvp_flow = static_membrane(ph, Q=0.5 * (Q0 + QL)).sol(1.0)[0]
         bvp_static = static_membrane(ph).sol(1.0)[0]
-        R = np.array([static_R_mid(ph, n) for n in GRIDS])
+        R = np.array([static_R_mid(ph, n, args.layout) for n in GRIDS])
         d = np.diff(R)
         with np.errstate(invalid="ignore"):  # differences of opposite sign: no order (nan)
             orders = np.log2(d[:-1] / d[1:])
