@@ -130,6 +130,8 @@ class SemiDiscreteDAE:
         pos = np.full(rows.size, self.nnz)
         pos[valid] = np.searchsorted(keys, cols[valid] * N + rows[valid])
         self._lengths = lengths
+        self._offsets = np.concatenate([[0], np.cumsum(lengths)])
+        self._raw = np.empty(rows.size)
         self._pos_y = np.where(is_y, pos, self.nnz)
         self._pos_yp = np.where(is_y, self.nnz, pos)
         self.lband = int(np.max(self.rows - self.cols))
@@ -141,10 +143,13 @@ class SemiDiscreteDAE:
     ) -> tuple[np.ndarray, np.ndarray]:
         """dF/dy and dF/dy' as value vectors on the pattern (``rows``, ``cols``)."""
         terms = self._jacobian_terms(t, y, yp)
-        raw = np.concatenate([
-            np.broadcast_to(np.asarray(v, dtype=float), (m,))
-            for (_, _, _, _, _, v), m in zip(terms, self._lengths, strict=True)
-        ])
+        if len(terms) != len(self._lengths):
+            raise RuntimeError("the Jacobian terms changed since the pattern was built")
+        raw = self._raw
+        off = self._offsets
+        # Slice assignment broadcasts scalar terms without building arrays for them.
+        for k, term in enumerate(terms):
+            raw[off[k]:off[k + 1]] = term[5]
         m = self.nnz + 1
         J_y = np.bincount(self._pos_y, raw, minlength=m)[: self.nnz]
         J_yp = np.bincount(self._pos_yp, raw, minlength=m)[: self.nnz]

@@ -73,3 +73,24 @@ def test_staggered_layout_has_no_weakly_damped_grid_modes():
     decaying = [m for m in modes if m.St > 0]
     assert len(decaying) > 20
     assert min(m.decay_rate for m in decaying) >= 0.99 * physical.decay_rate
+
+
+def test_continuum_dispersion_relation():
+    """The infinite-tube relation: near the clamped tube's lowest mode, undamped without
+    wall viscosity, and damped like 3 gamma k^2 / 16 at short wavelengths (the hoop
+    viscosity gamma, less the quarter that the relaxing axial strain takes back)."""
+    from artery_dae.modes import continuum_dispersion
+
+    ph = PhysicalParameters(c=50.0, gamma=2.0)
+    low = lowest_oscillatory_mode(linear_modes(ph, GridParameters(n=100)))
+    s = continuum_dispersion(ph, np.pi / ph.L)[0, 2]
+    # The clamped ends shift the lowest mode by a few tenths of a per cent in St.
+    assert abs(s.imag / (2 * np.pi) / low.St - 1.0) < 0.01
+    assert abs(-s.real / low.decay_rate - 1.0) < 0.1
+    k = np.array([1e3, 1e4])
+    waves = continuum_dispersion(ph, k)[:, 2]
+    np.testing.assert_allclose(-waves.real / k**2, 3.0 * ph.gamma / 16.0, rtol=1e-2)
+    elastic = continuum_dispersion(ph.replace(gamma=0.0), np.array([1.0, 10.0, 100.0]))
+    assert np.all(np.abs(elastic[:, 2].real) < 1e-9 * np.abs(elastic[:, 2].imag))
+    with pytest.raises(ValueError, match="^k = "):
+        continuum_dispersion(ph, [0.0])
