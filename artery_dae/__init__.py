@@ -16,10 +16,11 @@ Quick use::
 from __future__ import annotations
 
 from .params import GridParameters, PhysicalParameters
-from .scenarios import InitialStateError, Problem, Scenario, build_problem
-from .solution import Solution, SolverFailure
+from .scenarios import T0, InitialStateError, Problem, Scenario, build_problem
+from .solution import RunInterrupted, Solution, SolverFailure
 from .solvers import METHODS, IDAOptions, TrapezoidOptions, solve_ida, solve_trapezoid
-from .solvers.base import ProgressCallback
+from .solvers.base import ProgressCallback, output_times
+from .solvers.trapezoid import step_count
 
 
 def simulate(
@@ -54,26 +55,34 @@ def simulate(
     Raises
     ------
     ValueError
-        Bad parameters or options.
+        Bad parameters or options, checked before the problem is built
+        (output times, the trapezoid's step count, the method's options).
+    InitialStateError
+        No steady initial state or consistent start.
     SolverFailure
         The integration failed; ``.partial`` holds what was computed.
+    RunInterrupted
+        Ctrl-C during the integration (a SolverFailure and a KeyboardInterrupt).
     """
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method = {method!r} is not known; admissible: {', '.join(METHODS)}")
     options_type, solve = METHODS[method]
     if options is None:
         options = options_type()
     elif not isinstance(options, options_type):
         raise ValueError(
-            f"options = {options!r} do not belong to method {method!r}; "
+            f"options = {options!r:.120} do not belong to method {method!r}; "
             f"admissible: an {options_type.__name__}"
         )
+    t_out = output_times(T0, t_end, t_eval, dt_out)
+    if method == "trapezoid":
+        step_count(float(t_out[-1]) - T0, options)
     problem = build_problem(physics, grid, scenario)
     return solve(problem, t_end, options, t_eval=t_eval, dt_out=dt_out, progress=progress)
 
 
 __all__ = [
     "GridParameters", "IDAOptions", "InitialStateError", "METHODS", "PhysicalParameters",
-    "Problem", "Scenario", "Solution", "SolverFailure", "TrapezoidOptions", "build_problem",
-    "simulate", "solve_ida", "solve_trapezoid",
+    "Problem", "RunInterrupted", "Scenario", "Solution", "SolverFailure", "TrapezoidOptions",
+    "build_problem", "simulate", "solve_ida", "solve_trapezoid",
 ]

@@ -30,7 +30,13 @@ from scipy import fft
 
 from .boundary import EndPressures
 from .model import ArteryDAE
-from .params import GridParameters, PhysicalParameters, check_int, check_range
+from .params import (
+    GridParameters,
+    PhysicalParameters,
+    check_instance,
+    check_int,
+    check_range,
+)
 from .scenarios import steady_state
 
 
@@ -107,9 +113,16 @@ def linear_modes(
     Returns
     -------
     list of Mode, sorted by frequency St.
+
+    Raises
+    ------
+    ValueError
+        Arguments of the wrong type, k or sigma out of range.
+    InitialStateError
+        The static state was not found.
     """
-    physics = PhysicalParameters() if physics is None else physics
-    grid = GridParameters() if grid is None else grid
+    physics = check_instance("physics", physics, PhysicalParameters) or PhysicalParameters()
+    grid = check_instance("grid", grid, GridParameters) or GridParameters()
     k = check_int("k", k, 2, 200)
     sigma = check_range("sigma", sigma, 0.0, low_open=True)
     model, y = static_state(physics, grid)

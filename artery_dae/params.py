@@ -8,11 +8,24 @@ states them; ``R_u = 1`` and ``L_u = L`` (no pre-stretch) are our choice.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 #: Smallest wall parameter the paper calls physically admissible (section 4).
 C_ADMISSIBLE_MIN = 5.0
+#: Largest number of cells: beyond it memory, not the model, is the limit.
+N_MAX = 1_000_000
+
+
+def shown(value: Any) -> str:
+    """``repr`` of a value for messages, numpy scalars shown as plain numbers (0.1, not
+    np.float64(0.1))."""
+    if type(value).__module__ == "numpy" and hasattr(value, "item") and not getattr(
+        value, "shape", ()
+    ):
+        value = value.item()
+    return repr(value)
 
 
 def check_finite(name: str, value: Any, admissible: str = "a finite real number") -> float:
@@ -21,10 +34,12 @@ def check_finite(name: str, value: Any, admissible: str = "a finite real number"
         raise ValueError(f"{name} = {value!r} is not a number; admissible: {admissible}")
     try:
         x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} = {value!r} is not a number; admissible: {admissible}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(
+            f"{name} = {shown(value):.80} is not a number; admissible: {admissible}"
+        ) from None
     if not math.isfinite(x):
-        raise ValueError(f"{name} = {value!r} is not finite; admissible: {admissible}")
+        raise ValueError(f"{name} = {shown(value)} is not finite; admissible: {admissible}")
     return x
 
 
@@ -51,21 +66,42 @@ def check_range(
     lo_ok = low is None or (x > low if low_open else x >= low)
     hi_ok = high is None or (x < high if high_open else x <= high)
     if not (lo_ok and hi_ok):
-        raise ValueError(f"{name} = {value!r} is out of range; admissible: {interval}")
+        raise ValueError(f"{name} = {shown(value)} is out of range; admissible: {interval}")
     return x
 
 
 def check_int(name: str, value: Any, low: int, high: int | None = None) -> int:
     """Validate an integer in ``[low, high]``."""
-    if isinstance(value, bool) or not isinstance(value, (int,)) and not (
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) and not (
         isinstance(value, float) and value.is_integer()
     ):
-        raise ValueError(f"{name} = {value!r} is not an integer; admissible: integers >= {low}")
+        raise ValueError(
+            f"{name} = {shown(value):.80} is not an integer; admissible: integers >= {low}"
+        )
     k = int(value)
     if k < low or (high is not None and k > high):
         top = "" if high is None else f" and <= {high}"
-        raise ValueError(f"{name} = {value!r} is out of range; admissible: integers >= {low}{top}")
+        raise ValueError(
+            f"{name} = {shown(value)} is out of range; admissible: integers >= {low}{top}"
+        )
     return k
+
+
+def check_bool(name: str, value: Any) -> bool:
+    """Validate a flag: only True or False (not 0, 1, or a string)."""
+    if not isinstance(value, bool):
+        raise ValueError(f"{name} = {value!r} is not a bool; admissible: True or False")
+    return value
+
+
+def check_instance(name: str, value: Any, cls: type, default_ok: bool = True) -> Any:
+    """Validate that ``value`` is a ``cls`` (or None when ``default_ok``)."""
+    if (value is None and default_ok) or isinstance(value, cls):
+        return value
+    none = " or None (the default)" if default_ok else ""
+    raise ValueError(
+        f"{name} = {value!r:.120} is not a {cls.__name__}; admissible: a {cls.__name__}{none}"
+    )
 
 
 @dataclass(frozen=True)
@@ -110,10 +146,11 @@ class PhysicalParameters:
     allow_inadmissible_c: bool = field(default=False, compare=False)
 
     def __post_init__(self) -> None:
+        check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
         c = check_range("c", self.c, 0.0, low_open=True)
         if c < C_ADMISSIBLE_MIN and not self.allow_inadmissible_c:
             raise ValueError(
-                f"c = {self.c!r} is below the paper's admissible range; admissible: "
+                f"c = {shown(self.c)} is below the paper's admissible range; admissible: "
                 f"[{C_ADMISSIBLE_MIN:g}, inf) (allow_inadmissible_c=True, or "
                 "--allow-inadmissible-c, accepts (0, 5))"
             )
@@ -156,17 +193,18 @@ class GridParameters:
     ----------
     n : int
         Number of cells. Paper: dx = 1e-2 on L = 2, so n = 200. Must be even
-        (so that the mid-tube point x = L/2 is a node) and at least 4 (the
-        second-order one-sided end closure reaches two nodes inwards).
+        (so that the mid-tube point x = L/2 is a node), at least 4 (the
+        second-order one-sided end closure reaches two nodes inwards) and at
+        most :data:`N_MAX`.
     """
 
     n: int = 200
 
     def __post_init__(self) -> None:
-        n = check_int("n", self.n, 4)
+        n = check_int("n", self.n, 4, N_MAX)
         if n % 2:
             raise ValueError(
-                f"n = {self.n!r} is odd; admissible: even integers >= 4 "
+                f"n = {shown(self.n)} is odd; admissible: even integers in [4, {N_MAX}] "
                 "(x = L/2 must be a grid node)"
             )
         object.__setattr__(self, "n", n)

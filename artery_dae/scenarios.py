@@ -20,9 +20,11 @@ import numpy as np
 from .boundary import ENDS, EndPressures
 from .model import ArteryDAE
 from .newton import newton
-from .params import GridParameters, PhysicalParameters, check_range
+from .params import GridParameters, PhysicalParameters, check_instance, check_range
 
 SCENARIOS = ("relaxation", "forced")
+#: Start time of every run.
+T0 = 0.0
 
 
 class InitialStateError(RuntimeError):
@@ -205,15 +207,22 @@ def build_problem(
 
     The initial state is the viscous steady flow described in the module
     docstring; the run itself uses ``physics`` (inviscid in the paper).
+
+    Raises
+    ------
+    ValueError
+        An argument of the wrong type, or a forcing amplitude eps >= p_ref.
+    InitialStateError
+        The steady initial state or the consistent start was not found.
     """
-    physics = PhysicalParameters() if physics is None else physics
-    grid = GridParameters() if grid is None else grid
-    scenario = Scenario() if scenario is None else scenario
+    physics = check_instance("physics", physics, PhysicalParameters) or PhysicalParameters()
+    grid = check_instance("grid", grid, GridParameters) or GridParameters()
+    scenario = check_instance("scenario", scenario, Scenario) or Scenario()
     run_pressures = scenario.pressures(physics)
     initial_physics = physics.replace(Re=scenario.Re_initial)
     _, y_steady = steady_state(
         initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
     )
     model = ArteryDAE(physics, grid, run_pressures)
-    y0, yp0 = consistent_start(model, 0.0, y_steady)
-    return Problem(physics, grid, scenario, model, 0.0, y0, yp0)
+    y0, yp0 = consistent_start(model, T0, y_steady)
+    return Problem(physics, grid, scenario, model, T0, y0, yp0)

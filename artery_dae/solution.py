@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from dataclasses import dataclass, field
 from importlib import metadata
 from typing import Any
@@ -112,25 +113,64 @@ class Solution:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Solution:
-        """Read a file written by :meth:`save`."""
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in ("t", "x", *FIELD_NAMES)}
-            meta = json.loads(str(data["meta"]))
-        return cls(
-            **arrays,
-            physics=PhysicalParameters(**meta["physics"]),
-            grid=GridParameters(**meta["grid"]),
-            scenario=Scenario(**meta["scenario"]),
-            method=meta["method"],
-            options=meta["options"],
-            stats=meta["stats"],
-            success=meta["success"],
-            message=meta["message"],
-        )
+        """Read a file written by :meth:`save`.
+
+        Raises
+        ------
+        OSError
+            The file cannot be opened (FileNotFoundError, PermissionError, ...).
+        ValueError
+            The file is not a solution written by :meth:`save` (not an .npz,
+            arrays or metadata missing, shapes that do not fit together).
+        """
+        with open(path, "rb") as fh:  # OSError (missing, unreadable) propagates
+            is_npz = zipfile.is_zipfile(fh)
+        try:
+            if not is_npz:
+                raise ValueError("not an .npz archive")
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {k: np.asarray(data[k], dtype=float) for k in ("t", "x", *FIELD_NAMES)}
+                meta = json.loads(str(data["meta"]))
+            sol = cls(
+                **arrays,
+                physics=PhysicalParameters(**meta["physics"]),
+                grid=GridParameters(**meta["grid"]),
+                scenario=Scenario(**meta["scenario"]),
+                method=str(meta["method"]),
+                options=dict(meta["options"]),
+                stats=dict(meta["stats"]),
+                success=bool(meta["success"]),
+                message=str(meta["message"]),
+            )
+        except (ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile,
+                EOFError) as exc:
+            raise ValueError(
+                f"path = {os.fspath(path)!r} is not a solution written by Solution.save "
+                f"({type(exc).__name__}: {exc}); admissible: an .npz with arrays t, x, u, R, "
+                "S, p and meta"
+            ) from None
+        sol._check_shapes(path)
+        return sol
+
+    def _check_shapes(self, path: str | os.PathLike) -> None:
+        m, nodes = self.t.size, self.grid.n + 1
+        bad = [name for name in FIELD_NAMES if getattr(self, name).shape != (m, nodes)]
+        if self.t.ndim != 1 or self.x.shape != (nodes,) or bad:
+            shapes = ", ".join(f"{k} {getattr(self, k).shape}" for k in ("t", "x", *FIELD_NAMES))
+            raise ValueError(
+                f"path = {os.fspath(path)!r} holds arrays of inconsistent shapes ({shapes}); "
+                f"admissible: t (m,), x (n + 1,), fields (m, n + 1) with n = {self.grid.n}"
+            )
 
 
 class SolverFailure(RuntimeError):
     """A time integration that could not reach its final time.
+
+    Raised by both solvers for IDA's error flags, a trapezoidal step whose
+    Newton iteration fails, non-finite values in y, y' or the residual, an
+    exhausted step budget, a wall-clock limit, and (as the subclass
+    :class:`RunInterrupted`) a KeyboardInterrupt. Picklable, so that it
+    crosses process boundaries with its partial solution.
 
     Attributes
     ----------
@@ -150,3 +190,17 @@ class SolverFailure(RuntimeError):
         self.partial = partial
         self.t_reached = t_reached
         self.stats = stats
+
+    def __reduce__(self):
+        return type(self), (self.reason, self.partial, self.t_reached, self.stats)
+
+
+class RunInterrupted(SolverFailure, KeyboardInterrupt):
+    """A run stopped by Ctrl-C (KeyboardInterrupt) during the time stepping.
+
+    Both a :class:`SolverFailure` (with ``partial``, ``t_reached``, ``stats``
+    and ``reason`` starting with "interrupted") and a KeyboardInterrupt, so that code
+    that only knows about interruptions still stops. The CLI saves the
+    partial solution and exits with status 130; a sweep stops (see
+    :func:`artery_dae.sweep.run_sweep`).
+    """

@@ -163,7 +163,7 @@ class Case:
         ValueError
             An unknown method or bad option values.
         """
-        if self.method not in METHODS:
+        if not isinstance(self.method, str) or self.method not in METHODS:
             raise ValueError(
                 f"method = {self.method!r} is not known; admissible: {', '.join(METHODS)}"
             )

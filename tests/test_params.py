@@ -1,9 +1,19 @@
 import math
 
+import numpy as np
 import pytest
 
-from artery_dae import GridParameters, IDAOptions, PhysicalParameters, Scenario
+from artery_dae import (
+    GridParameters,
+    IDAOptions,
+    PhysicalParameters,
+    Scenario,
+    TrapezoidOptions,
+    build_problem,
+)
 from artery_dae.boundary import EndPressures
+from artery_dae.modes import linear_modes
+from artery_dae.params import N_MAX
 
 
 def test_defaults_are_the_papers():
@@ -120,3 +130,67 @@ def test_end_pressures():
     assert right(0.5) == pytest.approx((10.0, 10.0 + math.sin(0.5 * math.pi)))
     assert left(0.5) == pytest.approx((10.0 + math.sin(0.5 * math.pi), 10.0))
     assert EndPressures(11.0, 10.0)(123.0) == (11.0, 10.0)
+
+
+@pytest.mark.parametrize("flag", [1, 0, "yes", None])
+def test_the_inadmissible_c_flag_is_a_bool(flag):
+    with pytest.raises(ValueError, match=r"^allow_inadmissible_c = .* is not a bool"):
+        PhysicalParameters(c=2.0, allow_inadmissible_c=flag)
+
+
+def test_grid_bounds_and_numpy_integers():
+    assert GridParameters(n=np.int64(16)).n == 16 and type(GridParameters(n=np.int64(16)).n) is int
+    with pytest.raises(ValueError, match=r"^n = 1000002 is out of range; admissible: .*1000000"):
+        GridParameters(n=N_MAX + 2)
+    with pytest.raises(ValueError, match=r"^n = 7 is odd"):  # shown as 7, not np.int64(7)
+        GridParameters(n=np.int64(7))
+    with pytest.raises(ValueError, match=r"^c = 4.0 is below"):
+        PhysicalParameters(c=np.float64(4.0))
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"physics": {"c": 50}}, r"^physics = \{'c': 50\} is not a PhysicalParameters"),
+        ({"grid": 200}, "^grid = 200 is not a GridParameters"),
+        ({"scenario": "forced"}, "^scenario = 'forced' is not a Scenario"),
+        ({"scenario": Scenario(kind="forced", eps=12.0)}, r"^eps = 12.0 .*\(0, p_ref\)"),
+    ],
+)
+def test_build_problem_checks_its_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        build_problem(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"method": ["ida"]}, r"^method = \['ida'\] is not known"),
+        ({"method": "rk4"}, "^method = 'rk4' is not known"),
+        ({"method": "trapezoid", "options": IDAOptions()}, "^options = .* do not belong"),
+        ({"t_end": -1.0}, "^t_end = -1.0 is out of range"),
+        ({"t_end": 1.0, "dt_out": 2.0}, "^dt_out = 2.0 is out of range"),
+        ({"t_end": 1.0, "t_eval": [0.5, 0.2]}, r"^t_eval\[1\] = 0.2 does not increase"),
+        ({"t_end": 1e300, "dt_out": 0.01}, "^dt_out = 0.01 gives 1e.302 output times"),
+        ({"t_end": 0.5, "method": "trapezoid", "options": TrapezoidOptions(dt=1.0)},
+         r"^dt = 1.0 is out of range; admissible: \(0, t_end - t0\]"),
+        ({"t_end": 10.0, "method": "trapezoid",
+          "options": TrapezoidOptions(dt=1e-6, max_steps=1000)}, "^dt = 1e-06 needs"),
+    ],
+)
+def test_simulate_refuses_bad_runs_before_building_the_problem(kwargs, match, monkeypatch):
+    import artery_dae
+
+    def not_built(*args, **kw):
+        raise AssertionError("the problem was built before the arguments were checked")
+
+    monkeypatch.setattr(artery_dae, "build_problem", not_built)
+    with pytest.raises(ValueError, match=match):
+        artery_dae.simulate(**kwargs)
+
+
+def test_linear_modes_checks_its_arguments():
+    with pytest.raises(ValueError, match="^physics = 50 is not a PhysicalParameters"):
+        linear_modes(50)
+    with pytest.raises(ValueError, match="^grid = 'fine' is not a GridParameters"):
+        linear_modes(grid="fine")

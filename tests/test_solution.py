@@ -61,3 +61,40 @@ def test_summary(sol):
     assert s["t_end"] == 0.3 and s["R_mid_final"] == sol.R_mid[-1]
     assert s["max_lambda2"] == pytest.approx(stretches(sol)[1].max())
     json.dumps(s)
+
+
+def _broken_files(sol, tmp_path):
+    """(file, words of the message) for files that Solution.load must refuse."""
+    text = tmp_path / "notes.npz"
+    text.write_text("not a solution\n")
+    npy = tmp_path / "array.npy"
+    np.save(npy, np.arange(3.0))
+    truncated = tmp_path / "truncated.npz"
+    sol.save(truncated)
+    truncated.write_bytes(truncated.read_bytes()[:200])
+    no_meta = tmp_path / "no_meta.npz"
+    np.savez(no_meta, t=sol.t, x=sol.x, u=sol.u, R=sol.R, S=sol.S, p=sol.p)
+    bad_json = tmp_path / "bad_json.npz"
+    np.savez(bad_json, t=sol.t, x=sol.x, u=sol.u, R=sol.R, S=sol.S, p=sol.p,
+             meta=np.array("{not json"))
+    meta = sol.meta()
+    bad_params = tmp_path / "bad_params.npz"
+    np.savez(bad_params, t=sol.t, x=sol.x, u=sol.u, R=sol.R, S=sol.S, p=sol.p,
+             meta=np.array(json.dumps({**meta, "grid": {"n": 7}})))
+    bad_shape = tmp_path / "bad_shape.npz"
+    np.savez(bad_shape, t=sol.t, x=sol.x, u=sol.u, R=sol.R[:, :-1], S=sol.S, p=sol.p,
+             meta=np.array(json.dumps(meta)))
+    return [(text, "not a solution"), (npy, "not a solution"), (truncated, "not a solution"),
+            (no_meta, "meta"), (bad_json, "JSONDecodeError"), (bad_params, "n = 7 is odd"),
+            (bad_shape, "inconsistent shapes")]
+
+
+def test_load_refuses_what_save_did_not_write(sol, tmp_path):
+    for path, words in _broken_files(sol, tmp_path):
+        with pytest.raises(ValueError) as info:
+            Solution.load(path)
+        message = str(info.value)
+        assert message.startswith(f"path = {str(path)!r}") and "admissible" in message, message
+        assert words in message, message
+    with pytest.raises(FileNotFoundError):
+        Solution.load(tmp_path / "missing.npz")

@@ -20,33 +20,59 @@ class NonFiniteError(ArithmeticError):
     """A residual evaluation produced NaN or inf."""
 
 
+#: Most output times a run may ask for (dt_out too small for t_end is refused).
+MAX_OUTPUT_TIMES = 10_000_000
+#: Most stored output values (output times x unknowns): 2**27 doubles, 1 GiB.
+MAX_OUTPUT_VALUES = 2**27
+
+
 def output_times(
     t0: float, t_end: float, t_eval=None, dt_out: float | None = None
 ) -> np.ndarray:
     """Validated output times: ``t_eval`` if given, else t0, t0 + dt_out, ..., t_end.
 
     ``dt_out`` defaults to (t_end - t0) / 1000.
+
+    Raises
+    ------
+    ValueError
+        t_end not finite or not after t0; dt_out not in (0, t_end - t0], or
+        giving more than :data:`MAX_OUTPUT_TIMES` times; t_eval not a
+        non-empty 1-D array of finite, strictly increasing numbers within
+        [t0, t_end].
     """
     t_end = check_range("t_end", t_end, t0, low_open=True)
     if t_eval is None:
         if dt_out is None:
             dt_out = (t_end - t0) / 1000.0
         dt_out = check_range("dt_out", dt_out, 0.0, t_end - t0, low_open=True)
-        m = int(np.floor((t_end - t0) / dt_out * (1.0 + 1e-12)))
+        count = (t_end - t0) / dt_out
+        if not count < MAX_OUTPUT_TIMES:
+            raise ValueError(
+                f"dt_out = {dt_out!r} gives {count:.3g} output times on [{t0:g}, {t_end:g}]; "
+                f"admissible: at most {MAX_OUTPUT_TIMES} output times (a larger dt_out)"
+            )
+        m = int(np.floor(count * (1.0 + 1e-12)))
         t = t0 + dt_out * np.arange(m + 1)
         if t_end - t[-1] > 1e-9 * dt_out:
             t = np.append(t, t_end)
         t[-1] = min(t[-1], t_end)
         return t
-    t = np.atleast_1d(np.asarray(t_eval, dtype=float))
+    admissible = "a non-empty 1-D array of finite, strictly increasing times in [t0, t_end]"
+    try:
+        t = np.atleast_1d(np.asarray(t_eval, dtype=float))
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"t_eval = {t_eval!r:.80} is not an array of numbers; admissible: {admissible}"
+        ) from None
     if t.ndim != 1 or t.size == 0:
-        raise ValueError(f"t_eval has shape {t.shape}; admissible: a non-empty 1-D array")
+        raise ValueError(f"t_eval has shape {t.shape}; admissible: {admissible}")
     for k, tk in enumerate(t):
         check_finite(f"t_eval[{k}]", tk)
     if np.any(np.diff(t) <= 0):
         k = int(np.flatnonzero(np.diff(t) <= 0)[0])
         raise ValueError(
-            f"t_eval[{k + 1}] = {t[k + 1]!r} does not increase; admissible: strictly "
+            f"t_eval[{k + 1}] = {float(t[k + 1])!r} does not increase; admissible: strictly "
             "increasing times"
         )
     if t[0] < t0 or t[-1] > t_end:
@@ -55,6 +81,57 @@ def output_times(
             f"[{t0:g}, {t_end:g}]"
         )
     return t
+
+
+def output_buffer(n_times: int, size: int) -> np.ndarray:
+    """An empty (n_times, size) array for the outputs, refused if it would be too large.
+
+    Raises
+    ------
+    ValueError
+        More than :data:`MAX_OUTPUT_VALUES` values.
+    """
+    if n_times * size > MAX_OUTPUT_VALUES:
+        raise ValueError(
+            f"outputs = {n_times} times x {size} unknowns ({n_times * size * 8 / 2**30:.3g} "
+            f"GiB) is too large; admissible: at most {MAX_OUTPUT_VALUES} values "
+            "(a larger dt_out, fewer t_eval times or a smaller n)"
+        )
+    return np.empty((n_times, size))
+
+
+def check_run_arguments(problem, options, options_type: type, progress) -> None:
+    """Refuse a solver call whose problem, options or progress callback has the wrong kind.
+
+    Raises
+    ------
+    ValueError
+        ``problem`` not a :class:`Problem`, ``options`` not an ``options_type``,
+        ``progress`` neither None nor callable.
+    """
+    if not isinstance(problem, Problem):
+        raise ValueError(
+            f"problem = {problem!r:.80} is not a Problem; admissible: the result of "
+            "build_problem"
+        )
+    if not isinstance(options, options_type):
+        raise ValueError(
+            f"options = {options!r:.120} is not an {options_type.__name__}; admissible: an "
+            f"{options_type.__name__} or None"
+        )
+    if progress is not None and not callable(progress):
+        raise ValueError(
+            f"progress = {progress!r:.80} is not callable; admissible: None or a function "
+            "progress(t, t_end, steps)"
+        )
+
+
+def first_non_finite(**arrays: np.ndarray) -> str | None:
+    """The name of the first array holding NaN or inf, or None if all are finite."""
+    for name, a in arrays.items():
+        if not np.isfinite(a).all():
+            return name
+    return None
 
 
 class Clock:

@@ -28,8 +28,17 @@ import sksundae as sun
 
 from ..params import check_int, check_range
 from ..scenarios import Problem
-from ..solution import Solution, SolverFailure
-from .base import Clock, NonFiniteError, ProgressCallback, make_solution, output_times
+from ..solution import RunInterrupted, Solution, SolverFailure
+from .base import (
+    Clock,
+    NonFiniteError,
+    ProgressCallback,
+    check_run_arguments,
+    first_non_finite,
+    make_solution,
+    output_buffer,
+    output_times,
+)
 
 LINEAR_SOLVERS = ("auto", "band", "sparse", "dense")
 JACOBIANS = ("analytic", "finite-difference")
@@ -168,11 +177,20 @@ def solve_ida(
 
     Raises
     ------
+    ValueError
+        Bad output times, or arguments of the wrong kind (a problem not from
+        build_problem, options not an IDAOptions, a progress that is not
+        callable).
     SolverFailure
-        IDA's error flags, a non-finite residual, the step budget or the
-        wall-clock limit; carries the partial solution.
+        IDA's error flags (and scikit-sundae's errors), a non-finite
+        residual, y or y', the step budget or the wall-clock limit; carries
+        the partial solution up to the last good output time.
+    RunInterrupted
+        A KeyboardInterrupt during the integration (a SolverFailure subclass,
+        also a KeyboardInterrupt), with the partial solution.
     """
     options = IDAOptions() if options is None else options
+    check_run_arguments(problem, options, IDAOptions, progress)
     model = problem.model
     t0 = problem.t0
     t_out = output_times(t0, t_end, t_eval, dt_out)
@@ -216,50 +234,67 @@ def solve_ida(
         kwargs.update(lband=model.lband, uband=model.uband)
 
     record = {**asdict(options), "linear_solver_used": linsolver}
-    Y = np.empty((t_out.size, model.size))
+    Y = output_buffer(t_out.size, model.size)
     clock = Clock(progress)
     k = 0
     steps = 0
     t = t0
     last_njev = 0
     failure = None
+    interrupted = False
     with np.errstate(all="ignore"), warnings.catch_warnings():
         # scikit-sundae warns that its own coloured finite-difference Jacobian
         # is unused when a sparsity pattern comes with a jacfn: that is intended.
         warnings.filterwarnings("ignore", "Custom sparse Jacobian", UserWarning)
-        solver = sun.ida.IDA(resfn, **kwargs)
-        solver.init_step(t0, problem.y0, problem.yp0)
-        while k < t_out.size and t_out[k] <= t0:
-            Y[k] = problem.y0
-            k += 1
-        counters.stepping = True
-        while t < t_end:
-            try:
-                r = solver.step(t_end, method="onestep", tstop=t_end)
-            except NonFiniteError as exc:
-                failure = str(exc)
-                break
-            if not r.success:
-                failure = f"IDA flag {r.status}: {r.message}"
-                break
-            if r.t == t:
-                # After an interpolated output IDA's next one-step call returns
-                # the same internal time again without stepping.
-                continue
-            steps += 1
-            t = r.t
-            last_njev = r.njev
-            counters.on_step(t)
-            while k < t_out.size and t_out[k] <= t:
-                Y[k] = r.y if t_out[k] == t else solver.step(t_out[k], method="normal").y
+        try:
+            solver = sun.ida.IDA(resfn, **kwargs)
+            solver.init_step(t0, problem.y0, problem.yp0)
+            while k < t_out.size and t_out[k] <= t0:
+                Y[k] = problem.y0
                 k += 1
-            if steps >= options.max_steps and t < t_end:
-                failure = f"step budget max_steps = {options.max_steps} exhausted"
-                break
-            if options.max_wall_s is not None and clock.wall() > options.max_wall_s:
-                failure = f"wall-clock limit max_wall_s = {options.max_wall_s:g} s reached"
-                break
-            clock.tick(t, t_end, steps)
+            counters.stepping = True
+            while t < t_end and failure is None:
+                try:
+                    r = solver.step(t_end, method="onestep", tstop=t_end)
+                except NonFiniteError as exc:
+                    failure = str(exc)
+                    break
+                except RuntimeError as exc:  # scikit-sundae's own error messages
+                    failure = f"IDA: {exc}"
+                    break
+                if not r.success:
+                    failure = f"IDA flag {r.status}: {r.message}"
+                    break
+                if r.t == t:
+                    # After an interpolated output IDA's next one-step call returns
+                    # the same internal time again without stepping.
+                    continue
+                bad = first_non_finite(y=r.y, yp=r.yp)
+                if bad is not None:
+                    failure = f"non-finite {bad} at t = {r.t:.6g}"
+                    break
+                steps += 1
+                t = r.t
+                last_njev = r.njev
+                counters.on_step(t)
+                while k < t_out.size and t_out[k] <= t:
+                    row = r.y if t_out[k] == t else solver.step(t_out[k], method="normal").y
+                    if not np.isfinite(row).all():
+                        failure = f"non-finite interpolated y at t = {t_out[k]:.6g}"
+                        break
+                    Y[k] = row
+                    k += 1
+                if failure is not None or t >= t_end:
+                    break
+                if steps >= options.max_steps:
+                    failure = f"step budget max_steps = {options.max_steps} exhausted"
+                elif options.max_wall_s is not None and clock.wall() > options.max_wall_s:
+                    failure = f"wall-clock limit max_wall_s = {options.max_wall_s:g} s reached"
+                else:
+                    clock.tick(t, t_end, steps)
+        except KeyboardInterrupt:
+            interrupted = True
+            failure = "interrupted (KeyboardInterrupt)"
     analytic = options.jacobian == "analytic"
     # With SUNDIALS' difference-quotient Jacobian its extra residual calls
     # cannot be told from Newton iterations: those counts are not measurable.
@@ -276,5 +311,5 @@ def solve_ida(
     }
     if failure is not None:
         partial = make_solution(problem, t_out[:k], Y[:k], "ida", record, stats, False, failure)
-        raise SolverFailure(failure, partial, t, stats)
+        raise (RunInterrupted if interrupted else SolverFailure)(failure, partial, t, stats)
     return make_solution(problem, t_out, Y, "ida", record, stats)

@@ -31,8 +31,15 @@ import numpy as np
 from ..newton import BandedLU, SingularMatrixError
 from ..params import check_int, check_range
 from ..scenarios import Problem
-from ..solution import Solution, SolverFailure
-from .base import Clock, ProgressCallback, make_solution, output_times
+from ..solution import RunInterrupted, Solution, SolverFailure
+from .base import (
+    Clock,
+    ProgressCallback,
+    check_run_arguments,
+    make_solution,
+    output_buffer,
+    output_times,
+)
 
 #: Newton corrections are accepted once the estimated remaining error is below
 #: this fraction of the WRMS unit (IDA uses 0.33 of its error-test norm).
@@ -215,6 +222,44 @@ def _hermite(t, t0, t1, y0, y1, yp0, yp1, diff):
     return np.where(diff, cubic, (1 - s) * y0 + s * y1)
 
 
+def _store_outputs(Y, t_out, k_out, t, t_new, y, y_new, yp, yp_new, diff, dt) -> int:
+    """Fill the output rows in (t, t_new]; returns the next output index.
+
+    Raises _StepFailure for a non-finite interpolated row (which is not kept).
+    """
+    while k_out < t_out.size and t_out[k_out] <= t_new + 1e-12 * dt:
+        if abs(t_out[k_out] - t_new) <= 1e-12 * dt:
+            row = y_new
+        else:
+            row = _hermite(t_out[k_out], t, t_new, y, y_new, yp, yp_new, diff)
+        if not np.isfinite(row).all():
+            raise _StepFailure(f"non-finite interpolated output at t = {t_out[k_out]:.6g}")
+        Y[k_out] = row
+        k_out += 1
+    return k_out
+
+
+def step_count(span: float, options: TrapezoidOptions) -> int:
+    """The number of equal steps of ``options.dt`` or less that cover ``span``.
+
+    Raises
+    ------
+    ValueError
+        dt larger than the span, or more steps than ``options.max_steps``.
+    """
+    if options.dt > span * (1.0 + 1e-12):
+        raise ValueError(
+            f"dt = {options.dt!r} is out of range; admissible: (0, t_end - t0] = (0, {span:g}]"
+        )
+    n_steps = max(1, math.ceil(span / options.dt * (1.0 - 1e-12)))
+    if n_steps > options.max_steps:
+        raise ValueError(
+            f"dt = {options.dt!r} needs {n_steps} steps; admissible: at most "
+            f"max_steps = {options.max_steps}"
+        )
+    return n_steps
+
+
 def solve_trapezoid(
     problem: Problem,
     t_end: float,
@@ -247,32 +292,30 @@ def solve_trapezoid(
     Raises
     ------
     ValueError
-        dt larger than t_end - t0, or more steps than ``max_steps``.
+        dt larger than t_end - t0, more steps than ``max_steps`` (refused
+        before starting: the step count is known), bad output times, or
+        arguments of the wrong kind.
     SolverFailure
-        A step whose Newton iteration cannot converge, or non-finite values;
-        carries the partial solution up to the last good step.
+        A step whose Newton iteration cannot converge, non-finite values in
+        the residual, y or y', or the wall-clock limit; carries the partial
+        solution up to the last good step.
+    RunInterrupted
+        A KeyboardInterrupt during the integration (a SolverFailure subclass,
+        also a KeyboardInterrupt), with the partial solution.
     """
     options = TrapezoidOptions() if options is None else options
+    check_run_arguments(problem, options, TrapezoidOptions, progress)
     model = problem.model
     t0 = problem.t0
     t_out = output_times(t0, t_end, t_eval, dt_out)
     t_end = float(t_out[-1]) if t_eval is not None else float(t_end)
     span = t_end - t0
-    if options.dt > span * (1.0 + 1e-12):
-        raise ValueError(
-            f"dt = {options.dt!r} is out of range; admissible: (0, t_end - t0] = (0, {span:g}]"
-        )
-    n_steps = max(1, math.ceil(span / options.dt * (1.0 - 1e-12)))
-    if n_steps > options.max_steps:
-        raise ValueError(
-            f"dt = {options.dt!r} needs {n_steps} steps; admissible: at most "
-            f"max_steps = {options.max_steps}"
-        )
+    n_steps = step_count(span, options)
     dt = span / n_steps
     newton = _Newton(model, options, 2.0 / dt)
     record = {**asdict(options), "dt_used": dt}
     clock = Clock(progress)
-    Y = np.empty((t_out.size, model.size))
+    Y = output_buffer(t_out.size, model.size)
     y, yp, t = problem.y0.copy(), problem.yp0.copy(), t0
     y_prev = None
     k_out = 0
@@ -280,37 +323,40 @@ def solve_trapezoid(
         Y[k_out] = y
         k_out += 1
     failure = None
+    interrupted = False
     steps = 0
     with np.errstate(all="ignore"):
-        for j in range(1, n_steps + 1):
-            t_new = t0 + j * dt if j < n_steps else t_end
-            # Predictor: linear extrapolation of the last two step values, i.e.
-            # y_k + dt (y'_(k-1) + y'_k) / 2. Not y_k + dt y'_k: the rule's y'
-            # keeps the undamped ringing of stiff modes and predicts badly.
-            predictor = y + dt * yp if y_prev is None else 2.0 * y - y_prev
-            try:
-                y_new, yp_new = newton.step(t_new, y, yp, predictor)
-            except _StepFailure as exc:
-                failure = f"trapezoidal step to t = {t_new:.6g} failed: {exc}"
-                break
-            while k_out < t_out.size and t_out[k_out] <= t_new + 1e-12 * dt:
-                if abs(t_out[k_out] - t_new) <= 1e-12 * dt:
-                    Y[k_out] = y_new
-                else:
-                    Y[k_out] = _hermite(t_out[k_out], t, t_new, y, y_new, yp, yp_new,
-                                        model.differential)
-                k_out += 1
-            y_prev, y, yp, t = y, y_new, yp_new, t_new
-            steps = j
-            if options.max_wall_s is not None and clock.wall() > options.max_wall_s:
-                if j < n_steps:
+        try:
+            for j in range(1, n_steps + 1):
+                t_new = t0 + j * dt if j < n_steps else t_end
+                # Predictor: linear extrapolation of the last two step values, i.e.
+                # y_k + dt (y'_(k-1) + y'_k) / 2. Not y_k + dt y'_k: the rule's y'
+                # keeps the undamped ringing of stiff modes and predicts badly.
+                predictor = y + dt * yp if y_prev is None else 2.0 * y - y_prev
+                try:
+                    y_new, yp_new = newton.step(t_new, y, yp, predictor)
+                    if not (np.isfinite(y_new).all() and np.isfinite(yp_new).all()):
+                        raise _StepFailure("non-finite y or y'")
+                    k_out = _store_outputs(Y, t_out, k_out, t, t_new, y, y_new, yp, yp_new,
+                                           model.differential, dt)
+                except _StepFailure as exc:
+                    failure = f"trapezoidal step to t = {t_new:.6g} failed: {exc}"
+                    break
+                y_prev, y, yp, t = y, y_new, yp_new, t_new
+                steps = j
+                if j < n_steps and options.max_wall_s is not None and (
+                    clock.wall() > options.max_wall_s
+                ):
                     failure = f"wall-clock limit max_wall_s = {options.max_wall_s:g} s reached"
-                break
-            clock.tick(t, t_end, steps)
+                    break
+                clock.tick(t, t_end, steps)
+        except KeyboardInterrupt:
+            interrupted = True
+            failure = "interrupted (KeyboardInterrupt)"
     stats = {"steps": steps, **newton.stats, "cpu_s": clock.cpu(), "wall_s": clock.wall(),
              "t_reached": t}
     if failure is not None:
         partial = make_solution(problem, t_out[:k_out], Y[:k_out], "trapezoid", record, stats,
                                 False, failure)
-        raise SolverFailure(failure, partial, t, stats)
+        raise (RunInterrupted if interrupted else SolverFailure)(failure, partial, t, stats)
     return make_solution(problem, t_out, Y, "trapezoid", record, stats)
