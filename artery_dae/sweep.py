@@ -34,6 +34,18 @@ the Client's ``concurrent.futures`` interface, :meth:`Client.get_executor`::
 For a real cluster replace the LocalCluster by ``Client("tcp://scheduler:8786")``;
 ``artery_dae`` must be installed on the workers. Use one thread per worker
 process: a case is single-threaded and holds the GIL most of the time.
+
+Interruption and resume: with ``checkpoint="sweep.jsonl"`` every finished
+case's record is appended to that file (JSON lines, flushed and synced as it
+arrives), and a later call with the same file skips the cases recorded there
+as ok::
+
+    try:
+        result = run_sweep(cases, checkpoint="sweep.jsonl")
+    except SweepInterrupted as stop:       # Ctrl-C: the finished cases are kept
+        print(stop)                        # "sweep interrupted: 12 of 30 cases finished ..."
+        result = stop.result               # finished records, the rest "interrupted"
+    result = run_sweep(cases, checkpoint="sweep.jsonl")   # runs only the other 18
 """
 
 from __future__ import annotations
@@ -42,8 +54,10 @@ import csv
 import itertools
 import json
 import os
+import signal
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, fields
@@ -55,7 +69,7 @@ import numpy as np
 from .analysis import summary
 from .params import GridParameters, PhysicalParameters
 from .scenarios import InitialStateError, Scenario, build_problem
-from .solution import SolverFailure
+from .solution import RunInterrupted, SolverFailure
 from .solvers import METHODS
 
 #: ``progress(done, total)``: called after each finished case.
@@ -241,10 +255,18 @@ def run_case(case: Case) -> dict[str, Any]:
         SolverFailure, InitialStateError, or any other exception's type name)
         and ``reason``; a SolverFailure adds ``t_reached``, any unexpected
         exception its ``traceback``.
+
+    Raises
+    ------
+    RunInterrupted
+        Ctrl-C during the integration: not a failure of the case, so it is
+        not turned into a record.
     """
     record: dict[str, Any] = {"case": case.to_dict(), "label": case.label()}
     try:
         result = summary(simulate_case(case))
+    except RunInterrupted:
+        raise  # Ctrl-C is not a result of the case: the sweep stops (see run_sweep)
     except SolverFailure as exc:
         return {**record, **_failure(exc, exc.reason), "t_reached": float(exc.t_reached)}
     except (ValueError, InitialStateError) as exc:
@@ -302,13 +324,25 @@ class SweepResult:
 
     @property
     def failed(self) -> list[dict[str, Any]]:
-        """The records of the failed cases, each with ``error_type`` and ``reason``."""
+        """The records of the failed cases, each with ``error_type`` and ``reason``.
+
+        In the partial result of an interrupted sweep this includes the cases
+        that did not finish (status "interrupted").
+        """
         return [r for r in self.records if r.get("status") != "ok"]
 
+    @property
+    def interrupted(self) -> list[dict[str, Any]]:
+        """The records of the cases an interruption left unfinished (status "interrupted")."""
+        return [r for r in self.records if r.get("status") == INTERRUPTED]
+
     def summary_line(self) -> str:
-        """E.g. ``"20 cases: 19 ok, 1 failed (3.2 s)"``."""
+        """E.g. ``"20 cases: 19 ok, 1 failed (3.2 s)"`` (plus ", 8 interrupted")."""
+        stopped = len(self.interrupted)
+        failed = len(self.failed) - stopped
+        extra = f", {stopped} interrupted" if stopped else ""
         return (
-            f"{len(self.records)} cases: {len(self.ok)} ok, {len(self.failed)} failed "
+            f"{len(self.records)} cases: {len(self.ok)} ok, {failed} failed{extra} "
             f"({self.wall_s:.3g} s)"
         )
 
@@ -351,12 +385,37 @@ class SweepResult:
         return path
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`run_sweep`; a KeyboardInterrupt carrying what was done.
+
+    Attributes
+    ----------
+    result : SweepResult
+        One record per case: the finished ones (also in the checkpoint, if
+        any), status "interrupted" for the others.
+    checkpoint : Path or None
+        The checkpoint file that holds the finished records.
+    """
+
+    def __init__(self, result: SweepResult, checkpoint: Path | None) -> None:
+        done = len(result) - len(result.interrupted)
+        where = f"; finished cases recorded in {checkpoint}" if checkpoint else ""
+        super().__init__(f"sweep interrupted: {done} of {len(result)} cases finished{where}")
+        self.result = result
+        self.checkpoint = checkpoint
+
+    def __reduce__(self):
+        return type(self), (self.result, self.checkpoint)
+
+
 def run_sweep(
     cases: Iterable[Case],
     executor: Executor | None = None,
     *,
     runner: Runner = run_case,
     progress: SweepProgress | None = None,
+    checkpoint: str | os.PathLike | None = None,
+    retry_failed: bool = True,
 ) -> SweepResult:
     """Run every case through ``executor.submit(runner, case)``.
 
@@ -367,12 +426,22 @@ def run_sweep(
         Any executor: a process or thread pool, or a dask.distributed
         ``client.get_executor()``. It is left running. Default: a
         ``ProcessPoolExecutor`` with min(len(cases), cpu_count) workers,
-        shut down at the end.
+        shut down at the end; its workers ignore SIGINT (Ctrl-C is handled
+        here, once).
     runner : callable(Case) -> dict
         What each worker runs; must be picklable for a process pool (a
         module-level function). Default :func:`run_case`.
     progress : callable(done, total), optional
         Called in the caller's process after each finished case.
+    checkpoint : path, optional
+        A JSON-lines file: each finished case's record is appended (one
+        line, flushed and synced) as it arrives. Cases already recorded there
+        as ok (same :meth:`Case.to_dict`) are not run again: their records
+        are taken from the file. A missing file is created.
+    retry_failed : bool
+        With a checkpoint: run the cases recorded as failed again (default
+        True: a failure may be transient, a dead worker or a wall-clock
+        limit); False takes their failed records from the file too.
 
     Returns
     -------
@@ -381,44 +450,223 @@ def run_sweep(
         or future raised (a worker died: BrokenProcessPool, KilledWorker; a
         pickling error; an exception in the runner) is a failed record with
         the exception's type and message.
+
+    Raises
+    ------
+    ValueError
+        A case that is not a :class:`Case`, a runner or progress that is not
+        callable, an executor without ``submit``, a checkpoint that cannot
+        be read or written.
+    SweepInterrupted
+        Ctrl-C (KeyboardInterrupt, also one from a worker's RunInterrupted):
+        the pending cases are cancelled, the workers of the default pool are
+        stopped (the running cases are abandoned: a resume runs them again),
+        the finished records stay in the checkpoint, and the exception's
+        ``result`` holds them. A caller's executor keeps running its busy
+        workers; their records are not collected.
     """
-    cases = list(cases)
+    cases = _check_sweep_arguments(cases, executor, runner, progress)
     start = time.perf_counter()
     records: list[dict[str, Any] | None] = [None] * len(cases)
-    own = executor is None and bool(cases)
+    log = None if checkpoint is None else _Checkpoint(checkpoint)
+    todo = list(range(len(cases)))
+    if log is not None:
+        todo = log.fill_done(cases, records, retry_failed)
+    own = executor is None and bool(todo)
     if own:
-        executor = ProcessPoolExecutor(max_workers=min(len(cases), os.cpu_count() or 1))
+        executor = ProcessPoolExecutor(
+            max_workers=min(len(todo), os.cpu_count() or 1), initializer=_ignore_sigint
+        )
+    futures: dict[Future, int] = {}
     try:
-        futures = _submit_all(executor, runner, cases, records)
+        futures = _submit_all(executor, runner, cases, todo, records, log)
         done = len(cases) - len(futures)
         for future in as_completed(futures):
             i = futures[future]
             records[i] = _collect(future, cases[i])
+            if log is not None:
+                log.append(records[i])
             done += 1
             if progress is not None:
                 progress(done, len(cases))
+    except KeyboardInterrupt:
+        for future in futures:
+            future.cancel()
+        _keep_finished(futures, cases, records, log)
+        if own:
+            _stop_workers(executor)
+        partial = [r if r is not None else _interrupted(cases[i]) for i, r in enumerate(records)]
+        result = SweepResult(partial, time.perf_counter() - start)
+        raise SweepInterrupted(result, None if log is None else log.path) from None
     finally:
         if own:
             executor.shutdown(wait=True, cancel_futures=True)
+        if log is not None:
+            log.close()
     return SweepResult(records, time.perf_counter() - start)
 
 
-def _submit_all(
-    executor: Executor | None, runner: Runner, cases: Sequence[Case], records: list
-) -> dict[Future, int]:
-    """Submit each case; a case whose submit itself raises gets its failed record now."""
-    futures = {}
+#: Status of a case that an interrupted sweep left unfinished (never written to a checkpoint).
+INTERRUPTED = "interrupted"
+
+
+def _interrupted(case: Case) -> dict[str, Any]:
+    return {"case": case.to_dict(), "label": case.label(), "status": INTERRUPTED,
+            "reason": "the sweep was interrupted before this case finished"}
+
+
+def _keep_finished(
+    futures: Mapping[Future, int], cases: Sequence[Case], records: list, log: _Checkpoint | None
+) -> None:
+    """After an interruption: collect the cases that finished but were not collected yet."""
+    for future, i in futures.items():
+        if records[i] is not None or not future.done() or future.cancelled():
+            continue
+        if future.exception() is not None:
+            continue  # interrupted, or a worker that died with the pool: run it again
+        records[i] = _collect(future, cases[i])
+        if log is not None:
+            log.append(records[i])
+
+
+def _ignore_sigint() -> None:
+    """Initializer of the default pool's workers: Ctrl-C reaches the parent only."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_workers(executor: Executor) -> None:
+    """Terminate the worker processes of our own pool (an interrupted sweep abandons them)."""
+    processes = getattr(executor, "_processes", None) or {}
+    for process in list(processes.values()):
+        if hasattr(process, "terminate"):
+            process.terminate()
+
+
+def _check_sweep_arguments(cases, executor, runner, progress) -> list[Case]:
+    cases = list(cases)
     for i, case in enumerate(cases):
+        if not isinstance(case, Case):
+            raise ValueError(
+                f"cases[{i}] = {case!r:.80} is not a Case; admissible: Case objects "
+                "(see grid_cases)"
+            )
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ValueError(
+            f"executor = {executor!r:.80} has no submit method; admissible: a "
+            "concurrent.futures.Executor or None"
+        )
+    if not callable(runner):
+        raise ValueError(f"runner = {runner!r:.80} is not callable; admissible: a function")
+    if progress is not None and not callable(progress):
+        raise ValueError(
+            f"progress = {progress!r:.80} is not callable; admissible: None or a function"
+        )
+    return cases
+
+
+def case_key(case: Mapping[str, Any] | Case) -> str:
+    """The identity of a case in a checkpoint: its fields as canonical JSON."""
+    data = case.to_dict() if isinstance(case, Case) else dict(case)
+    return json.dumps(data, sort_keys=True)
+
+
+class _Checkpoint:
+    """The JSON-lines file of finished records: read on start, appended as cases finish."""
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = Path(path)
+        self.done = self._read()
         try:
-            futures[executor.submit(runner, case)] = i
+            self._fh = self.path.open("a", encoding="utf-8")
+        except OSError as exc:
+            raise ValueError(
+                f"checkpoint = {str(self.path)!r} cannot be written ({exc.strerror or exc}); "
+                "admissible: a writable file path"
+            ) from None
+
+    def _read(self) -> dict[str, dict[str, Any]]:
+        """Records by case key; the last line of a case wins. Unreadable lines are skipped."""
+        if not self.path.exists():
+            return {}
+        try:
+            text = self.path.read_text(encoding="utf-8", errors="replace")
+        except OSError as exc:
+            raise ValueError(
+                f"checkpoint = {str(self.path)!r} cannot be read ({exc.strerror or exc}); "
+                "admissible: a JSON-lines file written by run_sweep"
+            ) from None
+        done, skipped = {}, 0
+        for line in text.splitlines():
+            if not line.strip():
+                continue
+            try:
+                record = json.loads(line)
+                key = case_key(record["case"])
+                if record["status"] not in ("ok", "failed"):
+                    raise ValueError(record["status"])
+            except (ValueError, KeyError, TypeError):
+                skipped += 1  # e.g. the last line cut short by a killed process
+                continue
+            done[key] = record
+        if skipped:
+            warnings.warn(f"checkpoint {self.path}: {skipped} unreadable line(s) skipped",
+                          RuntimeWarning, stacklevel=3)
+        return done
+
+    def fill_done(self, cases: Sequence[Case], records: list, retry_failed: bool) -> list[int]:
+        """Copy the recorded results into ``records``; the indices still to run."""
+        todo = []
+        for i, case in enumerate(cases):
+            record = self.done.get(case_key(case))
+            if record is not None and (record["status"] == "ok" or not retry_failed):
+                records[i] = record
+            else:
+                todo.append(i)
+        return todo
+
+    def append(self, record: dict[str, Any]) -> None:
+        self._fh.write(json.dumps(record, default=_json_default) + "\n")
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def _json_default(value: Any) -> Any:
+    """JSON for what a runner may put in a record: numpy values as numbers, the rest as text."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return repr(value)
+
+
+def _submit_all(
+    executor: Executor,
+    runner: Runner,
+    cases: Sequence[Case],
+    todo: Sequence[int],
+    records: list,
+    log: _Checkpoint | None,
+) -> dict[Future, int]:
+    """Submit each case to run; a case whose submit itself raises gets its failed record now."""
+    futures = {}
+    for i in todo:
+        try:
+            futures[executor.submit(runner, cases[i])] = i
         except Exception as exc:  # e.g. a broken pool, an argument dask cannot serialise
-            records[i] = _lost(case, exc)
+            records[i] = _lost(cases[i], exc)
+            if log is not None:
+                log.append(records[i])
     return futures
 
 
 def _collect(future: Future, case: Case) -> dict[str, Any]:
     try:
         record = future.result()
+    except KeyboardInterrupt:
+        raise  # a worker's RunInterrupted (or KeyboardInterrupt): the sweep stops
     except Exception as exc:
         return _lost(case, exc)
     if not isinstance(record, dict) or record.get("status") not in ("ok", "failed"):

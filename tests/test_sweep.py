@@ -7,6 +7,9 @@ import json
 import math
 import os
 import pickle
+import signal
+import subprocess
+import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -14,7 +17,8 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from artery_dae.sweep import Case, grid_cases, run_case, run_sweep
+from artery_dae import RunInterrupted
+from artery_dae.sweep import Case, SweepInterrupted, grid_cases, run_case, run_sweep
 
 #: Small and short, so that a case takes about 0.1 s.
 QUICK = {"n": 8, "t_end": 0.1, "dt_out": 0.01}
@@ -221,3 +225,151 @@ def test_sweep_on_a_local_dask_cluster(pool_sweep):
             }
         else:
             assert (a["error_type"], a["reason"]) == (b["error_type"], b["reason"])
+
+
+# --- checkpoints, interruption, resume ---------------------------------------------------
+
+
+class _Counting:
+    """A runner that records which cases it ran; optionally 'Ctrl-C' at the k-th call."""
+
+    def __init__(self, interrupt_at: int | None = None, fail_c: float | None = None) -> None:
+        self.calls: list[Case] = []
+        self.interrupt_at = interrupt_at
+        self.fail_c = fail_c
+        self.lock = threading.Lock()
+
+    def __call__(self, case: Case) -> dict:
+        with self.lock:
+            self.calls.append(case)
+            if self.interrupt_at is not None and len(self.calls) == self.interrupt_at:
+                raise KeyboardInterrupt
+        record = {"case": case.to_dict(), "label": case.label()}
+        if case.c == self.fail_c:
+            return {**record, "status": "failed", "error_type": "X", "reason": "flaky"}
+        return {**record, "status": "ok", "result": {"c": case.c, "run": len(self.calls)}}
+
+
+def _lines(path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def test_interrupted_sweep_keeps_the_finished_cases_and_resume_redoes_none(tmp_path):
+    cases = grid_cases(c=[5, 10, 20, 50, 100, 200, 500, 1000], **QUICK)
+    log = tmp_path / "sweep.jsonl"
+    first = _Counting(interrupt_at=4)  # the 4th case (c = 50) is "interrupted"
+    with ThreadPoolExecutor(max_workers=1) as pool, pytest.raises(SweepInterrupted) as info:
+        run_sweep(cases, pool, runner=first, checkpoint=log)
+    stop = info.value
+    assert isinstance(stop, KeyboardInterrupt) and str(log) in str(stop)
+    statuses = [r["status"] for r in stop.result]
+    assert statuses[:4] == ["ok", "ok", "ok", "interrupted"]
+    ok = {r["case"]["c"] for r in stop.result if r["status"] == "ok"}
+    # The one worker may have finished some later cases before the main thread
+    # cancelled the rest: those are kept too, and no unfinished one is.
+    assert ok == {k.c for k in first.calls} - {50}
+    assert {r["case"]["c"] for r in _lines(log)} == ok
+    assert stop.result.summary_line().startswith(
+        f"8 cases: {len(ok)} ok, 0 failed, {8 - len(ok)} interrupted")
+    second = _Counting()
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        result = run_sweep(cases, pool, runner=second, checkpoint=log)
+    assert sorted(k.c for k in second.calls) == sorted({k.c for k in cases} - ok)
+    assert [r["case"]["c"] for r in result] == [k.c for k in cases]
+    assert all(r["status"] == "ok" for r in result)
+    assert [r["result"]["run"] for r in result[:3]] == [1, 2, 3]  # from the first sweep
+    assert len(_lines(log)) == 8
+    third = _Counting()
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        again = run_sweep(cases, pool, runner=third, checkpoint=log)
+    assert third.calls == [] and again.records == result.records
+
+
+def test_failed_cases_are_retried_unless_asked_not_to(tmp_path):
+    cases = grid_cases(c=[5, 10, 20], **QUICK)
+    log = tmp_path / "sweep.jsonl"
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        run_sweep(cases, pool, runner=_Counting(fail_c=10), checkpoint=log)
+        kept = _Counting()
+        result = run_sweep(cases, pool, runner=kept, checkpoint=log, retry_failed=False)
+        assert kept.calls == [] and result[1]["reason"] == "flaky"
+        retry = _Counting()
+        result = run_sweep(cases, pool, runner=retry, checkpoint=log)
+    assert [k.c for k in retry.calls] == [10]
+    assert [r["status"] for r in result] == ["ok", "ok", "ok"]
+    assert [r["status"] for r in _lines(log)] == ["ok", "failed", "ok", "ok"]
+
+
+def test_a_truncated_checkpoint_line_is_skipped(tmp_path):
+    cases = grid_cases(c=[5, 10], **QUICK)
+    log = tmp_path / "sweep.jsonl"
+    record = {"case": cases[0].to_dict(), "label": cases[0].label(), "status": "ok",
+              "result": {}}
+    log.write_text(json.dumps(record) + "\n" + json.dumps(record)[:30])
+    runner = _Counting()
+    with ThreadPoolExecutor(max_workers=1) as pool, pytest.warns(RuntimeWarning, match="1 unr"):
+        result = run_sweep(cases, pool, runner=runner, checkpoint=log)
+    assert [k.c for k in runner.calls] == [10] and len(result.ok) == 2
+
+
+def test_a_cases_ctrl_c_stops_the_sweep_instead_of_being_a_failed_record(monkeypatch):
+    import artery_dae.sweep as sweep
+
+    def interrupted(case):
+        raise RunInterrupted("interrupted (KeyboardInterrupt)", None, 0.5, {})
+
+    monkeypatch.setattr(sweep, "simulate_case", interrupted)
+    with pytest.raises(RunInterrupted):
+        run_case(Case(**QUICK))
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"cases": [{"c": 50}]}, r"^cases\[0\] = \{'c': 50\} is not a Case"),
+        ({"executor": "pool"}, "^executor = 'pool' has no submit method"),
+        ({"runner": 3}, "^runner = 3 is not callable"),
+        ({"progress": "bar"}, "^progress = 'bar' is not callable"),
+        ({"checkpoint": "."}, r"^checkpoint = '\.' cannot be read"),
+        ({"checkpoint": "/nonexistent-dir/x.jsonl"}, "^checkpoint = .* cannot be written"),
+    ],
+)
+def test_bad_sweep_arguments(kwargs, match):
+    call = {"cases": [Case(**QUICK)], **kwargs}
+    with pytest.raises(ValueError, match=match):
+        run_sweep(call.pop("cases"), **call)
+
+
+SWEEP_SCRIPT = """
+import sys
+from artery_dae.sweep import SweepInterrupted, grid_cases, run_sweep
+cases = grid_cases(c=[5, 10, 20, 50, 100, 200, 500, 1000, 7, 70, 700, 300], n=40, t_end=2.0,
+                   dt_out=0.01)
+try:
+    run_sweep(cases, checkpoint=sys.argv[1])
+except SweepInterrupted as stop:
+    print(f"stopped: {stop}", file=sys.stderr)
+    sys.exit(130)
+"""
+
+
+def test_sigint_during_a_sweep_on_the_default_pool_then_resume(tmp_path):
+    log = tmp_path / "sweep.jsonl"
+    proc = subprocess.Popen([sys.executable, "-c", SWEEP_SCRIPT, str(log)],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not log.exists() or log.read_text().count("\n") < 2):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and f"recorded in {log}" in err
+    finished = {r["case"]["c"] for r in _lines(log)}
+    assert 2 <= len(finished) < 12 and all(r["status"] == "ok" for r in _lines(log))
+    runner = _Counting()
+    cases = grid_cases(c=[5, 10, 20, 50, 100, 200, 500, 1000, 7, 70, 700, 300], n=40,
+                       t_end=2.0, dt_out=0.01)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        result = run_sweep(cases, pool, runner=runner, checkpoint=log)
+    assert sorted(k.c for k in runner.calls) == sorted({k.c for k in cases} - finished)
+    assert len(result.ok) == 12
