@@ -141,6 +141,11 @@ def spectral_peak(
     mag = np.abs(np.fft.rfft(y, m))
     f = np.fft.rfftfreq(m, dt)
     k0 = max(1, int(np.ceil(f_min / f[1])))
+    if k0 >= mag.size:
+        raise ValueError(
+            f"the record t = {t[0]:g} .. {t[-1]:g} resolves no frequency above f_min = "
+            f"{f_min:.4g}; admissible: a longer run"
+        )
     k = int(np.argmax(mag[k0:])) + k0
     if 1 <= k < mag.size - 1:
         a, b, c = np.log(mag[k - 1:k + 2] + 1e-300)

@@ -157,7 +157,7 @@ def steady_state(
                 model.pressures = pressures
                 raise InitialStateError(
                     f"steady state not found at {s_try:.3g} of the end pressures "
-                    f"{tuple(target)}: {result.message}"
+                    f"({target[0]:g}, {target[1]:g}): {result.message}"
                 )
     model.pressures = pressures
     return model, y
