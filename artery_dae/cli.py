@@ -1,7 +1,12 @@
-"""Command line: ``artery-dae run``.
+"""Command line: ``artery-dae run`` and ``artery-dae modes``.
 
-Exit status: 0 success, 1 solver failure (the partial solution is saved),
-2 bad input (one line on stderr, no traceback).
+Exit status: 0 success, 1 solver failure (the partial solution is saved as
+``partial_solution.npz``) or no initial state, 2 bad input (one line on
+stderr, no traceback), 130 interrupted by Ctrl-C (the partial solution is
+saved). ``run --config case.toml`` reads the run options from a TOML file
+(:mod:`artery_dae.config`); flags override it. Every run folder gets
+``summary.json``, ``run.json`` (resolved options, versions, timings, exit
+status) and ``config.toml`` (reruns the case).
 """
 
 from __future__ import annotations
@@ -13,14 +18,19 @@ import os
 import sys
 import time
 from collections.abc import Iterator, Sequence
+from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 from . import analysis, plots
+from .config import Option, dump_toml, load_config, options_from_parser, versions
 from .modes import linear_modes, lowest_oscillatory_mode
 from .params import GridParameters, PhysicalParameters
-from .scenarios import SCENARIOS, InitialStateError, Scenario, build_problem
-from .solution import Solution, SolverFailure
+from .scenarios import SCENARIOS, T0, InitialStateError, Scenario, build_problem
+from .solution import RunInterrupted, Solution, SolverFailure, package_version
 from .solvers import METHODS, IDAOptions, TrapezoidOptions
+from .solvers.base import check_output_size, output_times
+from .solvers.trapezoid import step_count
 
 PROG = "artery-dae"
 _METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
@@ -47,6 +57,11 @@ def _add_case_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
+    return _parsers()[0]
+
+
+def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
+    """The command line parser and its ``run`` subparser."""
     parser = _Parser(prog=PROG, description="Pulse and pressure waves in a deformable artery.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser(
@@ -54,13 +69,17 @@ def _parser() -> argparse.ArgumentParser:
         help="simulate one case and write data and figures",
         description="Simulate one case (defaults: the paper's relaxation run, c = 50, "
         "gamma = 2, n = 200, t_end = 10, IDA at rtol 1e-6) and write solution.npz, "
-        "R_mid.png, R_spacetime.png and summary.json into --out. --method trapezoid "
-        "runs the paper's fixed-step trapezoidal rule instead.",
+        "R_mid.png, R_spacetime.png, summary.json, run.json (options, versions, timings) "
+        "and config.toml (reruns the case with --config) into --out. --method trapezoid "
+        "runs the paper's fixed-step trapezoidal rule instead. Exit status: 0 done, "
+        "1 solver failure (partial_solution.npz saved), 2 bad input, 130 Ctrl-C "
+        "(partial_solution.npz saved).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     _add_case_arguments(run)
     run.add_argument("--t-end", type=float, default=10.0, help="final time")
-    run.add_argument("--dt-out", type=float, default=0.01, help="spacing of the output times")
+    run.add_argument("--dt-out", type=float, default=0.01,
+                     help="spacing of the output times (at most t_end)")
     run.add_argument("--method", choices=tuple(METHODS), default="ida",
                      help="time integrator: SUNDIALS IDA (adaptive BDF) or the fixed-step "
                      "trapezoidal rule")
@@ -68,6 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--atol", type=float, default=1e-8, help="IDA absolute tolerance")
     run.add_argument("--dt", type=float, default=1e-3, help="trapezoid time step")
     run.add_argument("--max-steps", type=int, default=5_000_000, help="step budget")
+    run.add_argument("--max-wall-s", type=float, default=None,
+                     help="wall-clock limit of the time stepping, in seconds")
     run.add_argument("--scenario", choices=SCENARIOS, default="relaxation",
                      help="end pressures: (3.6) relaxation or (3.7) forced")
     run.add_argument("--eps", type=float, default=1.0, help="forcing amplitude (forced)")
@@ -80,6 +101,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true",
                      help="print one JSON summary on stdout instead of the text summary")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    run.add_argument("--config", metavar="FILE.toml", default=None,
+                     help="read these options from a TOML file (keys as the flags, with "
+                     "underscores: t_end = 5.0); flags given here override it")
     modes = sub.add_parser(
         "modes",
         help="linear modes about the static state (no time integration)",
@@ -91,7 +115,12 @@ def _parser() -> argparse.ArgumentParser:
     _add_case_arguments(modes)
     modes.add_argument("--k", type=int, default=24, help="number of eigenvalues computed")
     modes.add_argument("--json", action="store_true", help="print one JSON object")
-    return parser
+    return parser, run
+
+
+def run_options() -> dict[str, Option]:
+    """The options of ``artery-dae run`` that a config file may set (all but --config)."""
+    return options_from_parser(_parsers()[1])
 
 
 def _modes(args: argparse.Namespace) -> int:
@@ -161,7 +190,6 @@ def _stdout_to_stderr() -> Iterator[None]:
 
 
 def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dict[str, str]:
-    out.mkdir(parents=True, exist_ok=True)
     files = {"solution": str(out / f"{stem}.npz")}
     sol.save(files["solution"])
     if with_plots and sol.t.size > 1:
@@ -172,30 +200,108 @@ def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dic
     return files
 
 
-def _run(args: argparse.Namespace) -> int:
+def _case(args: argparse.Namespace):
+    """Physics, grid, scenario and options of the run, all checked before anything runs.
+
+    Raises ValueError for any bad value or inconsistent combination (output
+    times, dt against t_end and max_steps, the size of the outputs).
+    """
     physics = PhysicalParameters(
         c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
     )
     grid = GridParameters(n=args.n)
     scenario = Scenario(kind=args.scenario, eps=args.eps, St=args.st, end=args.end, dp=args.dp)
+    scenario.pressures(physics)  # eps < p_ref
+    limits = {"max_steps": args.max_steps, "max_wall_s": args.max_wall_s}
     if args.method == "ida":
-        options = IDAOptions(rtol=args.rtol, atol=args.atol, max_steps=args.max_steps)
+        options = IDAOptions(rtol=args.rtol, atol=args.atol, **limits)
     else:
-        options = TrapezoidOptions(dt=args.dt, max_steps=args.max_steps)
+        options = TrapezoidOptions(dt=args.dt, **limits)
+    t_out = output_times(T0, args.t_end, dt_out=min(args.dt_out, args.t_end))
+    if args.method == "trapezoid":
+        step_count(float(t_out[-1]) - T0, options)
+    check_output_size(t_out.size, 4 * grid.n - 2)
+    return physics, grid, scenario, options
+
+
+def _output_folder(path: str) -> Path:
+    """The output folder, created; ValueError if it cannot be (a file, no permission)."""
+    out = Path(path)
+    try:
+        if out.exists() and not out.is_dir():
+            raise ValueError("it is a file")
+        out.mkdir(parents=True, exist_ok=True)
+        if not os.access(out, os.W_OK | os.X_OK):
+            raise ValueError("it is not writable")
+    except (OSError, ValueError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ValueError(
+            f"out = {path!r} cannot be used as the output folder ({why}); admissible: a "
+            "writable folder, or a path where one can be created"
+        ) from None
+    return out
+
+
+def _config(args: argparse.Namespace) -> dict[str, Any]:
+    """The resolved run options (file and flags merged), by option name."""
+    return {k: v for k, v in vars(args).items() if k in run_options()}
+
+
+class _Record:
+    """What run.json and config.toml say about a run: options, versions, timings, outcome."""
+
+    def __init__(self, args: argparse.Namespace, argv: Sequence[str], out: Path) -> None:
+        self.start = time.perf_counter()
+        self.started = datetime.now(UTC).isoformat(timespec="seconds")
+        self.doc: dict[str, Any] = {
+            "command": [PROG, *argv], "cwd": os.getcwd(), "config_file": args.config,
+            "config": _config(args),
+            "versions": versions(), "started": self.started, "timings": {},
+        }
+        self.out = out
+        self._lap = self.start
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.doc["timings"][name] = now - self._lap
+        self._lap = now
+
+    def write(self, status: str, exit_code: int, files: dict[str, str] | None = None) -> None:
+        self.doc["timings"]["total_s"] = time.perf_counter() - self.start
+        self.doc.update(status=status, exit_code=exit_code, files=files or {},
+                        finished=datetime.now(UTC).isoformat(timespec="seconds"))
+        (self.out / "run.json").write_text(json.dumps(self.doc, indent=2) + "\n")
+        header = (f"artery-dae run configuration, written by artery_dae {package_version()} "
+                  f"on {self.started}.\nRerun: {PROG} run --config {self.out / 'config.toml'}")
+        (self.out / "config.toml").write_text(dump_toml(self.doc["config"], header))
+
+
+def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    physics, grid, scenario, options = _case(args)
+    out = _output_folder(args.out)
+    record = _Record(args, argv, out)
     solve = METHODS[args.method][1]
-    out = Path(args.out)
     progress = _Progress()
     failure: SolverFailure | None = None
     with _stdout_to_stderr():
-        problem = build_problem(physics, grid, scenario)
+        try:
+            problem = build_problem(physics, grid, scenario)
+        except (InitialStateError, KeyboardInterrupt) as exc:
+            record.lap("build_s")
+            stopped = isinstance(exc, KeyboardInterrupt)
+            record.write("interrupted" if stopped else "no initial state", 130 if stopped else 1)
+            raise
+        record.lap("build_s")
         try:
             sol = solve(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
                         progress=progress)
-        except SolverFailure as exc:
+        except SolverFailure as exc:  # RunInterrupted included
             failure = exc
             sol = exc.partial
         finally:
             progress.close()
+            record.lap("solve_s")
+    interrupted = isinstance(failure, RunInterrupted)
     files = _write_outputs(sol, out, "partial_solution" if failure else "solution",
                            not args.no_plots)
     summary = analysis.summary(sol) if sol.t.size else {"success": False,
@@ -203,13 +309,16 @@ def _run(args: argparse.Namespace) -> int:
     if failure:
         summary.update(success=False, message=failure.reason, t_reached=failure.t_reached,
                        steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
+    files.update(summary=str(out / "summary.json"), run=str(out / "run.json"),
+                 config=str(out / "config.toml"))
     summary["files"] = files
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    record.lap("write_s")
+    code = 130 if interrupted else 1 if failure else 0
+    record.write("interrupted" if interrupted else "failed" if failure else "ok", code, files)
     if args.json:
         print(json.dumps(summary))
-    elif failure:
-        pass
-    else:
+    elif not failure:
         print(
             f"{_METHOD_NAMES[args.method]} reached t = {summary['t_end']:g} in "
             f"{summary['steps']} steps "
@@ -221,11 +330,13 @@ def _run(args: argparse.Namespace) -> int:
             + _oscillation_line(summary) +
             f"Wrote {', '.join(files.values())}"
         )
-    if failure:
+    if interrupted:
+        print(f"{PROG}: interrupted at t = {failure.t_reached:.6g} of {args.t_end:g}; "
+              f"partial solution saved to {files['solution']}", file=sys.stderr)
+    elif failure:
         print(f"{PROG}: solver failed at t = {failure.t_reached:.6g}: {failure.reason}; "
               f"partial solution saved to {files['solution']}", file=sys.stderr)
-        return 1
-    return 0
+    return code
 
 
 def _oscillation_line(summary: dict) -> str:
@@ -238,25 +349,40 @@ def _oscillation_line(summary: dict) -> str:
     return f"({summary.get('oscillation_note', 'no oscillation measure')})\n"
 
 
+def _parse(argv: Sequence[str]) -> argparse.Namespace:
+    """Parse; for ``run --config FILE`` the file's options become the defaults and the
+    command line is parsed again, so that every flag given wins, even one equal to the
+    built-in default."""
+    parser, run = _parsers()
+    args = parser.parse_args(argv)
+    if args.command == "run" and args.config is not None:
+        run.set_defaults(**load_config(args.config, options_from_parser(run)))
+        args = parser.parse_args(argv)
+    return args
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``artery-dae`` console script."""
+    """Entry point of the ``artery-dae`` console script; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = _parser().parse_args(argv)
+        args = _parse(argv)
         if args.command == "run":
-            return _run(args)
+            return _run(args, argv)
         if args.command == "modes":
             return _modes(args)
-    except _UsageError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:
+    except (_UsageError, ValueError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
     except InitialStateError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 1
+    except MemoryError:
+        print(f"{PROG}: error: out of memory (try a smaller n or fewer output times)",
+              file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
+        print(f"{PROG}: interrupted before the time stepping; nothing to save",
+              file=sys.stderr)
         return 130
     return 2
 

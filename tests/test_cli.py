@@ -1,9 +1,11 @@
 import json
+import signal
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from test_config import BAD_FILES
 
 from artery_dae import Solution
 from artery_dae.cli import main
@@ -39,6 +41,41 @@ BAD_INPUTS = [
     ["modes", "--c", "1"],
     ["modes", "--k", "1"],
     ["modes", "--n", "9"],
+    # non-finite and out-of-range values
+    ["run", "--c", "inf"],
+    ["run", "--c", "4.99"],
+    ["run", "--c", "0", "--allow-inadmissible-c"],
+    ["run", "--gamma", "nan"],
+    ["run", "--n", "1e3"],
+    ["run", "--n", "2000000"],
+    ["run", "--t-end", "-1"],
+    ["run", "--t-end", "nan"],
+    ["run", "--dt-out", "nan"],
+    ["run", "--dt-out", "-0.01"],
+    ["run", "--rtol", "1e-20"],
+    ["run", "--atol", "0"],
+    ["run", "--atol", "inf"],
+    ["run", "--max-steps", "-5"],
+    ["run", "--max-steps", "1.5"],
+    ["run", "--max-wall-s", "0"],
+    ["run", "--max-wall-s", "nan"],
+    ["run", "--scenario", "forced", "--eps", "0"],
+    ["run", "--scenario", "forced", "--eps", "-1"],
+    ["run", "--scenario", "forced", "--st", "-1"],
+    ["run", "--scenario", "forced", "--st", "inf"],
+    ["run", "--dp", "nan"],
+    # inconsistent options
+    ["run", "--dt-out", "1e-9"],  # 10^10 output times
+    ["run", "--n", "100000", "--dt-out", "0.001"],  # 10001 x 399998 output values
+    ["run", "--method", "trapezoid", "--dt", "1e-12"],  # 10^13 steps > max_steps
+    # malformed command lines
+    ["run", "extra"],
+    ["run", "--c"],
+    ["run", "--method"],
+    ["--bogus"],
+    ["modes", "--k", "500"],
+    ["modes", "--gamma", "-1"],
+    ["modes", "--c", "inf"],
 ]
 
 
@@ -52,6 +89,88 @@ def test_bad_input_is_one_line_and_exit_2(argv, capsys, tmp_path):
     assert len(lines) == 1 and lines[0].startswith("artery-dae: error: ")
     assert "Traceback" not in err
     assert not any(tmp_path.iterdir())  # nothing written for a refused run
+
+
+def _one_error_line(code, capsys) -> str:
+    out, err = capsys.readouterr()
+    assert code == 2, err
+    assert out == "" and "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("artery-dae: error: "), err
+    return lines[0]
+
+
+@pytest.mark.parametrize(("text", "words"), BAD_FILES + [
+    ("c = 1.0", "c = 1.0 is below the paper's admissible range"),
+    ("n = 7", "n = 7 is odd"),
+    ('method = "trapezoid"\ndt = 5.0\nt_end = 1.0', "dt = 5.0 is out of range"),
+])
+def test_bad_config_file_is_one_line_and_exit_2(tmp_path, capsys, text, words):
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    out = tmp_path / "o"
+    line = _one_error_line(main(["run", "--config", str(path), "--out", str(out)]), capsys)
+    assert words in line
+    assert not out.exists()
+
+
+def test_config_file_that_cannot_be_read(tmp_path, capsys):
+    for path, words in [(tmp_path / "missing.toml", "No such file"), (tmp_path, "directory")]:
+        line = _one_error_line(main(["run", "--config", str(path), "--out", str(tmp_path)]),
+                               capsys)
+        assert f"config file {path}: cannot be read" in line and words in line
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes(b"c = 50 # \xe9\n")
+    line = _one_error_line(main(["run", "--config", str(bad)]), capsys)
+    assert "is not UTF-8 text" in line
+
+
+def test_output_folder_that_cannot_be_used(tmp_path, capsys):
+    a_file = tmp_path / "taken"
+    a_file.write_text("x")
+    for out in (a_file, a_file / "sub"):
+        line = _one_error_line(main(["run", "--n", "8", "--out", str(out)]), capsys)
+        assert line.startswith(f"artery-dae: error: out = {str(out)!r} cannot be used")
+    assert a_file.read_text() == "x"
+
+
+def test_no_initial_state_is_exit_1_with_the_run_record(tmp_path, capsys):
+    out = tmp_path / "o"
+    code = main(["run", "--n", "8", "--t-end", "0.05", "--dp", "1e6", "--out", str(out)])
+    _, err = capsys.readouterr()
+    assert code == 1 and "Traceback" not in err
+    assert err.startswith("artery-dae: error: steady state not found")
+    record = json.loads((out / "run.json").read_text())
+    assert record["status"] == "no initial state" and record["exit_code"] == 1
+    assert "build_s" in record["timings"] and (out / "config.toml").exists()
+
+
+def test_sigint_during_a_run_saves_a_loadable_partial_solution(tmp_path):
+    out = tmp_path / "o"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "artery_dae", "run", "--n", "40", "--t-end", "1000",
+         "--out", str(out), "--no-plots"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    # The first progress line comes 2 s into the run, during the time stepping.
+    progress = proc.stderr.readline()
+    assert progress.startswith("t = ") and "steps" in progress, progress
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and stdout == ""
+    partial = out / "partial_solution.npz"
+    assert stderr.strip().splitlines()[-1].endswith(f"partial solution saved to {partial}")
+    assert "interrupted at t = " in stderr
+    sol = Solution.load(partial)
+    assert not sol.success and sol.message.startswith("interrupted")
+    assert 0.0 < sol.t[-1] < 1000.0 and sol.t.size > 10
+    for name in ("u", "R", "S", "p"):
+        assert np.all(np.isfinite(sol[name]))
+    record = json.loads((out / "run.json").read_text())
+    assert record["status"] == "interrupted" and record["exit_code"] == 130
+    assert json.loads((out / "summary.json").read_text())["t_reached"] >= sol.t[-1]
+    assert not (out / "solution.npz").exists()
 
 
 def test_bad_input_through_the_console(tmp_path):

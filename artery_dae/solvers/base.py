@@ -91,13 +91,18 @@ def output_buffer(n_times: int, size: int) -> np.ndarray:
     ValueError
         More than :data:`MAX_OUTPUT_VALUES` values.
     """
+    check_output_size(n_times, size)
+    return np.empty((n_times, size))
+
+
+def check_output_size(n_times: int, size: int) -> None:
+    """Refuse outputs of more than :data:`MAX_OUTPUT_VALUES` values (n_times x size)."""
     if n_times * size > MAX_OUTPUT_VALUES:
         raise ValueError(
             f"outputs = {n_times} times x {size} unknowns ({n_times * size * 8 / 2**30:.3g} "
             f"GiB) is too large; admissible: at most {MAX_OUTPUT_VALUES} values "
             "(a larger dt_out, fewer t_eval times or a smaller n)"
         )
-    return np.empty((n_times, size))
 
 
 def check_run_arguments(problem, options, options_type: type, progress) -> None:

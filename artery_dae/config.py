@@ -1,0 +1,271 @@
+"""Run configuration files (TOML) and the provenance written next to every run.
+
+``artery-dae run --config case.toml`` reads the options of ``artery-dae run``
+from a flat TOML file, one ``key = value`` per option, named as the flag
+without its dashes, with underscores (``t_end = 5.0``, ``max_steps = 100000``;
+``t-end`` is accepted too). Options given on the command line override the
+file. Example::
+
+    # case.toml
+    c = 20.0
+    gamma = 8.0
+    n = 100
+    t_end = 5.0
+    method = "trapezoid"
+    dt = 1e-3
+    no_plots = true
+
+The accepted keys, their types and their choices are those of the run
+parser (:func:`options_from_parser`), so a new flag is a new key. Every run
+folder gets ``config.toml`` (the resolved options, :func:`dump_toml`, which
+reruns the case) and ``run.json`` (with :func:`versions` and the timings).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import re
+import sys
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+#: The distributions whose versions every run records.
+DEPENDENCIES = ("artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib")
+#: Parser destinations that are not run options (never read from a file).
+NOT_OPTIONS = ("help", "config", "command")
+
+
+@dataclass(frozen=True)
+class Option:
+    """One option a configuration file may set.
+
+    Attributes
+    ----------
+    name : str
+        The key (the flag's destination: ``t_end`` for ``--t-end``).
+    kind : {bool, int, float, str}
+        Its type; an integer is accepted for a float, a bool for nothing else.
+    choices : tuple or None
+        The admissible values, if the flag has choices.
+    """
+
+    name: str
+    kind: type
+    choices: tuple | None = None
+
+    def describe(self) -> str:
+        """The admissible values in words."""
+        if self.choices is not None:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
+                str: "a string"}[self.kind]
+
+
+def options_from_parser(parser: argparse.ArgumentParser) -> dict[str, Option]:
+    """The options of an argparse parser, by destination.
+
+    ``store_true``/``store_false`` flags are bool; other flags take their
+    ``type`` (int, float, or str when none is given) and ``choices``.
+
+    Raises
+    ------
+    TypeError
+        A flag whose type is not one of bool, int, float, str (a programming
+        error: such a flag cannot be written in a config file).
+    """
+    options = {}
+    for action in parser._actions:  # argparse has no public list of its actions
+        if action.dest in NOT_OPTIONS or not action.option_strings:
+            continue
+        if isinstance(action, (argparse._StoreTrueAction, argparse._StoreFalseAction)):
+            kind = bool
+        else:
+            kind = action.type or str
+        if kind not in (bool, int, float, str):
+            raise TypeError(f"option --{action.dest} has type {kind!r}, not bool/int/float/str")
+        choices = tuple(action.choices) if action.choices is not None else None
+        options[action.dest] = Option(action.dest, kind, choices)
+    return options
+
+
+def load_config(
+    path: str | os.PathLike, options: Mapping[str, Option] | None = None
+) -> dict[str, Any]:
+    """Read a run configuration file.
+
+    Parameters
+    ----------
+    path : path
+        A TOML file of flat ``key = value`` lines.
+    options : mapping of str to Option, optional
+        The admissible keys; default: those of ``artery-dae run``.
+
+    Returns
+    -------
+    dict
+        Option destinations (``t_end``, ``max_steps``, ...) to values of the
+        option's type (integers given for floats become floats).
+
+    Raises
+    ------
+    ValueError
+        ``"config file X: ...; admissible: ..."``: a file that cannot be read,
+        is not UTF-8 or not TOML (with TOML's line and column), an unknown
+        key, a key given twice (``t-end`` and ``t_end``), a table or array, a
+        value of the wrong type, a non-finite number, a value not among the
+        option's choices.
+    """
+    if options is None:
+        from .cli import run_options  # the CLI defines the options; imported late (no cycle)
+
+        options = run_options()
+    where = f"config file {os.fspath(path)}"
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise ValueError(
+            f"{where}: cannot be read ({exc.strerror or exc}); admissible: a readable TOML file"
+        ) from None
+    try:
+        doc = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"{where}: byte {exc.start} is not UTF-8 text; admissible: a UTF-8 TOML file"
+        ) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(
+            f"{where}: not valid TOML: {exc}; admissible: TOML lines key = value"
+        ) from None
+    result: dict[str, Any] = {}
+    for key, value in doc.items():
+        name = key.replace("-", "_")
+        if name not in options:
+            raise ValueError(
+                f"{where}: {key} = {_show(value)} is not a run option; admissible: "
+                f"{', '.join(sorted(options))}"
+            )
+        if name in result:
+            raise ValueError(
+                f"{where}: {key} = {_show(value)} sets {name} a second time; admissible: "
+                "each option once"
+            )
+        result[name] = _value(where, key, value, options[name])
+    return result
+
+
+def _show(value: Any) -> str:
+    return f"{value!r:.80}"
+
+
+def _value(where: str, key: str, value: Any, option: Option) -> Any:
+    """``value`` as the option's type, or a ValueError naming key, value and admissible."""
+    kind = option.kind
+    if isinstance(value, bool):
+        ok = kind is bool
+    elif kind is float:
+        ok = isinstance(value, (int, float))
+    else:
+        ok = isinstance(value, kind)
+    if not ok:
+        raise ValueError(
+            f"{where}: {key} = {_show(value)} is a {_toml_type(value)}; admissible: "
+            f"{option.describe()}"
+        )
+    if kind is float:
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"{where}: {key} = {value!r} is not finite; admissible: "
+                             f"{option.describe()}")
+    if option.choices is not None and value not in option.choices:
+        raise ValueError(
+            f"{where}: {key} = {_show(value)} is not known; admissible: {option.describe()}"
+        )
+    return value
+
+
+def _toml_type(value: Any) -> str:
+    if isinstance(value, bool):
+        return "bool"
+    for kind, name in ((int, "integer"), (float, "float"), (str, "string"), (dict, "table"),
+                       (list, "array")):
+        if isinstance(value, kind):
+            return name
+    return "date or time"
+
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def dump_toml(config: Mapping[str, Any], header: str = "") -> str:
+    """Flat scalars as TOML text that :mod:`tomllib` reads back to the same values.
+
+    ``None`` values are left out (TOML has no null: the option keeps its
+    default). ``header`` becomes comment lines at the top.
+
+    Raises
+    ------
+    ValueError
+        A value that is not a bool, int, float, str or None.
+    """
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    for key, value in config.items():
+        if value is None:
+            continue
+        lines.append(f"{_toml_key(str(key))} = {_toml_value(key, value)}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.match(key) else _toml_string(key)
+
+
+def _toml_value(key: str, value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return _toml_string(value)
+    raise ValueError(
+        f"{key} = {value!r:.80} cannot be written to TOML; admissible: bool, int, float, str "
+        "or None"
+    )
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: quote, backslash and control characters escaped."""
+    out = []
+    for ch in text:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def versions() -> dict[str, str]:
+    """Python, the package and its dependencies, and the platform, for run.json."""
+    found = {"python": platform.python_version()}
+    for name in DEPENDENCIES:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            found[name] = "not installed"
+    found["platform"] = platform.platform()
+    found["executable"] = sys.executable
+    return found

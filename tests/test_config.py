@@ -1,0 +1,256 @@
+"""Run configuration files: loading, type checks, fuzzing, TOML writing, provenance."""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import math
+import tomllib
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from artery_dae.cli import _parsers, main, run_options
+from artery_dae.config import Option, dump_toml, load_config, options_from_parser, versions
+
+OPTIONS = run_options()
+#: Bad configuration files: (TOML text, words the message must contain).
+BAD_FILES = [
+    ('c = "fifty"', 'c = \'fifty\' is a string; admissible: a finite number'),
+    ("n = 200.0", "n = 200.0 is a float; admissible: an integer"),
+    ("gamma = true", "gamma = True is a bool; admissible: a finite number"),
+    ("no_plots = 1", "no_plots = 1 is a integer; admissible: true or false"),
+    ('json = "yes"', "json = 'yes' is a string; admissible: true or false"),
+    ("c = [50, 100]", "c = [50, 100] is a array"),
+    ("c = {value = 50}", "is a table"),
+    ("t_end = 1979-05-27", "is a date or time"),
+    ('method = "rk4"', "method = 'rk4' is not known; admissible: one of 'ida', 'trapezoid'"),
+    ('scenario = "pulse"', "admissible: one of 'relaxation', 'forced'"),
+    ('end = "middle"', "end = 'middle' is not known"),
+    ("c = nan", "c = nan is not finite"),
+    ("t_end = inf", "t_end = inf is not finite"),
+    ("t_end = 1.0\nt-end = 2.0", "t-end = 2.0 sets t_end a second time"),
+    ("layer = 3", "layer = 3 is not a run option; admissible: allow_inadmissible_c, atol, c"),
+    ('config = "other.toml"', "config = 'other.toml' is not a run option"),
+    ("out = 3", "out = 3 is a integer; admissible: a string"),
+    ("[run]\nc = 50", "run = {'c': 50} is not a run option"),
+    ('c = "50', "not valid TOML: "),
+    ("c = \nn = 8\n", "not valid TOML: Invalid value (at line 1, column 5)"),
+    ("c = 50\nc = 60\n", "not valid TOML: Cannot overwrite a value (at line 2, column 7)"),
+    ("= 50", "not valid TOML"),
+]
+
+
+def write(tmp_path, text: str | bytes, name: str = "case.toml"):
+    path = tmp_path / name
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return path
+
+
+def test_the_keys_are_the_run_flags():
+    flags = {a.dest for a in _parsers()[1]._actions if a.option_strings} - {"help", "config"}
+    assert set(OPTIONS) == flags
+    assert OPTIONS["n"] == Option("n", int) and OPTIONS["c"].kind is float
+    assert OPTIONS["method"].choices == ("ida", "trapezoid") and OPTIONS["json"].kind is bool
+    assert OPTIONS["out"].kind is str and OPTIONS["max_wall_s"].kind is float
+
+
+def test_a_new_flag_becomes_a_config_key(tmp_path):
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--layout", choices=("staggered", "paper"), default="staggered")
+    parser.add_argument("--n", type=int)
+    options = options_from_parser(parser)
+    assert load_config(write(tmp_path, 'layout = "paper"\nn = 8'), options) == {
+        "layout": "paper", "n": 8}
+    with pytest.raises(ValueError, match="layout = 'grid' is not known"):
+        load_config(write(tmp_path, 'layout = "grid"'), options)
+    parser.add_argument("--f", type=complex)
+    with pytest.raises(TypeError, match="--f"):
+        options_from_parser(parser)
+
+
+def test_load_a_good_file(tmp_path):
+    text = ('c = 20\ngamma = 8.5\nn = 16\nt-end = 0.5\nmethod = "trapezoid"\nno_plots = true\n'
+            'max_wall_s = 30\nout = "runs/a"\n')
+    config = load_config(write(tmp_path, text))
+    assert config == {"c": 20.0, "gamma": 8.5, "n": 16, "t_end": 0.5, "method": "trapezoid",
+                      "no_plots": True, "max_wall_s": 30.0, "out": "runs/a"}
+    assert type(config["c"]) is float and type(config["n"]) is int
+    assert load_config(write(tmp_path, "# nothing\n")) == {}
+
+
+@pytest.mark.parametrize(("text", "words"), BAD_FILES)
+def test_bad_files_are_value_errors_naming_the_file(tmp_path, text, words):
+    path = write(tmp_path, text)
+    with pytest.raises(ValueError) as info:
+        load_config(path)
+    message = str(info.value)
+    assert message.startswith(f"config file {path}: ") and "admissible" in message, message
+    assert words in message, message
+    assert "\n" not in message
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(ValueError, match="cannot be read .No such file"):
+        load_config(tmp_path / "missing.toml")
+    with pytest.raises(ValueError, match="cannot be read .Is a directory"):
+        load_config(tmp_path)
+    with pytest.raises(ValueError, match="byte 4 is not UTF-8 text"):
+        load_config(write(tmp_path, b"c = \xff\xfe"))
+
+
+# --- fuzzing ---------------------------------------------------------------------------
+
+#: Every example overwrites the same file in tmp_path: sharing the fixture is fine.
+TMP_PATH_OK = HealthCheck.function_scoped_fixture
+_KEYS = st.sampled_from([*OPTIONS, "t-end", "max-steps", "bogus", "C", "n n", ""])
+
+
+def _toml_literal(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float, dt.date, dt.time)):
+        text = repr(value) if isinstance(value, float) else str(value)
+        return {"nan": "nan", "inf": "inf", "-inf": "-inf"}.get(text, text).replace(" ", "T")
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_literal(v) for v in value) + "]"
+    return "{" + ", ".join(f"{json.dumps(k)} = {_toml_literal(v)}" for k, v in value.items()) + "}"
+
+
+_SCALARS = (st.booleans() | st.integers(-2**63, 2**63 - 1) | st.floats() | st.text(max_size=8)
+            | st.sampled_from(["ida", "trapezoid", "forced", "relaxation", "left", "right"])
+            | st.dates() | st.times())
+_VALUES = _SCALARS | st.lists(_SCALARS, max_size=3) | st.dictionaries(
+    st.text(min_size=1, max_size=3), _SCALARS, max_size=2)
+
+
+def _check_result(config: dict) -> None:
+    for key, value in config.items():
+        option = OPTIONS[key]
+        assert type(value) is option.kind, (key, value)
+        assert option.choices is None or value in option.choices
+        if option.kind is float:
+            assert math.isfinite(value)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[TMP_PATH_OK])
+@given(entries=st.lists(st.tuples(_KEYS, _VALUES), max_size=5))
+def test_fuzz_typed_values(tmp_path, entries):
+    text = "\n".join(f"{json.dumps(k)} = {_toml_literal(v)}" for k, v in entries)
+    path = write(tmp_path, text, "fuzz.toml")
+    try:
+        config = load_config(path)
+    except ValueError as exc:
+        assert str(exc).startswith(f"config file {path}: ") and "admissible" in str(exc)
+        return
+    _check_result(config)
+    assert len(config) == len({k.replace("-", "_") for k, _ in entries})
+
+
+_FRAGMENTS = st.sampled_from(['c = ', '50', '"', "'", '[', ']', '{', '}', '=', '\n', '#', 'n',
+                              ' ', '.', 'e', '-', '_', 'true', 'inf', 'nan', '1979-05-27',
+                              '[run]', '\\', '"""', 'method', 'ida', ',', 'x'])
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[TMP_PATH_OK])
+@given(text=st.lists(_FRAGMENTS, max_size=12).map("".join) | st.text(max_size=40)
+       | st.binary(max_size=30))
+def test_fuzz_malformed_text(tmp_path, text):
+    path = write(tmp_path, text, "fuzz.toml")
+    try:
+        config = load_config(path)
+    except ValueError as exc:
+        assert str(exc).startswith(f"config file {path}: ") and "admissible" in str(exc)
+        return
+    _check_result(config)
+
+
+_WRITABLE = st.dictionaries(
+    st.text(min_size=1, max_size=6),
+    st.none() | st.booleans() | st.integers(-2**63, 2**63 - 1) | st.floats() | st.text(),
+    max_size=6,
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(config=_WRITABLE)
+def test_dump_toml_reads_back(config):
+    back = tomllib.loads(dump_toml(config, header="a header\nsecond line"))
+    expected = {k: v for k, v in config.items() if v is not None}
+    assert back.keys() == expected.keys()
+    for key, value in expected.items():
+        if isinstance(value, float) and math.isnan(value):
+            assert math.isnan(back[key])
+        else:
+            assert back[key] == value and type(back[key]) is type(value)
+
+
+def test_dump_toml_refuses_what_toml_cannot_hold():
+    with pytest.raises(ValueError, match=r"^x = \[1\] cannot be written to TOML"):
+        dump_toml({"x": [1]})
+
+
+def test_versions_name_the_dependencies():
+    found = versions()
+    for name in ("python", "artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib",
+                 "platform"):
+        assert found[name] and found[name] != "not installed", name
+
+
+# --- the CLI with a config file ---------------------------------------------------------
+
+QUICK = ["--n", "8", "--t-end", "0.1", "--no-plots"]
+
+
+def _run_json(out) -> dict:
+    return json.loads((out / "run.json").read_text())
+
+
+def test_flags_override_the_file_even_when_equal_to_the_default(tmp_path, capsys):
+    path = write(tmp_path, 'gamma = 8.0\nc = 20\nmethod = "trapezoid"\ndt = 0.01\nn = 8\n'
+                 "t_end = 0.1\nno_plots = true")
+    out = tmp_path / "o"
+    assert main(["run", "--config", str(path), "--gamma", "2", "--out", str(out)]) == 0
+    config = _run_json(out)["config"]
+    assert config["gamma"] == 2.0  # the flag, although 2 is also the built-in default
+    assert config["c"] == 20.0 and config["method"] == "trapezoid" and config["dt"] == 0.01
+    assert _run_json(out)["config_file"] == str(path)
+    assert "The trapezoidal rule reached t = 0.1 in 10 steps" in capsys.readouterr().out
+
+
+def test_run_folder_records_config_versions_and_timings(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["run", *QUICK, "--c", "30", "--out", str(out)]) == 0
+    record = _run_json(out)
+    assert record["status"] == "ok" and record["exit_code"] == 0
+    assert record["command"] == ["artery-dae", "run", *QUICK, "--c", "30", "--out", str(out)]
+    assert set(record["config"]) == set(OPTIONS) and record["config"]["c"] == 30.0
+    assert record["versions"]["scikit-sundae"] == versions()["scikit-sundae"]
+    timings = record["timings"]
+    assert set(timings) == {"build_s", "solve_s", "write_s", "total_s"}
+    assert all(v >= 0 for v in timings.values())
+    assert timings["total_s"] >= timings["build_s"] + timings["solve_s"] + timings["write_s"]
+    assert tomllib.loads((out / "config.toml").read_text()) == {
+        k: v for k, v in record["config"].items() if v is not None}
+    assert set(json.loads((out / "summary.json").read_text())["files"]) == {
+        "solution", "summary", "run", "config"}
+
+
+def test_rerunning_from_the_written_config_gives_the_same_summary(tmp_path, capsys):
+    first, second = tmp_path / "first", tmp_path / "second"
+    argv = ["run", "--n", "12", "--t-end", "0.2", "--c", "75", "--gamma", "4",
+            "--scenario", "forced", "--st", "2.5", "--eps", "0.5", "--rtol", "1e-7",
+            "--no-plots", "--out", str(first)]
+    assert main(argv) == 0
+    assert main(["run", "--config", str(first / "config.toml"), "--out", str(second)]) == 0
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (first, second))
+    volatile = ("cpu_s", "wall_s", "files")
+    assert {k: v for k, v in a.items() if k not in volatile} == {
+        k: v for k, v in b.items() if k not in volatile}
+    assert a["steps"] > 0 and a["scenario"] == "forced"
+    ca, cb = _run_json(first)["config"], _run_json(second)["config"]
+    assert {**ca, "out": None} == {**cb, "out": None}
