@@ -50,7 +50,8 @@ class _UsageError(Exception):
 def _add_case_arguments(parser: argparse.ArgumentParser) -> None:
     """The wall and grid options that every subcommand shares."""
     parser.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
-    parser.add_argument("--gamma", type=float, default=2.0, help="wall viscosity gamma (>= 0)")
+    parser.add_argument("--gamma", type=float, default=2.0,
+                        help="wall viscosity gamma (0, or >= 1e-12)")
     parser.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
     parser.add_argument("--allow-inadmissible-c", action="store_true",
                         help="accept 0 < c < 5 (outside the paper's admissible range)")

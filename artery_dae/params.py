@@ -16,6 +16,10 @@ from typing import Any
 C_ADMISSIBLE_MIN = 5.0
 #: Largest number of cells: beyond it memory, not the model, is the limit.
 N_MAX = 1_000_000
+#: Smallest positive wall viscosity. The rate equation of S scales as 1 / gamma: below
+#: this the consistent start is singular in floating point and IDA fails on its inputs
+#: (found by the property tests at gamma ~ 1e-174 and below); gamma = 0 is the elastic wall.
+GAMMA_MIN_POSITIVE = 1e-12
 
 
 def shown(value: Any) -> str:
@@ -104,6 +108,15 @@ def check_instance(name: str, value: Any, cls: type, default_ok: bool = True) ->
     )
 
 
+def _check_gamma(value: Any) -> float:
+    admissible = f"0 or finite numbers in [{GAMMA_MIN_POSITIVE:g}, inf)"
+    gamma = check_finite("gamma", value, admissible)
+    if gamma < 0.0 or 0.0 < gamma < GAMMA_MIN_POSITIVE:
+        raise ValueError(f"gamma = {shown(value)} is out of range; admissible: {admissible} "
+                         "(use 0 for a purely elastic wall)")
+    return gamma
+
+
 @dataclass(frozen=True)
 class PhysicalParameters:
     """The physics of the tube, the wall and the fluid (nondimensional).
@@ -115,7 +128,8 @@ class PhysicalParameters:
         The paper studies 5 <= c <= 1000; c < 5 is refused unless
         ``allow_inadmissible_c`` is set.
     gamma : float
-        Wall viscosity coefficient of eq. (2.3), >= 0.
+        Wall viscosity coefficient of eq. (2.3): 0 (purely elastic wall, S
+        algebraic) or at least :data:`GAMMA_MIN_POSITIVE`.
     p_ref : float
         Reference transmural pressure at both ends, eq. (3.6). Paper: 10.
     c1, c3 : float
@@ -156,7 +170,7 @@ class PhysicalParameters:
             )
         values = {
             "c": c,
-            "gamma": check_range("gamma", self.gamma, 0.0),
+            "gamma": _check_gamma(self.gamma),
             "p_ref": check_range("p_ref", self.p_ref, 0.0, low_open=True),
             "c1": check_range("c1", self.c1, 0.0, low_open=True),
             "c3": check_range("c3", self.c3, 0.0),

@@ -100,7 +100,7 @@ class Case:
     c : float
         Wall material parameter of w = c (e^Q - 1); the paper: 5 <= c <= 1000.
     gamma : float
-        Wall viscosity coefficient, >= 0.
+        Wall viscosity coefficient: 0, or at least 1e-12.
     n : int
         Number of grid cells, even, >= 4.
     t_end : float

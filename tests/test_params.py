@@ -41,6 +41,8 @@ def test_parameters_are_immutable():
         ({"c": "fifty"}, "c"),
         ({"gamma": -0.1}, "gamma"),
         ({"gamma": math.nan}, "gamma"),
+        ({"gamma": 1e-300}, "gamma"),
+        ({"gamma": 5e-324}, "gamma"),
         ({"L": 0.0}, "L"),
         ({"L": -2.0}, "L"),
         ({"p_ref": 0.0}, "p_ref"),
