@@ -71,8 +71,8 @@ def simulate(
         options = options_type()
     elif not isinstance(options, options_type):
         raise ValueError(
-            f"options = {options!r:.120} do not belong to method {method!r}; "
-            f"admissible: an {options_type.__name__}"
+            f"options = {type(options).__name__}(...) do not belong to method {method!r}; "
+            f"admissible: options of type {options_type.__name__}"
         )
     t_out = output_times(T0, t_end, t_eval, dt_out)
     if method == "trapezoid":

@@ -15,6 +15,7 @@ import argparse
 import contextlib
 import json
 import os
+import re
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -37,10 +38,19 @@ _METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports usage errors as one line with exit status 2."""
+    """argparse that reports usage errors as one line with exit status 2, and that takes
+    ``-1e-8`` for a negative number, not for an option (argparse's own pattern has no
+    exponent, so ``--atol -1e-8`` was "expected one argument")."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # noqa: D401
         raise _UsageError(message)
+
+
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$")
 
 
 class _UsageError(Exception):
@@ -214,10 +224,10 @@ def _case(args: argparse.Namespace):
     scenario = Scenario(kind=args.scenario, eps=args.eps, St=args.st, end=args.end, dp=args.dp)
     scenario.pressures(physics)  # eps < p_ref
     limits = {"max_steps": args.max_steps, "max_wall_s": args.max_wall_s}
-    if args.method == "ida":
-        options = IDAOptions(rtol=args.rtol, atol=args.atol, **limits)
-    else:
-        options = TrapezoidOptions(dt=args.dt, **limits)
+    # Both are built, so that a bad value is refused whichever method runs.
+    ida = IDAOptions(rtol=args.rtol, atol=args.atol, **limits)
+    trapezoid = TrapezoidOptions(dt=args.dt, **limits)
+    options = ida if args.method == "ida" else trapezoid
     t_out = output_times(T0, args.t_end, dt_out=min(args.dt_out, args.t_end))
     if args.method == "trapezoid":
         step_count(float(t_out[-1]) - T0, options)

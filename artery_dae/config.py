@@ -24,6 +24,7 @@ reruns the case) and ``run.json`` (with :func:`versions` and the timings).
 from __future__ import annotations
 
 import argparse
+import datetime
 import math
 import os
 import platform
@@ -161,6 +162,9 @@ def load_config(
 
 
 def _show(value: Any) -> str:
+    """A value as in the file: dates and times as TOML writes them, the rest by repr."""
+    if isinstance(value, (datetime.date, datetime.time)):
+        return value.isoformat()
     return f"{value!r:.80}"
 
 
@@ -175,7 +179,7 @@ def _value(where: str, key: str, value: Any, option: Option) -> Any:
         ok = isinstance(value, kind)
     if not ok:
         raise ValueError(
-            f"{where}: {key} = {_show(value)} is a {_toml_type(value)}; admissible: "
+            f"{where}: {key} = {_show(value)} is {_toml_type(value)}; admissible: "
             f"{option.describe()}"
         )
     if kind is float:
@@ -191,13 +195,14 @@ def _value(where: str, key: str, value: Any, option: Option) -> Any:
 
 
 def _toml_type(value: Any) -> str:
+    """The TOML type of a value, with its article ("an integer")."""
     if isinstance(value, bool):
-        return "bool"
-    for kind, name in ((int, "integer"), (float, "float"), (str, "string"), (dict, "table"),
-                       (list, "array")):
+        return "a bool"
+    for kind, name in ((int, "an integer"), (float, "a float"), (str, "a string"),
+                       (dict, "a table"), (list, "an array")):
         if isinstance(value, kind):
             return name
-    return "date or time"
+    return "a date or time"
 
 
 _BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")

@@ -175,16 +175,20 @@ class Case:
         Raises
         ------
         ValueError
-            An unknown method or bad option values.
+            An unknown method or bad option values (those of the other method
+            too, as on the command line: a bad value is refused whichever
+            method runs).
         """
         if not isinstance(self.method, str) or self.method not in METHODS:
             raise ValueError(
                 f"method = {self.method!r} is not known; admissible: {', '.join(METHODS)}"
             )
-        options_type, _ = METHODS[self.method]
-        names = _OPTION_FIELDS[self.method] + _LIMIT_FIELDS
-        values = {name: getattr(self, name) for name in names}
-        return options_type(**{k: v for k, v in values.items() if v is not None})
+        built = {}
+        for method, (options_type, _) in METHODS.items():
+            names = _OPTION_FIELDS[method] + _LIMIT_FIELDS
+            values = {name: getattr(self, name) for name in names}
+            built[method] = options_type(**{k: v for k, v in values.items() if v is not None})
+        return built[self.method]
 
 
 def _fmt(value: Any) -> str:

@@ -173,6 +173,20 @@ def test_sigint_during_a_run_saves_a_loadable_partial_solution(tmp_path):
     assert not (out / "solution.npz").exists()
 
 
+@pytest.mark.parametrize(("flag", "value"), [("--atol", "-1e-8"), ("--dt", "-1e-3"),
+                                             ("--rtol", "-inf"), ("--dp", "-1e400")])
+def test_negative_numbers_with_exponents_are_values_not_options(tmp_path, capsys, flag, value):
+    line = _one_error_line(main(["run", flag, value, "--out", str(tmp_path)]), capsys)
+    assert line.startswith(f"artery-dae: error: {flag[2:]} = -"), line
+
+
+@pytest.mark.parametrize("argv", [["--method", "trapezoid", "--rtol", "nan"],
+                                  ["--method", "ida", "--dt", "-1"]])
+def test_options_of_the_other_method_are_checked_too(tmp_path, capsys, argv):
+    line = _one_error_line(main(["run", *argv, "--out", str(tmp_path)]), capsys)
+    assert argv[-2][2:] + " = " in line
+
+
 def test_bad_input_through_the_console(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "artery_dae", "run", "--c", "1"],
                           capture_output=True, text=True, cwd=tmp_path)

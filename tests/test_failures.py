@@ -153,7 +153,8 @@ def test_non_finite_trapezoid_output_is_reported(problem, monkeypatch):
     "kwargs, match",
     [
         ({"problem": "not a problem"}, "^problem = 'not a problem' is not a Problem"),
-        ({"options": "fast"}, "^options = 'fast' is not an"),
+        ({"options": "fast"}, "^options = 'fast' is not of type"),
+        ({"options": {"SOLVERS": 1}}, r"^options = \{'SOLVERS': 1\} is not of type"),
         ({"progress": 3}, "^progress = 3 is not callable"),
         ({"t_eval": "abc"}, "^t_eval = 'abc' is not an array of numbers"),
         ({"t_eval": [[0.0, 0.1]]}, r"^t_eval has shape \(1, 2\)"),

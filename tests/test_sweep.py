@@ -373,3 +373,11 @@ def test_sigint_during_a_sweep_on_the_default_pool_then_resume(tmp_path):
         result = run_sweep(cases, pool, runner=runner, checkpoint=log)
     assert sorted(k.c for k in runner.calls) == sorted({k.c for k in cases} - finished)
     assert len(result.ok) == 12
+
+
+def test_case_options_check_the_other_methods_values_too():
+    assert Case(method="trapezoid", dt=0.01).options().dt == 0.01
+    with pytest.raises(ValueError, match="^rtol = nan"):
+        Case(method="trapezoid", rtol=float("nan")).options()
+    with pytest.raises(ValueError, match="^dt = -1"):
+        Case(method="ida", dt=-1.0).options()

@@ -120,9 +120,11 @@ def check_run_arguments(problem, options, options_type: type, progress) -> None:
             "build_problem"
         )
     if not isinstance(options, options_type):
+        shown = f"{type(options).__name__}(...)" if hasattr(options, "__dataclass_fields__") \
+            else f"{options!r:.80}"
         raise ValueError(
-            f"options = {options!r:.120} is not an {options_type.__name__}; admissible: an "
-            f"{options_type.__name__} or None"
+            f"options = {shown} is not of type {options_type.__name__}; admissible: options "
+            f"of type {options_type.__name__}, or None"
         )
     if progress is not None and not callable(progress):
         raise ValueError(
