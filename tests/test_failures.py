@@ -197,3 +197,29 @@ def test_a_solution_from_a_partial_run_saves_and_loads(problem, monkeypatch, tmp
     back = Solution.load(tmp_path / "p.npz")
     assert not back.success and back.message.startswith("interrupted")
     np.testing.assert_array_equal(back.R, info.value.partial.R)
+
+
+def test_step_count():
+    from artery_dae.solvers.trapezoid import step_count
+
+    assert step_count(1.0, TrapezoidOptions(dt=0.3)) == 4  # equal steps of 0.25 <= dt
+    assert step_count(1.0, TrapezoidOptions(dt=0.25)) == 4
+    assert step_count(1.0, TrapezoidOptions(dt=1.0)) == 1
+    with pytest.raises(ValueError, match=r"^dt = 1.5 is out of range"):
+        step_count(1.0, TrapezoidOptions(dt=1.5))
+    with pytest.raises(ValueError, match="needs 1000 steps; admissible: at most max_steps = 999"):
+        step_count(1.0, TrapezoidOptions(dt=1e-3, max_steps=999))
+
+
+def test_messages_show_numpy_scalars_as_numbers():
+    from artery_dae.params import check_bool, check_instance, shown
+
+    assert shown(np.float64(0.1)) == "0.1" and shown(np.int64(7)) == "7"
+    assert shown(np.array([1.0])) == "array([1.])" and shown("a") == "'a'"
+    assert check_bool("flag", True) is True
+    with pytest.raises(ValueError, match=r"^flag = 1 is not a bool"):
+        check_bool("flag", 1)
+    assert check_instance("grid", None, GridParameters) is None
+    with pytest.raises(ValueError, match="^grid = None is not a GridParameters; admissible: a "
+                                         "GridParameters$"):
+        check_instance("grid", None, GridParameters, default_ok=False)

@@ -381,3 +381,11 @@ def test_case_options_check_the_other_methods_values_too():
         Case(method="trapezoid", rtol=float("nan")).options()
     with pytest.raises(ValueError, match="^dt = -1"):
         Case(method="ida", dt=-1.0).options()
+
+
+def test_case_key_is_the_same_for_a_case_and_its_record():
+    from artery_dae.sweep import case_key
+
+    case = Case(c=20.0, n=16)
+    assert case_key(case) == case_key(json.loads(json.dumps(case.to_dict())))
+    assert case_key(case) != case_key(Case(c=20.0, n=18))
