@@ -8,6 +8,7 @@ states them; ``R_u = 1`` and ``L_u = L`` (no pre-stretch) are our choice.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
@@ -15,6 +16,22 @@ from typing import Any
 C_ADMISSIBLE_MIN = 5.0
 #: Grid layouts, the default first (their models live in :mod:`artery_dae.layouts`).
 LAYOUT_NAMES = ("staggered", "paper")
+#: Largest number of cells: beyond it memory, not the model, is the limit.
+N_MAX = 1_000_000
+#: Smallest positive wall viscosity. The rate equation of S scales as 1 / gamma: below
+#: this the consistent start is singular in floating point and IDA fails on its inputs
+#: (found by the property tests at gamma ~ 1e-174 and below); gamma = 0 is the elastic wall.
+GAMMA_MIN_POSITIVE = 1e-12
+
+
+def shown(value: Any) -> str:
+    """``repr`` of a value for messages, numpy scalars shown as plain numbers (0.1, not
+    np.float64(0.1))."""
+    if type(value).__module__ == "numpy" and hasattr(value, "item") and not getattr(
+        value, "shape", ()
+    ):
+        value = value.item()
+    return repr(value)
 
 
 def check_finite(name: str, value: Any, admissible: str = "a finite real number") -> float:
@@ -23,10 +40,12 @@ def check_finite(name: str, value: Any, admissible: str = "a finite real number"
         raise ValueError(f"{name} = {value!r} is not a number; admissible: {admissible}")
     try:
         x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} = {value!r} is not a number; admissible: {admissible}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(
+            f"{name} = {shown(value):.80} is not a number; admissible: {admissible}"
+        ) from None
     if not math.isfinite(x):
-        raise ValueError(f"{name} = {value!r} is not finite; admissible: {admissible}")
+        raise ValueError(f"{name} = {shown(value)} is not finite; admissible: {admissible}")
     return x
 
 
@@ -53,21 +72,51 @@ def check_range(
     lo_ok = low is None or (x > low if low_open else x >= low)
     hi_ok = high is None or (x < high if high_open else x <= high)
     if not (lo_ok and hi_ok):
-        raise ValueError(f"{name} = {value!r} is out of range; admissible: {interval}")
+        raise ValueError(f"{name} = {shown(value)} is out of range; admissible: {interval}")
     return x
 
 
 def check_int(name: str, value: Any, low: int, high: int | None = None) -> int:
     """Validate an integer in ``[low, high]``."""
-    if isinstance(value, bool) or not isinstance(value, (int,)) and not (
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) and not (
         isinstance(value, float) and value.is_integer()
     ):
-        raise ValueError(f"{name} = {value!r} is not an integer; admissible: integers >= {low}")
+        raise ValueError(
+            f"{name} = {shown(value):.80} is not an integer; admissible: integers >= {low}"
+        )
     k = int(value)
     if k < low or (high is not None and k > high):
         top = "" if high is None else f" and <= {high}"
-        raise ValueError(f"{name} = {value!r} is out of range; admissible: integers >= {low}{top}")
+        raise ValueError(
+            f"{name} = {shown(value)} is out of range; admissible: integers >= {low}{top}"
+        )
     return k
+
+
+def check_bool(name: str, value: Any) -> bool:
+    """Validate a flag: only True or False (not 0, 1, or a string)."""
+    if not isinstance(value, bool):
+        raise ValueError(f"{name} = {value!r} is not a bool; admissible: True or False")
+    return value
+
+
+def check_instance(name: str, value: Any, cls: type, default_ok: bool = True) -> Any:
+    """Validate that ``value`` is a ``cls`` (or None when ``default_ok``)."""
+    if (value is None and default_ok) or isinstance(value, cls):
+        return value
+    none = " or None (the default)" if default_ok else ""
+    raise ValueError(
+        f"{name} = {value!r:.120} is not a {cls.__name__}; admissible: a {cls.__name__}{none}"
+    )
+
+
+def _check_gamma(value: Any) -> float:
+    admissible = f"0 or finite numbers in [{GAMMA_MIN_POSITIVE:g}, inf)"
+    gamma = check_finite("gamma", value, admissible)
+    if gamma < 0.0 or 0.0 < gamma < GAMMA_MIN_POSITIVE:
+        raise ValueError(f"gamma = {shown(value)} is out of range; admissible: {admissible} "
+                         "(use 0 for a purely elastic wall)")
+    return gamma
 
 
 @dataclass(frozen=True)
@@ -81,7 +130,8 @@ class PhysicalParameters:
         The paper studies 5 <= c <= 1000; c < 5 is refused unless
         ``allow_inadmissible_c`` is set.
     gamma : float
-        Wall viscosity coefficient of eq. (2.3), >= 0.
+        Wall viscosity coefficient of eq. (2.3): 0 (purely elastic wall, S
+        algebraic) or at least :data:`GAMMA_MIN_POSITIVE`.
     p_ref : float
         Reference transmural pressure at both ends, eq. (3.6). Paper: 10.
     c1, c3 : float
@@ -112,16 +162,17 @@ class PhysicalParameters:
     allow_inadmissible_c: bool = field(default=False, compare=False)
 
     def __post_init__(self) -> None:
+        check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
         c = check_range("c", self.c, 0.0, low_open=True)
         if c < C_ADMISSIBLE_MIN and not self.allow_inadmissible_c:
             raise ValueError(
-                f"c = {self.c!r} is below the paper's admissible range; admissible: "
+                f"c = {shown(self.c)} is below the paper's admissible range; admissible: "
                 f"[{C_ADMISSIBLE_MIN:g}, inf) (allow_inadmissible_c=True, or "
                 "--allow-inadmissible-c, accepts (0, 5))"
             )
         values = {
             "c": c,
-            "gamma": check_range("gamma", self.gamma, 0.0),
+            "gamma": _check_gamma(self.gamma),
             "p_ref": check_range("p_ref", self.p_ref, 0.0, low_open=True),
             "c1": check_range("c1", self.c1, 0.0, low_open=True),
             "c3": check_range("c3", self.c3, 0.0),
@@ -158,22 +209,24 @@ class GridParameters:
     ----------
     n : int
         Number of cells. Paper: dx = 1e-2 on L = 2, so n = 200. Must be even
-        (so that the mid-tube point x = L/2 is a node) and at least 4 (the
-        stencils reach two nodes inwards from each end).
+        (so that the mid-tube point x = L/2 is a node), at least 4 (the
+        stencils reach two nodes inwards from each end) and at most
+        :data:`N_MAX`.
     layout : {"staggered", "paper"}
         Where the unknowns live (``docs/layouts.md``). "staggered" (default):
-        the velocity at the midpoints and T2 at the nodes, with no undamped
-        grid-scale modes. "paper": the paper's layout, u at the nodes.
+        the velocity at the midpoints and the viscous part of T2 at the
+        nodes, with no undamped grid-scale modes. "paper": the paper's
+        layout, u at the nodes.
     """
 
     n: int = 200
     layout: str = "staggered"
 
     def __post_init__(self) -> None:
-        n = check_int("n", self.n, 4)
+        n = check_int("n", self.n, 4, N_MAX)
         if n % 2:
             raise ValueError(
-                f"n = {self.n!r} is odd; admissible: even integers >= 4 "
+                f"n = {shown(self.n)} is odd; admissible: even integers in [4, {N_MAX}] "
                 "(x = L/2 must be a grid node)"
             )
         object.__setattr__(self, "n", n)
