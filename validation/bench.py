@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -43,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import bench_ida  # noqa: E402
 from ode_form import OdeForm  # noqa: E402
+from work_precision import timed  # noqa: E402
 
 from artery_dae import (  # noqa: E402
     GridParameters,
@@ -57,17 +57,6 @@ from artery_dae import (  # noqa: E402
 OUT = Path(__file__).parent / "out"
 TARGET = 1e-6
 T_END = 10.0
-
-
-def cpu_median(run, repeats: int):
-    cpu, result = [], None
-    for k in range(repeats):
-        t0 = time.process_time()
-        result = run()
-        cpu.append(time.process_time() - t0)
-        if k == 0 and cpu[0] > 10.0:
-            break
-    return result, statistics.median(cpu)
 
 
 def at_target(points: list[tuple[float, float]], target: float = TARGET) -> tuple[float, str]:
@@ -105,7 +94,7 @@ def main() -> None:
     rows, curves, curves_l2 = [], {}, {}
 
     def point(method: str, setting: float, run) -> None:
-        (R, steps), cpu = cpu_median(run, args.repeats)
+        (R, steps), cpu, _ = timed(run, args.repeats)
         err = float(np.max(np.abs(R[-1] - ref[-1])))
         l2 = float(np.sqrt(np.mean((R - ref) ** 2)))
         rows.append({"method": method, "setting": setting, "cpu_s": cpu, "steps": steps,
