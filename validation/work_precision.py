@@ -4,7 +4,8 @@ Cases (``--cases``; the names say case, layout):
 
 - ``default-staggered``: the default relaxation run (c = 50, gamma = 2, n = 200,
   t in [0, 10]) in the default layout;
-- ``stiff-staggered``: the same with c = 1000 (stiffer wall, faster waves);
+- ``stiff-staggered``: c = 1000 (stiffer wall, faster waves: St* = 27), on
+  t in [0, 1];
 - ``default-paper``, ``stiff-paper``: the same two in the paper's layout, on
   t in [0, 1] (the paper's layout needs ~17 000 IDA steps per unit time at
   n = 200, so its reference at rtol 1e-11 on [0, 10] would take hours).
@@ -12,7 +13,8 @@ Cases (``--cases``; the names say case, layout):
 Methods:
 
 - IDA (this project: analytic banded Jacobian) at rtol = 1e-3 ... 1e-10
-  (atol = rtol / 100), with max_order 5 and with max_order 2;
+  (atol = rtol / 100; down to 10 times the reference's rtol), with
+  max_order 5 and with max_order 2;
 - the trapezoidal rule at dt = 8e-3 ... 1.25e-4 (halving);
 - scipy.integrate.solve_ivp, BDF and Radau, on the same semi-discrete model
   written as an ODE (``ode_form.py``) with its exact dense Jacobian (the ODE
@@ -20,7 +22,9 @@ Methods:
   staggered layout only (on the paper's layout a single run would take tens of
   minutes: its stiff undamped modes force ~17 000 steps per unit time).
 
-Reference: IDA at rtol 1e-11 (atol 1e-13) on the same grid, checked against
+Reference: IDA at rtol 1e-11 (atol 1e-13) on the same grid; 1e-10 at c = 1000,
+where rtol 1e-11 meets the round-off of the residual (tensions of order
+c e^Q) and IDA's step collapses (5 million steps to t = 0.69). Checked against
 the Richardson extrapolation (4 R_(dt/2) - R_dt) / 3 of the two finest
 trapezoid runs (the difference is printed and written).
 
@@ -71,11 +75,12 @@ from artery_dae import (  # noqa: E402
 )
 
 OUT = Path(__file__).parent / "out"
+#: name -> (c, layout, t_end, rtol of the reference)
 CASES = {
-    "default-staggered": (50.0, "staggered", 10.0),
-    "stiff-staggered": (1000.0, "staggered", 10.0),
-    "default-paper": (50.0, "paper", 1.0),
-    "stiff-paper": (1000.0, "paper", 1.0),
+    "default-staggered": (50.0, "staggered", 10.0, 1e-11),
+    "stiff-staggered": (1000.0, "staggered", 1.0, 1e-10),
+    "default-paper": (50.0, "paper", 1.0, 1e-11),
+    "stiff-paper": (1000.0, "paper", 1.0, 1e-10),
 }
 IDA_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 TRAP_DTS = (8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4)
@@ -103,14 +108,15 @@ def timed(run, repeat: int):
 
 
 def run_case(name: str, repeat: int, max_wall: float, rows: list[dict]) -> None:
-    c, layout, t_end = CASES[name]
+    c, layout, t_end, ref_rtol = CASES[name]
     physics = PhysicalParameters(c=c, gamma=2.0)
     problem = build_problem(physics, GridParameters(n=200, layout=layout))
     dt_out = 0.1 if t_end >= 5 else 0.01
     t_eval = np.linspace(0.0, t_end, int(round(t_end / dt_out)) + 1)
     t0 = time.perf_counter()
-    ref = solve_ida(problem, t_end, IDAOptions(rtol=1e-11, atol=1e-13), t_eval=t_eval)
-    print(f"[{name}] reference IDA rtol 1e-11: {ref.stats['steps']} steps, "
+    ref = solve_ida(problem, t_end, IDAOptions(rtol=ref_rtol, atol=ref_rtol * 1e-2),
+                    t_eval=t_eval)
+    print(f"[{name}] reference IDA rtol {ref_rtol:g}: {ref.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.0f} s", flush=True)
     base = {"case": name, "layout": layout, "c": c, "t_end": t_end}
 
@@ -131,7 +137,7 @@ def run_case(name: str, repeat: int, max_wall: float, rows: list[dict]) -> None:
         return R
 
     for order in (5, 2):
-        for rtol in IDA_RTOLS:
+        for rtol in (r for r in IDA_RTOLS if r >= 10 * ref_rtol):
             opts = IDAOptions(rtol=rtol, atol=rtol * 1e-2, max_order=order, max_wall_s=max_wall)
 
             def ida_run(opts=opts):
@@ -189,7 +195,7 @@ def plot_case(name: str, rows: list[dict]) -> None:
         axes[0].loglog(cpu, [r["final_error"] for r in sel], "o-", ms=4, label=m)
         axes[1].loglog(cpu, [r["l2_error"] for r in sel], "o-", ms=4, label=m)
         axes[2].semilogx(cpu, [-np.log10(r["final_error"]) for r in sel], "o-", ms=4, label=m)
-    c, layout, t_end = CASES[name]
+    c, layout, t_end, _ = CASES[name]
     axes[0].set_ylabel("final-time error max_x |R - R_ref|")
     axes[1].set_ylabel("L2 error of R over the output times")
     axes[2].set_ylabel("correct digits (final time)")
@@ -209,9 +215,11 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--max-wall", type=float, default=400.0,
                         help="wall-clock limit of one run, s")
+    parser.add_argument("--csv", type=Path, default=OUT / "work_precision.csv",
+                        help="CSV of all points (rows of other cases in it are kept)")
     args = parser.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
-    path = OUT / "work_precision.csv"
+    path = args.csv
     rows: list[dict] = []
     if path.exists():  # keep the points of the cases not rerun
         with open(path, newline="") as fh:
