@@ -196,3 +196,10 @@ def test_linear_modes_checks_its_arguments():
         linear_modes(50)
     with pytest.raises(ValueError, match="^grid = 'fine' is not a GridParameters"):
         linear_modes(grid="fine")
+
+
+def test_grid_layout_is_checked():
+    assert GridParameters().layout == "staggered"
+    assert GridParameters(layout="paper").to_dict() == {"n": 200, "layout": "paper"}
+    with pytest.raises(ValueError, match="^layout = 'mid' is not known; admissible: staggered"):
+        GridParameters(layout="mid")
