@@ -78,7 +78,7 @@ SweepProgress = Callable[[int, int], None]
 Runner = Callable[["Case"], dict]
 
 #: Case fields that each method turns into its options (all others keep the options' defaults).
-_OPTION_FIELDS = {"ida": ("rtol", "atol"), "trapezoid": ("dt",)}
+_OPTION_FIELDS = {"ida": ("rtol", "atol", "max_order"), "trapezoid": ("dt",)}
 _LIMIT_FIELDS = ("max_steps", "max_wall_s")
 #: Fields always named in a label; the others only when they differ from their default.
 _LABEL_FIELDS = ("c", "gamma", "n", "scenario")
@@ -118,6 +118,8 @@ class Case:
         The integrator.
     rtol, atol : float
         IDA's tolerances (the trapezoid's Newton tolerances keep their defaults).
+    max_order : int
+        IDA's largest BDF order, 1..5 (ignored by the trapezoid).
     dt : float
         Time step of the trapezoidal rule (ignored by IDA).
     dt_out : float or None
@@ -142,6 +144,7 @@ class Case:
     method: str = "ida"
     rtol: float = 1e-6
     atol: float = 1e-8
+    max_order: int = 5
     dt: float = 1e-3
     dt_out: float | None = 0.01
     max_steps: int | None = None

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from artery_dae import RunInterrupted
-from artery_dae.sweep import Case, SweepInterrupted, grid_cases, run_case, run_sweep
+from artery_dae.sweep import Case, SweepInterrupted, grid_cases, run_case, run_sweep, simulate_case
 
 #: Small and short, so that a case takes about 0.1 s.
 QUICK = {"n": 8, "t_end": 0.1, "dt_out": 0.01}
@@ -381,6 +381,15 @@ def test_case_options_check_the_other_methods_values_too():
         Case(method="trapezoid", rtol=float("nan")).options()
     with pytest.raises(ValueError, match="^dt = -1"):
         Case(method="ida", dt=-1.0).options()
+
+
+def test_case_sets_the_layout_and_idas_order():
+    case = Case(method="ida", max_order=2, layout="paper", n=8, t_end=0.05)
+    assert case.options().max_order == 2 and case.options().rtol == 1e-6
+    with pytest.raises(ValueError, match="^max_order = 7"):
+        Case(max_order=7).options()
+    sol = simulate_case(case)
+    assert sol.grid.layout == "paper" and sol.options["max_order"] == 2
 
 
 def test_case_key_is_the_same_for_a_case_and_its_record():

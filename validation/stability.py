@@ -102,12 +102,10 @@ R_MIN, R_MAX = 0.5, 2.0
 
 @dataclasses.dataclass(frozen=True)
 class StabilityCase(Case):
-    """A :class:`Case` that also sets IDA's largest BDF order.
+    """A :class:`Case` with what the maps need to know of its run.
 
     Parameters
     ----------
-    max_order : int
-        IDA's ``max_order`` (1..5); ignored by the trapezoid.
     name : str
         The integrator's name on the maps (e.g. ``"IDA q<=2"``).
     period : float
@@ -116,17 +114,9 @@ class StabilityCase(Case):
         Decay rate of the lowest linear mode (the physical decay).
     """
 
-    max_order: int = 5
     name: str = ""
     period: float = 0.2
     decay_linear: float = 0.0
-
-    def options(self):
-        """The method's options, with ``max_order`` for IDA."""
-        options = super().options()
-        if self.method == "ida":
-            options = dataclasses.replace(options, max_order=self.max_order)
-        return options
 
 
 def _windows(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
