@@ -147,7 +147,8 @@ class Solution:
             sol = cls(
                 **arrays,
                 physics=PhysicalParameters(**meta["physics"]),
-                grid=GridParameters(**meta["grid"]),
+                # Files written before the layouts existed are the paper's layout.
+                grid=GridParameters(**{"layout": "paper", **meta["grid"]}),
                 scenario=Scenario(**meta["scenario"]),
                 method=str(meta["method"]),
                 options=dict(meta["options"]),

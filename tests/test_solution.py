@@ -99,3 +99,18 @@ def test_load_refuses_what_save_did_not_write(sol, tmp_path):
         assert words in message, message
     with pytest.raises(FileNotFoundError):
         Solution.load(tmp_path / "missing.npz")
+
+
+def test_files_from_before_the_layouts_load_as_the_papers_layout(tmp_path):
+    sol = simulate(PhysicalParameters(), GridParameters(n=8, layout="paper"), t_end=0.05)
+    path = tmp_path / "old.npz"
+    sol.save(path)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays["meta"]))
+    del meta["grid"]["layout"]
+    arrays["meta"] = np.array(json.dumps(meta))
+    np.savez(path, **arrays)
+    back = Solution.load(path)
+    assert back.grid.layout == "paper" and back.u_mid is None
+    np.testing.assert_array_equal(back.u, sol.u)
