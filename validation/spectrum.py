@@ -18,7 +18,9 @@ The continuum curve is :func:`artery_dae.modes.continuum_dispersion` at
 k = m pi / L (infinite uniform tube; the clamped ends shift the lowest modes
 by a few per cent).
 
-Writes ``validation/out/spectrum_{layout}_n{n}.csv`` and ``spectrum.png``, and
+Writes ``validation/out/spectrum_{layout}_n{n}.csv`` (every mode) and
+``spectrum.png`` (per layout: frequency and decay rate against the wavenumber
+index, and decay rate against frequency; grid-scale modes as crosses), and
 prints per layout and grid: the largest frequency whose decay rate is below 1,
 the smallest decay rate, the number of oscillatory grid-scale modes.
 
@@ -119,13 +121,13 @@ def main() -> None:
     args = parser.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     physics = PhysicalParameters(c=args.c, gamma=args.gamma)
-    fig, axes = plt.subplots(2, len(args.layouts), figsize=(4.2 * len(args.layouts), 7.5),
+    fig, axes = plt.subplots(3, len(args.layouts), figsize=(4.2 * len(args.layouts), 11),
                              layout="constrained", squeeze=False)
     n_max = max(args.grids)
     m = np.arange(1, n_max)
     cont = continuum_dispersion(physics, m * np.pi / physics.L)[:, 2]
     for col, name in enumerate(args.layouts):
-        a1, a2 = axes[0, col], axes[1, col]
+        a1, a2, a3 = axes[0, col], axes[1, col], axes[2, col]
         for n in args.grids:
             rows = spectrum(VARIANTS[name], physics, n)
             with open(OUT / f"spectrum_{name}_n{n}.csv", "w", newline="") as fh:
@@ -138,20 +140,30 @@ def main() -> None:
                   f"{d['grid_scale']} of them grid-scale; largest St with decay rate < 1: "
                   f"{'none' if weak is None else f'{weak:.1f}'}; smallest decay rate "
                   f"{d['min_decay_rate']:.3g}; largest St {d['largest_St']:.0f}")
-            a1.loglog([r["wavenumber"] for r in rows], [r["St"] for r in rows], ".", ms=3,
-                      label=f"n = {n}")
-            a2.loglog([r["St"] for r in rows], [max(r["decay_rate"], 1e-5) for r in rows], ".",
-                      ms=3, label=f"n = {n}")
+            # Grid-scale modes (more than half their energy in the upper half of
+            # the wavenumbers) are drawn as crosses.
+            for sel, marker in ((False, "."), (True, "x")):
+                pts = [r for r in rows if (r["grid_scale"] > 0.5) == sel]
+                label = f"n = {n}" + (", grid-scale" if sel else "")
+                colour = f"C{args.grids.index(n)}"
+                k = [r["wavenumber"] for r in pts]
+                dec = [max(r["decay_rate"], 1e-5) for r in pts]
+                a1.loglog(k, [r["St"] for r in pts], marker, ms=3, color=colour, label=label)
+                a2.loglog(k, dec, marker, ms=3, color=colour, label=label)
+                a3.loglog([r["St"] for r in pts], dec, marker, ms=3, color=colour, label=label)
+        a2.loglog(m, -cont.real, "k-", lw=0.8, label="continuum")
+        a3.loglog(cont.imag / (2 * np.pi), -cont.real, "k-", lw=0.8, label="continuum")
+        for ax in (a2, a3):
+            ax.axhline(1.0, color="grey", lw=0.5, ls=":")
+            ax.set_ylabel("decay rate")
+            ax.legend(fontsize=6)
+        a2.set_xlabel("dominant wavenumber index m of v_R")
+        a3.set_xlabel("St")
         a1.loglog(m, cont.imag / (2 * np.pi), "k-", lw=0.8, label="continuum")
-        a2.loglog(cont.imag / (2 * np.pi), -cont.real, "k-", lw=0.8, label="continuum")
-        a2.axhline(1.0, color="grey", lw=0.5, ls=":")
         a1.set_title(name)
         a1.set_xlabel("dominant wavenumber index m of v_R")
         a1.set_ylabel("St")
-        a2.set_xlabel("St")
-        a2.set_ylabel("decay rate")
-        a1.legend(fontsize=7)
-        a2.legend(fontsize=7)
+        a1.legend(fontsize=6)
     fig.suptitle(f"linear spectra, c = {args.c:g}, gamma = {args.gamma:g} "
                  "(decay rates below 1e-5 drawn at 1e-5)")
     fig.savefig(OUT / "spectrum.png", dpi=110)
