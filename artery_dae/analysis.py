@@ -115,6 +115,18 @@ class Oscillation:
         return asdict(self)
 
 
+def two_cell_content(p: np.ndarray, k: int = 10) -> float:
+    """Largest |p_(i-1) - 2 p_i + p_(i+1)| / 4 over the k inner nodes nearest each end.
+
+    A two-cell (odd-even) pattern of amplitude a gives a; a smooth profile
+    gives dx^2 |p_xx| / 4.  ``p`` holds one field at the nodes, boundary
+    values included (they are left out: the end pressures are given).
+    """
+    inner = np.asarray(p, dtype=float)[1:-1]
+    w = np.abs(inner[:-2] - 2.0 * inner[1:-1] + inner[2:]) / 4.0
+    return float(max(w[:k].max(), w[-k:].max()))
+
+
 def _uniform_step(t: np.ndarray) -> float:
     """The spacing of uniform output times (ValueError if they are not uniform)."""
     dt = np.diff(t)

@@ -114,3 +114,18 @@ def test_files_from_before_the_layouts_load_as_the_papers_layout(tmp_path):
     back = Solution.load(path)
     assert back.grid.layout == "paper" and back.u_mid is None
     np.testing.assert_array_equal(back.u, sol.u)
+
+
+def test_two_cell_content_measures_an_alternating_pattern():
+    from artery_dae.analysis import two_cell_content
+
+    x = np.linspace(0.0, 2.0, 41)
+    dx = x[1] - x[0]
+    smooth = 10.0 + x**2
+    assert two_cell_content(smooth) == pytest.approx(dx**2 * 2.0 / 4.0)
+    wiggle = smooth + 1e-3 * (-1.0) ** np.arange(x.size)
+    assert two_cell_content(wiggle) == pytest.approx(1e-3 + dx**2 * 2.0 / 4.0)
+    # Only the k nodes next to each end count.
+    middle = smooth.copy()
+    middle[20] += 1.0
+    assert two_cell_content(middle, k=5) == pytest.approx(dx**2 * 2.0 / 4.0)

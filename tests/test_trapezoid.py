@@ -14,6 +14,7 @@ from artery_dae import (
     solve_ida,
     solve_trapezoid,
 )
+from artery_dae.analysis import two_cell_content
 
 
 @pytest.fixture(scope="module")
@@ -107,17 +108,6 @@ def test_converges_from_the_impulsive_start_on_the_papers_grid(layout):
     pb = build_problem(PhysicalParameters(), GridParameters(n=200, layout=layout))
     sol = solve_trapezoid(pb, 0.05, TrapezoidOptions(dt=2e-3))
     assert sol.success and np.all(np.isfinite(sol.p))
-
-
-def two_cell_content(p: np.ndarray, k: int = 10) -> float:
-    """Largest |second difference| / 4 of p over the k inner nodes nearest each end.
-
-    An alternating pattern of amplitude a gives a; a smooth profile gives
-    dx^2 |p_xx| / 4.
-    """
-    inner = p[1:-1]
-    w = np.abs(inner[:-2] - 2.0 * inner[1:-1] + inner[2:]) / 4.0
-    return float(max(w[:k].max(), w[-k:].max()))
 
 
 def test_trapezoid_leaves_no_two_cell_pattern_in_the_staggered_layout():

@@ -95,8 +95,7 @@ def main() -> None:
 
     def point(method: str, setting: float, run) -> None:
         (R, steps), cpu, _ = timed(run, args.repeats)
-        err = float(np.max(np.abs(R[-1] - ref[-1])))
-        l2 = float(np.sqrt(np.mean((R - ref) ** 2)))
+        err, l2 = errors(R, ref)
         rows.append({"method": method, "setting": setting, "cpu_s": cpu, "steps": steps,
                      "final_error": err, "l2_error": l2})
         curves.setdefault(method, []).append((err, cpu))
@@ -119,8 +118,7 @@ def main() -> None:
                               atol=rtol * 1e-2, jac=ode.jac, t_eval=t_eval)
                 if r.status != 0:
                     raise RuntimeError(f"solve_ivp {method} failed: {r.message}")
-                R = np.array([problem.model.fields(t, ode.state(t, x)[0])["R"]
-                              for t, x in zip(r.t, r.y.T, strict=True)])
+                R = ode.radius(r.t, r.y)
                 return R, int(r.nfev)
             point(f"solve_ivp {method}", rtol, ivp)
 

@@ -43,17 +43,11 @@ from artery_dae import (  # noqa: E402
     solve_ida,
     solve_trapezoid,
 )
+from artery_dae.analysis import two_cell_content  # noqa: E402
 from artery_dae.modes import linear_modes, lowest_oscillatory_mode  # noqa: E402
 
 OUT = Path(__file__).parent / "out"
 LAYOUTS = ("paper", "staggered")
-
-
-def two_cell_content(p: np.ndarray, k: int = 10) -> float:
-    """Largest |second difference| / 4 of p over the k inner nodes nearest each end."""
-    inner = p[1:-1]
-    w = np.abs(inner[:-2] - 2.0 * inner[1:-1] + inner[2:]) / 4.0
-    return float(max(w[:k].max(), w[-k:].max()))
 
 
 def run_row(layout: str, n: int, repeat: int) -> dict:

@@ -85,3 +85,9 @@ class OdeForm:
         dF_dx = m.to_csc(J_y)[:, self.xi].toarray()
         dz = sl.solve_banded((m.lband, m.uband), A, -dF_dx, check_finite=False)
         return dz[self.xi]
+
+    def radius(self, t: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """R at the nodes, shape (len(t), n+1), from solve_ivp's states X (shape (dim, len(t)))."""
+        m = self.model
+        return np.array([m.fields(tk, self.state(tk, x)[0])["R"]
+                         for tk, x in zip(t, X.T, strict=True)])

@@ -61,9 +61,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from layouts import two_cell_content  # noqa: E402
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
+from artery_dae.analysis import two_cell_content  # noqa: E402
 from artery_dae.modes import linear_modes, lowest_oscillatory_mode  # noqa: E402
 from artery_dae.scenarios import InitialStateError  # noqa: E402
 from artery_dae.solution import Solution, SolverFailure  # noqa: E402
@@ -147,7 +147,7 @@ def measure(sol: Solution, period: float) -> dict[str, Any]:
         first and the last period), ``amp_ratio``, ``decay_measured`` (from
         the ratio, per unit time), ``two_cell_p_first``/``_last`` and
         ``two_cell_R_last`` (largest over the period's output times, see
-        ``layouts.two_cell_content``), ``Rx_first``/``Rx_last`` (largest
+        ``analysis.two_cell_content``), ``Rx_first``/``Rx_last`` (largest
         |R_x|), ``ux_last``, ``max_p_dev`` (max |p - p_ref| over the run),
         ``R_min``, ``R_max``, ``t_last``; NaN where the record is too short.
     """

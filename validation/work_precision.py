@@ -178,8 +178,7 @@ def run_case(name: str, repeat: int, max_wall: float, rows: list[dict]) -> None:
                 if time.perf_counter() - start > max_wall:
                     raise SolverFailure(f"over the wall limit {max_wall:g} s", None,
                                         float("nan"), {})
-                R = np.array([problem.model.fields(t, ode.state(t, x)[0])["R"]
-                              for t, x in zip(r.t, r.y.T, strict=True)])
+                R = ode.radius(r.t, r.y)
                 return R, int(r.nfev)  # solve_ivp counts no steps: f evaluations
 
             record(f"solve_ivp {method}", rtol, ivp_run)

@@ -178,7 +178,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         h2 = 0.5 / dx
         g = ph.gamma
         inv_Re = self.inv_Re
-        v = self._load(t, y, yp).copy()
+        v = self._load(t, y, yp)  # a view of y, which nothing here writes
         R, S, Rt, St, ub = self._R, self._S, self._Rt, self._St, self._ubar.copy()
         n = self.n
         Rc = R[1:-1]
