@@ -12,8 +12,9 @@ import numbers
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
-#: Smallest wall parameter the paper calls physically admissible (section 4).
+#: The wall parameters the paper calls physically admissible (section 4): 5 <= c <= 1000.
 C_ADMISSIBLE_MIN = 5.0
+C_ADMISSIBLE_MAX = 1000.0
 #: Grid layouts, the default first (their models live in :mod:`artery_dae.layouts`).
 LAYOUT_NAMES = ("staggered", "paper")
 #: Largest number of cells: beyond it memory, not the model, is the limit.
@@ -35,9 +36,15 @@ def shown(value: Any) -> str:
 
 
 def check_finite(name: str, value: Any, admissible: str = "a finite real number") -> float:
-    """Return ``value`` as a float, or raise ValueError if it is not a finite real number."""
-    if isinstance(value, bool):
-        raise ValueError(f"{name} = {value!r} is not a number; admissible: {admissible}")
+    """Return ``value`` as a float, or raise ValueError if it is not a finite real number.
+
+    Only real numbers are accepted (int, float, numpy's numbers), as in a config
+    file: a string such as ``"50"`` or a bool is refused, not converted.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(
+            f"{name} = {shown(value):.80} is not a number; admissible: {admissible}"
+        )
     try:
         x = float(value)
     except (TypeError, ValueError, OverflowError):
@@ -77,10 +84,8 @@ def check_range(
 
 
 def check_int(name: str, value: Any, low: int, high: int | None = None) -> int:
-    """Validate an integer in ``[low, high]``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) and not (
-        isinstance(value, float) and value.is_integer()
-    ):
+    """Validate an integer in ``[low, high]`` (an int or a numpy integer; not 200.0, not "200")."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ValueError(
             f"{name} = {shown(value):.80} is not an integer; admissible: integers >= {low}"
         )
@@ -127,8 +132,8 @@ class PhysicalParameters:
     ----------
     c : float
         Wall material parameter of the strain energy w = c (e^Q - 1) (section 2).
-        The paper studies 5 <= c <= 1000; c < 5 is refused unless
-        ``allow_inadmissible_c`` is set.
+        The paper calls 5 <= c <= 1000 physically admissible; c outside that
+        range is refused unless ``allow_inadmissible_c`` is set.
     gamma : float
         Wall viscosity coefficient of eq. (2.3): 0 (purely elastic wall, S
         algebraic) or at least :data:`GAMMA_MIN_POSITIVE`.
@@ -147,7 +152,7 @@ class PhysicalParameters:
         Reynolds number of the friction terms (3.2), (3.3); ``None`` is the
         inviscid fluid used in all runs of the paper (f = 0, tau = 0).
     allow_inadmissible_c : bool
-        Accept 0 < c < 5, which the paper calls not physically admissible.
+        Accept any c > 0 outside the paper's admissible range [5, 1000].
     """
 
     c: float = 50.0
@@ -164,11 +169,12 @@ class PhysicalParameters:
     def __post_init__(self) -> None:
         check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
         c = check_range("c", self.c, 0.0, low_open=True)
-        if c < C_ADMISSIBLE_MIN and not self.allow_inadmissible_c:
+        if not C_ADMISSIBLE_MIN <= c <= C_ADMISSIBLE_MAX and not self.allow_inadmissible_c:
+            side = "below" if c < C_ADMISSIBLE_MIN else "above"
             raise ValueError(
-                f"c = {shown(self.c)} is below the paper's admissible range; admissible: "
-                f"[{C_ADMISSIBLE_MIN:g}, inf) (allow_inadmissible_c=True, or "
-                "--allow-inadmissible-c, accepts (0, 5))"
+                f"c = {shown(self.c)} is {side} the paper's admissible range; admissible: "
+                f"[{C_ADMISSIBLE_MIN:g}, {C_ADMISSIBLE_MAX:g}] (allow_inadmissible_c=True, or "
+                "--allow-inadmissible-c, accepts any c > 0)"
             )
         values = {
             "c": c,

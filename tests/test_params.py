@@ -69,6 +69,40 @@ def test_small_c_only_on_request():
         PhysicalParameters(c=2.0)
 
 
+@pytest.mark.parametrize("c", [1000.001, 5000.0, 1e6])
+def test_large_c_only_on_request(c):
+    """The upper end of the paper's range is enforced like the lower one, with the same opt-out."""
+    assert PhysicalParameters(c=1000.0).c == 1000.0
+    with pytest.raises(ValueError, match=r"^c = .* is above the paper's admissible range; "
+                       r"admissible: \[5, 1000\] \(allow_inadmissible_c"):
+        PhysicalParameters(c=c)
+    assert PhysicalParameters(c=c, allow_inadmissible_c=True).c == c
+
+
+@pytest.mark.parametrize(
+    "build, name",
+    [
+        (lambda: PhysicalParameters(c="50"), "c"),
+        (lambda: PhysicalParameters(gamma="2"), "gamma"),
+        (lambda: PhysicalParameters(p_ref=b"10"), "p_ref"),
+        (lambda: PhysicalParameters(Re="1"), "Re"),
+        (lambda: GridParameters(n=200.0), "n"),
+        (lambda: GridParameters(n=np.float64(200.0)), "n"),
+        (lambda: IDAOptions(rtol="1e-6"), "rtol"),
+        (lambda: IDAOptions(max_order=2.0), "max_order"),
+        (lambda: IDAOptions(max_wall_s="30"), "max_wall_s"),
+        (lambda: TrapezoidOptions(dt="1e-3"), "dt"),
+        (lambda: TrapezoidOptions(max_steps=1e6), "max_steps"),
+        (lambda: Scenario(dp="1"), "dp"),
+        (lambda: EndPressures("10", 10.0), "p_left"),
+    ],
+)
+def test_wrong_types_are_refused_not_converted(build, name):
+    """As in a config file: "50" is not a number, 200.0 is not an integer."""
+    with pytest.raises(ValueError, match=rf"^{name} = .* is not an? (number|integer); admissible"):
+        build()
+
+
 @pytest.mark.parametrize("n", [0, 2, 3, 7, -4, 2.5, "200", True])
 def test_bad_grid(n):
     with pytest.raises(ValueError, match=r"^n = .*admissible"):
