@@ -1,6 +1,6 @@
 """The semi-discrete model F(t, y, y') = 0: what both grid layouts share.
 
-Equations (paper, sections 2-3; notation of ``shared/MODEL.md``):
+Equations (paper, sections 2-3; notation of ``docs/model.md``, section "Equations"):
 
     (M)  u_t + u u_x + p_x - f = 0,          f = -8 u / (Re R^2)            (3.1), (3.2)
     (C)  R_t + (R/2) u_x + u R_x = 0                                         (3.4)

@@ -3,9 +3,10 @@
 The paper (section 3) starts from "a finite perturbed configuration of the
 steady Poiseuille flow, corresponding to a viscous fluid (Re = 1), a purely
 elastic wall and a non zero pressure gradient" and defers the details to a
-reference we do not have.  Our reading (``shared/MODEL.md``): the steady state
-of the model with friction (Re = ``Re_initial``) and end pressures
-p(0) = p_ref + dp, p(L) = p_ref, found by Newton on the residual with y' = 0.
+reference we do not have.  Our reading (``docs/model.md``, section "Initial
+state"): the steady state of the model with friction (Re = ``Re_initial``)
+and end pressures p(0) = p_ref + dp, p(L) = p_ref, found by Newton on the
+residual with y' = 0.
 At t = 0 the fluid becomes inviscid and the ends switch to the scenario's
 pressures, (3.6) or (3.7).
 """

@@ -1,8 +1,8 @@
 """Each finding of the paper checked as a number: claim, our figure, holds or not.
 
 The findings are those listed in section 4 of the paper (see
-``shared/MODEL.md``, "What the paper reports"). Every row is measured on runs
-of this code (cached with paper_figures.py, see paper_cases.py); a row that
+``docs/model.md``, section "What the paper reports"). Every row is measured
+on runs of this code (cached with paper_figures.py, see paper_cases.py); a row that
 does not hold says so, with the figure. Prints a table and writes
 ``validation/out/paper_claims.csv`` and ``paper_claims.md``.
 

@@ -7,8 +7,9 @@ Unknowns (section 4 of the paper), ordered node by node:
 of length 4n - 2.  T1, T2 (2.3) are evaluated at the midpoints from the two
 neighbouring nodes; (M), (C), (X), (P) are centred at the n-1 inner nodes,
 with T1 and T2 averaged onto the nodes.  The velocities at the two end nodes
-are closed by (M) with second-order one-sided differences (choice (a) of
-MODEL.md; see ``docs/model.md`` for why).
+are closed by (M) with second-order one-sided differences: choice (a) of
+``docs/model.md``, section "The velocity at the two ends: choices (a) and
+(b)", which says why.
 
 This layout has almost undamped two-cell (odd-even) modes: centred u_x and
 p_x at the same nodes do not see a two-cell wiggle of u or p, and the
