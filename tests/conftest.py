@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import HealthCheck, settings
 
 from artery_dae.boundary import EndPressures
 from artery_dae.model import SemiDiscreteDAE
 from artery_dae.model import make_model as _make_model
 from artery_dae.params import GridParameters, PhysicalParameters
+
+# No hypothesis test may depend on the machine's speed: no deadline per example, and no
+# health check that fails when generating the examples is slow on a loaded machine.
+settings.register_profile(
+    "any-load", deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.load_profile("any-load")
 
 
 def random_state(

@@ -146,18 +146,21 @@ def test_no_initial_state_is_exit_1_with_the_run_record(tmp_path, capsys):
 
 
 def test_sigint_during_a_run_saves_a_loadable_partial_solution(tmp_path):
+    """Ctrl-C is sent on an event (the first progress line), to a run that cannot finish
+    first on any machine (t_end = 1e5 at St = 6 needs over 1e7 steps; the budget is 5e6)."""
     out = tmp_path / "o"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "artery_dae", "run", "--n", "40", "--t-end", "1000",
-         "--scenario", "forced", "--st", "6",
+        [sys.executable, "-m", "artery_dae", "run", "--n", "40", "--t-end", "1e5",
+         "--dt-out", "1", "--scenario", "forced", "--st", "6",
          "--out", str(out), "--no-plots"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     # The first progress line comes 2 s into the run, during the time stepping.
     progress = proc.stderr.readline()
     assert progress.startswith("t = ") and "steps" in progress, progress
+    t_progress = float(progress.split()[2])
     proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=30)
+    stdout, stderr = proc.communicate(timeout=600)  # a guard against a hang, not a limit
     assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr and stdout == ""
     partial = out / "partial_solution.npz"
@@ -165,7 +168,9 @@ def test_sigint_during_a_run_saves_a_loadable_partial_solution(tmp_path):
     assert "interrupted at t = " in stderr
     sol = Solution.load(partial)
     assert not sol.success and sol.message.startswith("interrupted")
-    assert 0.0 < sol.t[-1] < 1000.0 and sol.t.size > 10
+    # Every output time up to the reported progress is in the partial solution.
+    assert sol.t[0] == 0.0 and np.floor(t_progress) <= sol.t[-1] < 1e5
+    assert sol.t.size == sol.t[-1] + 1
     for name in ("u", "R", "S", "p"):
         assert np.all(np.isfinite(sol[name]))
     record = json.loads((out / "run.json").read_text())

@@ -105,9 +105,27 @@ def test_step_budget_raises_with_partial_solution(problem):
     assert np.all(np.isfinite(part.R))
 
 
+class FakeClock:
+    """A wall clock that advances by ``tick`` seconds each time it is read."""
+
+    def __init__(self, tick: float) -> None:
+        self.now = 0.0
+        self.tick = tick
+
+    def __call__(self) -> float:
+        self.now += self.tick
+        return self.now
+
+
 def test_wall_clock_limit(problem):
-    with pytest.raises(SolverFailure, match="wall-clock"):
-        solve_ida(problem, 100.0, IDAOptions(max_wall_s=0.2))
+    """The limit is read from the injected clock: 1 s per reading passes 2.5 s at the third
+    step, whatever the machine's speed."""
+    with pytest.raises(SolverFailure, match="wall-clock limit max_wall_s = 2.5 s") as info:
+        solve_ida(problem, 100.0, IDAOptions(max_wall_s=2.5), clock=FakeClock(1.0))
+    assert info.value.stats["steps"] == 3 and info.value.stats["wall_s"] > 2.5
+    assert not info.value.partial.success and info.value.t_reached < 1.0
+    sol = solve_ida(problem, 0.05, IDAOptions(max_wall_s=1e9), clock=FakeClock(1.0))
+    assert sol.success
 
 
 def test_non_finite_residual_is_reported_not_propagated(problem, monkeypatch):

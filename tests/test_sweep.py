@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -138,18 +139,24 @@ def test_thread_pool_keeps_order_under_shuffled_completion_and_stays_open():
     cases = grid_cases(c=[5, 10, 20, 50, 100, 200], **QUICK)
     finished = []
     lock = threading.Lock()
+    # Each case waits until the next one has finished, so they finish in reverse order
+    # on any machine (all run at once: one thread per case).
+    done = [threading.Event() for _ in cases] + [threading.Event()]
+    done[-1].set()
 
-    def slow_first(case):  # the first case sleeps longest, so they finish in reverse order
-        time.sleep(0.03 * (len(cases) - cases.index(case)))
+    def slow_first(case):
+        k = cases.index(case)
+        assert done[k + 1].wait(timeout=600)  # a guard against a hang, not a timing
         with lock:
             finished.append(case)
+        done[k].set()
         return {"case": case.to_dict(), "label": case.label(), "status": "ok", "result": {}}
 
     calls = []
     with ThreadPoolExecutor(max_workers=len(cases)) as pool:
         result = run_sweep(cases, pool, runner=slow_first, progress=lambda *a: calls.append(a))
         assert pool.submit(int, "7").result() == 7  # the caller's executor is not shut down
-    assert finished != cases
+    assert finished == cases[::-1]
     assert [r["case"]["c"] for r in result] == [case.c for case in cases]
     assert calls == [(k, len(cases)) for k in range(1, len(cases) + 1)]
 
@@ -209,12 +216,19 @@ def test_an_empty_sweep_starts_no_pool():
 # A local dask.distributed cluster: 2 worker processes, 1 thread each (5-12 s to start here).
 def test_sweep_on_a_local_dask_cluster(pool_sweep):
     distributed = pytest.importorskip("distributed")
+    import dask
+
     cases, on_pool = pool_sweep
+    # dask's connect and start-up timeouts (30 s) are guards against a hang here, not
+    # part of the test: a loaded machine must not fail it.
+    guard = {"distributed.comm.timeouts.connect": "600s", "distributed.comm.timeouts.tcp": "600s",
+             "distributed.deploy.lost-worker-timeout": "600s"}
     with (
+        dask.config.set(guard),
         distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster,
-        distributed.Client(cluster) as client,
+        distributed.Client(cluster, timeout="600s") as client,
     ):
         result = run_sweep(cases, client.get_executor())
     _check_sweep(result, cases)
@@ -340,11 +354,21 @@ def test_bad_sweep_arguments(kwargs, match):
         run_sweep(call.pop("cases"), **call)
 
 
+#: Two quick cases, then ten that cannot finish on any machine (forced at St = 6 to
+#: t = 1e6: over 1e8 steps, far beyond the 5e6 budget). The default pool of two workers
+#: takes the cases in order, so exactly the two quick ones finish before the Ctrl-C.
+def _sweep_cases():
+    cases = grid_cases(c=[5, 10, 20, 50, 100, 200, 500, 1000, 7, 70, 700, 300], n=40,
+                       dt_out=None, scenario="forced", St=6.0)
+    return [dataclasses.replace(k, t_end=2.0 if i < 2 else 1e6) for i, k in enumerate(cases)]
+
+
 SWEEP_SCRIPT = """
-import sys
+import dataclasses, sys
 from artery_dae.sweep import SweepInterrupted, grid_cases, run_sweep
-cases = grid_cases(c=[5, 10, 20, 50, 100, 200, 500, 1000, 7, 70, 700, 300], n=40, t_end=2.0,
-                   dt_out=0.01)
+cases = grid_cases(c=[5, 10, 20, 50, 100, 200, 500, 1000, 7, 70, 700, 300], n=40,
+                   dt_out=None, scenario="forced", St=6.0)
+cases = [dataclasses.replace(k, t_end=2.0 if i < 2 else 1e6) for i, k in enumerate(cases)]
 try:
     run_sweep(cases, checkpoint=sys.argv[1])
 except SweepInterrupted as stop:
@@ -354,21 +378,21 @@ except SweepInterrupted as stop:
 
 
 def test_sigint_during_a_sweep_on_the_default_pool_then_resume(tmp_path):
+    """Ctrl-C on an event (two records in the checkpoint), to a sweep that cannot finish."""
     log = tmp_path / "sweep.jsonl"
     proc = subprocess.Popen([sys.executable, "-c", SWEEP_SCRIPT, str(log)],
                             stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not log.exists() or log.read_text().count("\n") < 2):
+    while not log.exists() or log.read_text().count("\n") < 2:
+        assert proc.poll() is None, proc.stderr.read()
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=30)
+    _, err = proc.communicate(timeout=600)  # a guard against a hang, not a timing
     assert proc.returncode == 130, err
     assert "Traceback" not in err and f"recorded in {log}" in err
     finished = {r["case"]["c"] for r in _lines(log)}
-    assert 2 <= len(finished) < 12 and all(r["status"] == "ok" for r in _lines(log))
+    assert finished == {5, 10} and all(r["status"] == "ok" for r in _lines(log))
     runner = _Counting()
-    cases = grid_cases(c=[5, 10, 20, 50, 100, 200, 500, 1000, 7, 70, 700, 300], n=40,
-                       t_end=2.0, dt_out=0.01)
+    cases = _sweep_cases()
     with ThreadPoolExecutor(max_workers=2) as pool:
         result = run_sweep(cases, pool, runner=runner, checkpoint=log)
     assert sorted(k.c for k in runner.calls) == sorted({k.c for k in cases} - finished)

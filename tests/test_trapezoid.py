@@ -111,8 +111,9 @@ def test_converges_from_the_impulsive_start_on_the_papers_grid(layout):
 
 
 def test_trapezoid_leaves_no_two_cell_pattern_in_the_staggered_layout():
-    """p near the ends at t = 0.2 after the switch, n = 200, dt = 1e-3 (MODEL.md: the
-    paper's layout keeps a persistent two-cell pattern there)."""
+    """p near the ends at t = 0.2 after the switch, n = 200, dt = 1e-3 (the paper's layout
+    keeps a persistent two-cell pattern there: ``docs/model.md``, section "The paper's
+    layout has stiff grid-scale modes")."""
     content = {}
     for layout in ("staggered", "paper"):
         pb = build_problem(PhysicalParameters(), GridParameters(n=200, layout=layout))
@@ -155,8 +156,13 @@ def test_non_finite_residual_is_reported(problem, monkeypatch):
 
 
 def test_wall_clock_limit(problem):
-    with pytest.raises(SolverFailure, match="wall-clock"):
-        solve_trapezoid(problem, 50.0, TrapezoidOptions(dt=1e-4, max_wall_s=0.2))
+    """Read from an injected clock that advances 1 s per reading: the limit of 2.5 s is
+    passed after the third step, whatever the machine's speed."""
+    readings = iter(range(10**6))
+    with pytest.raises(SolverFailure, match="wall-clock limit max_wall_s = 2.5 s") as info:
+        solve_trapezoid(problem, 50.0, TrapezoidOptions(dt=1e-2, max_wall_s=2.5),
+                        clock=lambda: float(next(readings)))
+    assert info.value.stats["steps"] == 3 and info.value.t_reached == pytest.approx(0.03)
 
 
 @pytest.mark.parametrize(

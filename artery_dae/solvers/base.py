@@ -141,12 +141,36 @@ def first_non_finite(**arrays: np.ndarray) -> str | None:
     return None
 
 
-class Clock:
-    """CPU and wall time since creation, and a throttle for progress reports."""
+#: A wall clock: seconds as a float from an arbitrary origin (``time.perf_counter``).
+WallClock = Callable[[], float]
 
-    def __init__(self, progress: ProgressCallback | None) -> None:
+
+def check_clock(clock: WallClock | None) -> WallClock:
+    """The wall clock to use: ``time.perf_counter`` by default, else a callable."""
+    if clock is None:
+        return time.perf_counter
+    if not callable(clock):
+        raise ValueError(
+            f"clock = {clock!r:.80} is not callable; admissible: None or a function returning "
+            "seconds"
+        )
+    return clock
+
+
+class Clock:
+    """CPU and wall time since creation, and a throttle for progress reports.
+
+    ``wall_clock`` is what the wall-clock limit and the progress reports read;
+    tests inject a fake one so that a limit test does not depend on the
+    machine's speed.
+    """
+
+    def __init__(
+        self, progress: ProgressCallback | None, wall_clock: WallClock | None = None
+    ) -> None:
+        self._now = check_clock(wall_clock)
         self.cpu0 = time.process_time()
-        self.wall0 = time.perf_counter()
+        self.wall0 = self._now()
         self._progress = progress
         self._next = self.wall0 + PROGRESS_INTERVAL_S
 
@@ -154,12 +178,12 @@ class Clock:
         return time.process_time() - self.cpu0
 
     def wall(self) -> float:
-        return time.perf_counter() - self.wall0
+        return self._now() - self.wall0
 
     def tick(self, t: float, t_end: float, steps: int) -> None:
         if self._progress is None:
             return
-        now = time.perf_counter()
+        now = self._now()
         if now >= self._next:
             self._next = now + PROGRESS_INTERVAL_S
             self._progress(t, t_end, steps)

@@ -33,6 +33,7 @@ from .base import (
     Clock,
     NonFiniteError,
     ProgressCallback,
+    WallClock,
     check_run_arguments,
     first_non_finite,
     make_solution,
@@ -153,6 +154,7 @@ def solve_ida(
     t_eval=None,
     dt_out: float | None = None,
     progress: ProgressCallback | None = None,
+    clock: WallClock | None = None,
 ) -> Solution:
     """Integrate the problem with IDA from its consistent start to ``t_end``.
 
@@ -170,6 +172,9 @@ def solve_ida(
         (t_end - t0) / 1000.
     progress : callable(t, t_end, steps), optional
         Called about every 0.5 s of wall time.
+    clock : callable() -> float, optional
+        The wall clock (seconds) that ``max_wall_s``, ``stats["wall_s"]`` and
+        the progress reports read; default ``time.perf_counter``.
 
     Returns
     -------
@@ -235,7 +240,7 @@ def solve_ida(
 
     record = {**asdict(options), "linear_solver_used": linsolver}
     Y = output_buffer(t_out.size, model.size)
-    clock = Clock(progress)
+    clock = Clock(progress, clock)
     k = 0
     steps = 0
     t = t0

@@ -35,6 +35,7 @@ from ..solution import RunInterrupted, Solution, SolverFailure
 from .base import (
     Clock,
     ProgressCallback,
+    WallClock,
     check_run_arguments,
     make_solution,
     output_buffer,
@@ -268,6 +269,7 @@ def solve_trapezoid(
     t_eval=None,
     dt_out: float | None = None,
     progress: ProgressCallback | None = None,
+    clock: WallClock | None = None,
 ) -> Solution:
     """Integrate with the fixed-step trapezoidal rule from the consistent start.
 
@@ -277,7 +279,7 @@ def solve_trapezoid(
     t_end : float
         Final time.
     options : TrapezoidOptions
-    t_eval, dt_out, progress :
+    t_eval, dt_out, progress, clock :
         As for :func:`artery_dae.solvers.ida.solve_ida`. Outputs between two
         step points are interpolated (cubic Hermite with the rule's own
         derivatives; linear for the algebraic components).
@@ -314,7 +316,7 @@ def solve_trapezoid(
     dt = span / n_steps
     newton = _Newton(model, options, 2.0 / dt)
     record = {**asdict(options), "dt_used": dt}
-    clock = Clock(progress)
+    clock = Clock(progress, clock)
     Y = output_buffer(t_out.size, model.size)
     y, yp, t = problem.y0.copy(), problem.yp0.copy(), t0
     y_prev = None
