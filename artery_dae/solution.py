@@ -7,6 +7,7 @@ import os
 import zipfile
 from dataclasses import dataclass, field
 from importlib import metadata
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -15,6 +16,9 @@ from .params import GridParameters, PhysicalParameters
 from .scenarios import Scenario
 
 FIELD_NAMES = ("u", "R", "S", "p")
+#: The suffix of a saved solution; :meth:`Solution.save` and :meth:`Solution.load` add it
+#: to a path that lacks it.
+SUFFIX = ".npz"
 
 
 def package_version() -> str:
@@ -24,7 +28,14 @@ def package_version() -> str:
         return "unknown"
 
 
-@dataclass
+def solution_path(path: str | os.PathLike) -> Path:
+    """The file a solution is saved to and loaded from: ``path``, with ``.npz`` added when it
+    does not end so (the rule of numpy's savez, applied by load too)."""
+    path = Path(path)
+    return path if path.name.endswith(SUFFIX) else path.with_name(path.name + SUFFIX)
+
+
+@dataclass(eq=False)
 class Solution:
     """Fields of a run at its output times, with what made them.
 
@@ -53,6 +64,10 @@ class Solution:
         In the staggered layout, the velocity unknowns at the midpoints
         (``u`` is then their second-order interpolation onto the nodes);
         None in the paper's layout, whose unknowns are ``u`` itself.
+
+    Two solutions are equal (``==``) when their arrays are equal element by
+    element (NaN equal to NaN) and so are their parameters, method, options,
+    statistics and outcome; a saved and reloaded solution equals the original.
     """
 
     t: np.ndarray
@@ -70,6 +85,23 @@ class Solution:
     success: bool = True
     message: str = "final time reached"
     u_mid: np.ndarray | None = None
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Solution):
+            return NotImplemented
+        for name in ("t", "x", *FIELD_NAMES, "u_mid"):
+            a, b = getattr(self, name), getattr(other, name)
+            if (a is None) != (b is None):
+                return False
+            if a is not None and not np.array_equal(a, b, equal_nan=True):
+                return False
+        plain = ("physics", "grid", "scenario", "method", "success", "message")
+        if any(getattr(self, k) != getattr(other, k) for k in plain):
+            return False
+        return _plain(self.options) == _plain(other.options) and _plain(
+            self.stats) == _plain(other.stats)
+
+    __hash__ = None  # mutable arrays: equal solutions need not hash alike
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in FIELD_NAMES:
@@ -113,18 +145,30 @@ class Solution:
             "version": package_version(),
         }
 
-    def save(self, path: str | os.PathLike) -> None:
-        """Write one .npz with arrays t, x, u, R, S, p (and u_mid) and a JSON string ``meta``."""
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write one .npz with arrays t, x, u, R, S, p (and u_mid) and a JSON string ``meta``.
+
+        ``.npz`` is added to a path that does not end with it (as numpy does, and as
+        :meth:`load` does too, so ``load(p)`` reads what ``save(p)`` wrote).
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
+        target = solution_path(path)
         extra = {} if self.u_mid is None else {"u_mid": self.u_mid}
-        np.savez_compressed(
-            path,
-            t=self.t, x=self.x, u=self.u, R=self.R, S=self.S, p=self.p, **extra,
-            meta=np.array(json.dumps(self.meta())),
-        )
+        with open(target, "wb") as fh:
+            np.savez_compressed(
+                fh,
+                t=self.t, x=self.x, u=self.u, R=self.R, S=self.S, p=self.p, **extra,
+                meta=np.array(json.dumps(self.meta())),
+            )
+        return target
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Solution:
-        """Read a file written by :meth:`save`.
+        """Read a file written by :meth:`save` (``.npz`` is added to a path without it).
 
         Raises
         ------
@@ -134,6 +178,7 @@ class Solution:
             The file is not a solution written by :meth:`save` (not an .npz,
             arrays or metadata missing, shapes that do not fit together).
         """
+        path = solution_path(path)
         with open(path, "rb") as fh:  # OSError (missing, unreadable) propagates
             is_npz = zipfile.is_zipfile(fh)
         try:
@@ -177,6 +222,11 @@ class Solution:
                 f"path = {os.fspath(path)!r} holds arrays of inconsistent shapes ({shapes}); "
                 f"admissible: t (m,), x (n + 1,), fields (m, n + 1) with n = {self.grid.n}"
             )
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as JSON would give it back (tuples as lists), to compare saved metadata."""
+    return json.loads(json.dumps(value))
 
 
 class SolverFailure(RuntimeError):

@@ -31,6 +31,34 @@ def test_save_and_load_round_trip(sol, tmp_path):
     assert back.success and back.message == sol.message
 
 
+def test_save_and_load_follow_one_rule_for_the_suffix(sol, tmp_path):
+    """save("x") writes x.npz, and load("x") reads it (numpy's rule, applied by both)."""
+    written = sol.save(tmp_path / "x")
+    assert written == tmp_path / "x.npz" and written.exists()
+    assert not (tmp_path / "x").exists()
+    assert Solution.load(tmp_path / "x") == sol
+    assert Solution.load(str(tmp_path / "x.npz")) == sol
+    assert sol.save(tmp_path / "y.npz") == tmp_path / "y.npz"
+    with pytest.raises(FileNotFoundError):
+        Solution.load(tmp_path / "missing")
+
+
+def test_equality_answers_true_or_false(sol, tmp_path):
+    import dataclasses
+
+    back = Solution.load(sol.save(tmp_path / "run"))
+    assert (back == sol) is True and (sol == back) is True and not (back != sol)
+    changed = dataclasses.replace(back, R=back.R.copy())
+    changed.R[-1, 3] += 1e-15
+    assert (changed == sol) is False
+    assert (dataclasses.replace(back, message="other") == sol) is False
+    assert (dataclasses.replace(back, u_mid=None) == sol) is False
+    assert (dataclasses.replace(back, stats={**back.stats, "steps": -1}) == sol) is False
+    assert (sol == "a solution") is False
+    with pytest.raises(TypeError):
+        hash(sol)
+
+
 def test_field_access(sol):
     assert sol["R"] is sol.R
     with pytest.raises(KeyError):
@@ -68,8 +96,9 @@ def _broken_files(sol, tmp_path):
     """(file, words of the message) for files that Solution.load must refuse."""
     text = tmp_path / "notes.npz"
     text.write_text("not a solution\n")
-    npy = tmp_path / "array.npy"
-    np.save(npy, np.arange(3.0))
+    npy = tmp_path / "array.npz"  # an .npy array under the solution suffix
+    with npy.open("wb") as fh:
+        np.save(fh, np.arange(3.0))
     truncated = tmp_path / "truncated.npz"
     sol.save(truncated)
     truncated.write_bytes(truncated.read_bytes()[:200])
