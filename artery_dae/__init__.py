@@ -62,7 +62,8 @@ def simulate(
     SolverFailure
         The integration failed; ``.partial`` holds what was computed.
     RunInterrupted
-        Ctrl-C during the integration (a SolverFailure and a KeyboardInterrupt).
+        Ctrl-C during the integration: a KeyboardInterrupt (not an Exception)
+        that carries the partial solution like SolverFailure.
     """
     if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method = {method!r} is not known; admissible: {', '.join(METHODS)}")

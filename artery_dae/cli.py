@@ -296,7 +296,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     record = _Record(args, argv, out)
     solve = METHODS[args.method][1]
     progress = _Progress()
-    failure: SolverFailure | None = None
+    failure: SolverFailure | RunInterrupted | None = None
     with _stdout_to_stderr():
         try:
             problem = build_problem(physics, grid, scenario)
@@ -309,7 +309,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         try:
             sol = solve(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
                         progress=progress)
-        except SolverFailure as exc:  # RunInterrupted included
+        except (SolverFailure, RunInterrupted) as exc:
             failure = exc
             sol = exc.partial
         finally:

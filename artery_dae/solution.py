@@ -229,14 +229,28 @@ def _plain(value: Any) -> Any:
     return json.loads(json.dumps(value))
 
 
-class SolverFailure(RuntimeError):
+class _PartialRun:
+    """What a run that stopped early carries: the partial solution, where and why."""
+
+    def _carry(self, reason: str, partial: Solution, t_reached: float, stats: dict) -> None:
+        self.reason = reason
+        self.partial = partial
+        self.t_reached = t_reached
+        self.stats = stats
+
+    def __reduce__(self):
+        return type(self), (self.reason, self.partial, self.t_reached, self.stats)
+
+
+class SolverFailure(_PartialRun, RuntimeError):
     """A time integration that could not reach its final time.
 
     Raised by both solvers for IDA's error flags, a trapezoidal step whose
     Newton iteration fails, non-finite values in y, y' or the residual, an
-    exhausted step budget, a wall-clock limit, and (as the subclass
-    :class:`RunInterrupted`) a KeyboardInterrupt. Picklable, so that it
-    crosses process boundaries with its partial solution.
+    exhausted step budget and a wall-clock limit. Picklable, so that it
+    crosses process boundaries with its partial solution. Ctrl-C is not a
+    failure: it raises :class:`RunInterrupted`, which carries the same
+    attributes but is a KeyboardInterrupt, not an Exception.
 
     Attributes
     ----------
@@ -252,21 +266,20 @@ class SolverFailure(RuntimeError):
 
     def __init__(self, reason: str, partial: Solution, t_reached: float, stats: dict) -> None:
         super().__init__(f"solver failed at t = {t_reached:.6g}: {reason}")
-        self.reason = reason
-        self.partial = partial
-        self.t_reached = t_reached
-        self.stats = stats
-
-    def __reduce__(self):
-        return type(self), (self.reason, self.partial, self.t_reached, self.stats)
+        self._carry(reason, partial, t_reached, stats)
 
 
-class RunInterrupted(SolverFailure, KeyboardInterrupt):
+class RunInterrupted(_PartialRun, KeyboardInterrupt):
     """A run stopped by Ctrl-C (KeyboardInterrupt) during the time stepping.
 
-    Both a :class:`SolverFailure` (with ``partial``, ``t_reached``, ``stats``
-    and ``reason`` starting with "interrupted") and a KeyboardInterrupt, so that code
-    that only knows about interruptions still stops. The CLI saves the
-    partial solution and exits with status 130; a sweep stops (see
+    A KeyboardInterrupt and not an Exception, so that ``except Exception:``
+    around a run does not swallow Ctrl-C; it carries what a
+    :class:`SolverFailure` carries (``partial``, ``t_reached``, ``stats`` and
+    ``reason``, which starts with "interrupted"). The CLI saves the partial
+    solution and exits with status 130; a sweep stops (see
     :func:`artery_dae.sweep.run_sweep`).
     """
+
+    def __init__(self, reason: str, partial: Solution, t_reached: float, stats: dict) -> None:
+        super().__init__(f"run interrupted at t = {t_reached:.6g}: {reason}")
+        self._carry(reason, partial, t_reached, stats)

@@ -53,7 +53,8 @@ def test_ctrl_c_gives_the_partial_solution(problem, monkeypatch, method):
     with pytest.raises(RunInterrupted) as info:
         solve(problem, 1.0, options, dt_out=0.01)
     exc = info.value
-    assert isinstance(exc, SolverFailure) and isinstance(exc, KeyboardInterrupt)
+    assert isinstance(exc, KeyboardInterrupt) and not isinstance(exc, Exception)
+    assert not isinstance(exc, SolverFailure)
     assert exc.reason.startswith("interrupted")
     part = exc.partial
     assert not part.success and part.method == method
@@ -64,10 +65,23 @@ def test_ctrl_c_gives_the_partial_solution(problem, monkeypatch, method):
     assert exc.stats["steps"] > 0 and exc.stats["t_reached"] == exc.t_reached
 
 
-def test_interruption_is_caught_as_keyboard_interrupt(problem, monkeypatch):
+@pytest.mark.parametrize("method", SOLVERS)
+def test_interruption_passes_except_exception_and_is_caught_as_keyboard_interrupt(
+    problem, monkeypatch, method
+):
+    """A user's ``except Exception:`` around a run must not swallow Ctrl-C."""
+    solve, options = SOLVERS[method]
     _interrupt_after(problem.model, monkeypatch, 0.05)
-    with pytest.raises(KeyboardInterrupt):
-        solve_ida(problem, 1.0)
+    caught = None
+    try:
+        try:
+            solve(problem, 1.0, options, dt_out=0.01)
+        except Exception as exc:  # noqa: BLE001 - the user's code under test
+            caught = ("Exception", exc)
+    except KeyboardInterrupt as exc:
+        caught = ("KeyboardInterrupt", exc)
+    assert caught[0] == "KeyboardInterrupt"
+    assert caught[1].partial.t[-1] > 0.0 and not caught[1].partial.success
 
 
 def test_solver_failure_pickles_with_its_partial_solution(problem, monkeypatch):

@@ -191,8 +191,8 @@ def solve_ida(
         residual, y or y', the step budget or the wall-clock limit; carries
         the partial solution up to the last good output time.
     RunInterrupted
-        A KeyboardInterrupt during the integration (a SolverFailure subclass,
-        also a KeyboardInterrupt), with the partial solution.
+        A KeyboardInterrupt during the integration (itself a
+        KeyboardInterrupt, not an Exception), with the partial solution.
     """
     options = IDAOptions() if options is None else options
     check_run_arguments(problem, options, IDAOptions, progress)

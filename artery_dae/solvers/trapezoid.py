@@ -302,8 +302,8 @@ def solve_trapezoid(
         the residual, y or y', or the wall-clock limit; carries the partial
         solution up to the last good step.
     RunInterrupted
-        A KeyboardInterrupt during the integration (a SolverFailure subclass,
-        also a KeyboardInterrupt), with the partial solution.
+        A KeyboardInterrupt during the integration (itself a
+        KeyboardInterrupt, not an Exception), with the partial solution.
     """
     options = TrapezoidOptions() if options is None else options
     check_run_arguments(problem, options, TrapezoidOptions, progress)
