@@ -22,7 +22,7 @@ come first. Cost and memory are O(nnz) per iteration, so it works at any n.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -39,6 +39,9 @@ from .params import (
 )
 from .scenarios import steady_state
 
+#: A mode whose R part is below this fraction of its largest component leaves R at rest.
+R_AT_REST = 1e-8
+
 
 @dataclass(frozen=True)
 class Mode:
@@ -54,9 +57,12 @@ class Mode:
         -Re(s), 1/time; the amplitude decays like e^(-decay_rate t).
     R_mid_weight : float
         |v_R(L/2)| / max_x |v_R|: 0 for a mode antisymmetric about L/2,
-        which R(1, t) cannot see.
+        which R(1, t) cannot see, and for a mode that leaves R at rest (its
+        R part below :data:`R_AT_REST` of its largest component: the uniform
+        through-flow, St = 0).
     R_shape : np.ndarray
-        |v_R| at the nodes (boundary zeros included), normalised to max 1.
+        |v_R| at the nodes (boundary zeros included), normalised to max 1;
+        zeros for a mode that leaves R at rest. Not shown by ``repr``.
     grid_scale : float
         Fraction of the energy of v_R in the upper half of the grid's
         wavenumbers (sine transform over the inner nodes): near 0 for a
@@ -67,7 +73,7 @@ class Mode:
     St: float
     decay_rate: float
     R_mid_weight: float
-    R_shape: np.ndarray
+    R_shape: np.ndarray = field(repr=False)
     grid_scale: float
 
     @property
@@ -133,7 +139,9 @@ def linear_modes(
     lu = spla.splu((A + sigma * B).tocsc())
     K = spla.LinearOperator(A.shape, matvec=lambda v: lu.solve(B @ v), dtype=float)
     k = min(k, model.size - 2)
-    mu, V = spla.eigs(K, k=k, which="LM", tol=1e-12, maxiter=10000)
+    # A fixed start vector: ARPACK's random one made identical calls differ in round-off.
+    v0 = np.random.default_rng(0).standard_normal(model.size)
+    mu, V = spla.eigs(K, k=k, which="LM", tol=1e-12, maxiter=10000, v0=v0)
     s = sigma - 1.0 / mu
     modes = []
     for j in np.flatnonzero(s.imag >= -1e-9 * np.abs(s)):
@@ -141,11 +149,14 @@ def linear_modes(
         R = np.zeros(grid.n + 1)
         R[1:-1] = np.abs(v_R)
         R_max = R.max()
-        shape = R / R_max if R_max > 0 else R
+        # A mode that leaves R at rest (the uniform through-flow, St = 0) has only
+        # round-off in v_R: its normalised shape would be noise, different at each call.
+        at_rest = R_max <= R_AT_REST * np.abs(V[:, j]).max()
+        shape = np.zeros_like(R) if at_rest else R / R_max
         modes.append(Mode(
             s=complex(s[j]), St=float(abs(s[j].imag)) / (2.0 * np.pi),
             decay_rate=float(-s[j].real), R_mid_weight=float(shape[grid.n // 2]),
-            R_shape=shape, grid_scale=_grid_scale(v_R),
+            R_shape=shape, grid_scale=0.0 if at_rest else _grid_scale(v_R),
         ))
     return sorted(modes, key=lambda m: m.St)
 

@@ -94,3 +94,17 @@ def test_continuum_dispersion_relation():
     assert np.all(np.abs(elastic[:, 2].real) < 1e-9 * np.abs(elastic[:, 2].imag))
     with pytest.raises(ValueError, match="^k = "):
         continuum_dispersion(ph, [0.0])
+
+
+def test_the_through_flow_mode_leaves_R_at_rest_and_calls_agree():
+    """The St = 0 mode (uniform flux) has only round-off in v_R: weight and shape are 0,
+    the same at every call, and repr does not dump the eigenvector."""
+    physics, grid = PhysicalParameters(), GridParameters(n=50)
+    first = linear_modes(physics, grid, k=8)
+    again = linear_modes(physics, grid, k=8)
+    flow = first[0]
+    assert flow.St == 0.0 and abs(flow.decay_rate) < 1e-9
+    assert flow.R_mid_weight == 0.0 and not flow.R_shape.any() and flow.grid_scale == 0.0
+    assert [m.to_dict() for m in first] == [m.to_dict() for m in again]
+    assert first[1].R_mid_weight == pytest.approx(1.0)
+    assert len(repr(first[1])) < 250 and "R_shape" not in repr(first[1])
