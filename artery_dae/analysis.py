@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from .modes import natural_frequency_estimate
 from .solution import Solution
 
 
@@ -171,14 +172,17 @@ def natural_oscillation(sol: Solution, **kwargs) -> Oscillation:
     """Natural frequency St* and decay rate of the free oscillations of R(1, t).
 
     :func:`damped_oscillation_fit` on R(L/2, t) of a relaxation run; keyword
-    arguments are passed on.
+    arguments are passed on. A record too short to fit is refused with the
+    run length it would need, from the linear estimate of St*
+    (:func:`artery_dae.modes.natural_frequency_estimate`).
     """
+    kwargs.setdefault("St_hint", natural_frequency_estimate(sol.physics))
     return damped_oscillation_fit(sol.t, sol.R_mid, **kwargs)
 
 
 def damped_oscillation_fit(
     t: np.ndarray, x: np.ndarray, *, t_min: float | None = None, t_max: float | None = None,
-    skip_periods: float | None = None, floor: float = 1e-3,
+    skip_periods: float | None = None, floor: float = 1e-3, St_hint: float | None = None,
 ) -> Oscillation:
     """Frequency and decay rate of a decaying oscillation x(t) (uniform times).
 
@@ -201,16 +205,22 @@ def damped_oscillation_fit(
         Default: the first of 5, 3, 2, 1, 0.5 that leaves three periods above
         the floor (a strongly damped run, gamma = 8, needs fewer; the higher
         modes, which decay faster still, then weigh a little more).
+    St_hint : float, optional
+        An independent estimate of the frequency, used only to say how long a
+        run a too-short record would need (the spectral estimate of such a
+        record is not reliable).
 
     Raises
     ------
     ValueError
-        Fewer than three periods in the window, or no oscillation.
+        Fewer than three periods (of the spectral estimate, and of the fitted
+        frequency) in the window, or no oscillation.
     """
     if skip_periods is None and t_min is None:
         for skip in (5.0, 3.0, 2.0, 1.0, 0.5):
             try:
-                return damped_oscillation_fit(t, x, t_max=t_max, skip_periods=skip, floor=floor)
+                return damped_oscillation_fit(t, x, t_max=t_max, skip_periods=skip, floor=floor,
+                                              St_hint=St_hint)
             except ValueError as exc:
                 if "periods" not in str(exc) or skip == 0.5:
                     raise
@@ -230,10 +240,7 @@ def damped_oscillation_fit(
     period = 1.0 / f0
     t_min = t[0] + skip_periods * period if t_min is None else float(t_min)
     if t_min + 3.0 * period > t[-1]:
-        raise ValueError(
-            f"the run ends at t = {t[-1]:g}, before 3 periods of St = {f0:.4g} after "
-            f"t_min = {t_min:g}; admissible: a longer run"
-        )
+        raise ValueError(_too_short(t, t_min, f0, St_hint))
     if t_max is None:
         # Where the envelope falls below floor times the largest deviation of
         # the record (not of the window: that may already be in the noise).
@@ -264,12 +271,29 @@ def damped_oscillation_fit(
 
     p0 = [C0, np.hypot(a0, b0), alpha0, f0, np.arctan2(-b0, a0)]
     popt, pcov = curve_fit(model, tau, xw, p0=p0, maxfev=20000)
+    if tau[-1] * abs(popt[3]) < 3.0:
+        # The spectral estimate of a short record can be far off (7.3 for a true 6.14 on
+        # t in [0, 0.3]); a fit whose own frequency has fewer than 3 periods is no result.
+        raise ValueError(_too_short(t, t_min, abs(popt[3]), St_hint))
     err = np.sqrt(np.diag(pcov))
     return Oscillation(
         St_star=float(popt[3]), St_star_err=float(err[3]), decay_rate=float(popt[2]),
         decay_rate_err=float(err[2]), St_fft=f0, amplitude=float(abs(popt[1])),
         R_inf=float(popt[0]), window=(float(t_min), float(t_max)),
     )
+
+
+def _too_short(t: np.ndarray, t_min: float, f_record: float, St_hint: float | None) -> str:
+    """The message for a record with fewer than 3 periods after t_min."""
+    head = (f"the run ends at t = {t[-1]:g}, before 3 periods of its oscillation after "
+            f"t_min = {t_min:g}")
+    if St_hint is None:
+        return (f"{head} (the record's own estimate, St ~ {f_record:.3g}, is not reliable on "
+                "so short a record); admissible: a longer run")
+    shortest, default = t[0] + 3.5 / St_hint, t[0] + 8.0 / St_hint  # skip 0.5 or 5, fit 3
+    return (f"{head}; the natural frequency is about St* = {St_hint:.4g} (linear estimate), "
+            f"so a fit needs a run to t >= {shortest:.3g} (t >= {default:.3g} to skip the "
+            "first 5 periods); admissible: a longer run")
 
 
 def forced_amplitudes(sol: Solution, *, periods: int | None = None) -> dict[str, float]:

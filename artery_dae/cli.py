@@ -321,7 +321,11 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     summary = analysis.summary(sol) if sol.t.size else {"success": False,
                                                         "method": args.method}
     if failure:
-        summary.update(success=False, message=failure.reason, t_reached=failure.t_reached,
+        # t_end is the requested end, as in a successful run; the partial solution's
+        # last output time is t_last_output.
+        summary.update(success=False, message=failure.reason, t_end=float(args.t_end),
+                       t_reached=failure.t_reached,
+                       t_last_output=float(sol.t[-1]) if sol.t.size else None,
                        steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
     files.update(summary=str(out / "summary.json"), run=str(out / "run.json"),
                  config=str(out / "config.toml"))

@@ -242,3 +242,24 @@ def continuum_dispersion(
         roots = np.concatenate([roots, np.full(3 - roots.size, np.nan + 0j)])
         out[j] = roots[np.argsort(roots.imag)]
     return out
+
+
+def natural_frequency_estimate(physics: PhysicalParameters | None = None) -> float:
+    """A cheap estimate of St*, the lowest natural frequency of the clamped tube.
+
+    The frequency of the continuum's wave pair (:func:`continuum_dispersion`)
+    at the wavenumber k = pi / L of the tube's lowest mode: a cubic in s, no
+    grid and no eigensolver. Measured against the transients (docs/paper.md)
+    it is within 0.5 % for c = 5..1000 and gamma = 0..8 (2.311 against 2.310
+    at c = 5, 6.117 against 6.137 at c = 50, 27.06 against 27.15 at c = 1000).
+
+    Returns
+    -------
+    float
+        St* estimate, oscillations per unit time (NaN if the pair does not
+        oscillate).
+    """
+    physics = PhysicalParameters() if physics is None else physics
+    s = continuum_dispersion(physics, np.pi / physics.L)[0]
+    St = float(np.max(np.abs(s.imag))) / (2.0 * np.pi)
+    return St if St > 0.0 else float("nan")

@@ -244,6 +244,9 @@ def test_solver_failure_saves_the_partial_solution(tmp_path):
     assert summary["success"] is False and "max_steps" in summary["message"]
     part = Solution.load(out / "partial_solution.npz")
     assert not part.success and np.all(np.isfinite(part.R))
+    # t_end is the requested end; the partial solution's last output is said apart.
+    assert summary["t_end"] == 1.0 and summary["t_last_output"] == part.t[-1] < 1.0
+    assert part.t[-1] <= summary["t_reached"] < 1.0
     assert not (out / "solution.npz").exists()
 
 

@@ -1,10 +1,13 @@
 """The oscillation measures on signals with known answers."""
 
+import re
+
 import numpy as np
 import pytest
 
-from artery_dae import GridParameters, PhysicalParameters, Scenario, Solution
+from artery_dae import GridParameters, PhysicalParameters, Scenario, Solution, simulate
 from artery_dae.analysis import forced_amplitudes, natural_oscillation, spectral_peak, summary
+from artery_dae.modes import natural_frequency_estimate
 
 
 def _solution(t, R_mid, p_mid=None, scenario=None):
@@ -89,3 +92,22 @@ def test_strongly_damped_oscillation_after_a_step():
     assert osc.St_star == pytest.approx(2.87, rel=1e-3)
     assert osc.decay_rate == pytest.approx(5.0, rel=1e-2)
     assert osc.window[1] < 2.0
+
+
+@pytest.mark.parametrize("t_end", [0.2, 0.3, 0.4])
+def test_a_record_too_short_names_the_true_frequency_and_gives_no_result(t_end):
+    """On t in [0, 0.3] the record's own spectral estimate is 7.3 (St* = 6.14); a record of
+    0.2 used to give a 'fit' with fewer than 3 periods of its own frequency."""
+    sol = simulate(PhysicalParameters(), GridParameters(n=50), t_end=t_end, dt_out=0.01)
+    with pytest.raises(ValueError, match="before 3 periods") as info:
+        natural_oscillation(sol)
+    St = float(re.search(r"St\* = ([0-9.]+)", str(info.value)).group(1))
+    assert St == pytest.approx(6.14, rel=0.005)
+    assert "admissible: a longer run" in str(info.value)
+    assert summary(sol)["St_star"] is None
+
+
+def test_natural_frequency_estimate_is_within_half_a_percent():
+    """Against the transients' St* of docs/paper.md (c = 5, 50, 1000; gamma = 2)."""
+    for c, St in ((5.0, 2.310), (50.0, 6.137), (1000.0, 27.152)):
+        assert natural_frequency_estimate(PhysicalParameters(c=c)) == pytest.approx(St, rel=5e-3)
