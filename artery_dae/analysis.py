@@ -228,6 +228,8 @@ def damped_oscillation_fit(
     from scipy.optimize import curve_fit
 
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    if t.size < 16 or not t[-1] > t[0]:
+        raise ValueError(_too_short(t, t[0], float("nan"), St_hint))
     # The spectrum of the part of the record that still rings: a window over
     # the whole record would weight a quickly damped run's oscillation ~0.
     dev = np.abs(x - x[-1])

@@ -18,6 +18,7 @@ import os
 import re
 import sys
 import time
+import warnings
 from collections.abc import Iterator, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -31,7 +32,7 @@ from .scenarios import SCENARIOS, T0, InitialStateError, Scenario, build_problem
 from .solution import RunInterrupted, Solution, SolverFailure, package_version
 from .solvers import METHODS, IDAOptions, TrapezoidOptions
 from .solvers.base import check_output_size, output_times
-from .solvers.trapezoid import step_count
+from .solvers.trapezoid import StepWarning, step_count
 
 PROG = "artery-dae"
 _METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
@@ -203,6 +204,27 @@ def _stdout_to_stderr() -> Iterator[None]:
         os.close(saved)
 
 
+def warn(message: str) -> None:
+    """One line ``artery-dae: warning: ...`` on stderr."""
+    print(f"{PROG}: warning: {message}", file=sys.stderr, flush=True)
+
+
+@contextlib.contextmanager
+def _warnings_as_lines() -> Iterator[None]:
+    """The package's own warnings (a step too long for the physics) as one line each on
+    stderr, without Python's file and line; any other warning as Python shows it."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", StepWarning)
+        try:
+            yield
+        finally:
+            for w in caught:
+                if issubclass(w.category, StepWarning):
+                    warn(str(w.message))
+                else:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
 def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dict[str, str]:
     files = {"solution": str(out / f"{stem}.npz")}
     sol.save(files["solution"])
@@ -307,8 +329,9 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             raise
         record.lap("build_s")
         try:
-            sol = solve(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
-                        progress=progress)
+            with _warnings_as_lines():
+                sol = solve(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
+                            progress=progress)
         except (SolverFailure, RunInterrupted) as exc:
             failure = exc
             sol = exc.partial

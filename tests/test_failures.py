@@ -143,6 +143,8 @@ def test_an_error_raised_inside_scikit_sundae_is_a_solver_failure(problem, monke
     assert np.all(np.isfinite(info.value.partial.R))
 
 
+# Coarse trapezoid steps are part of the parameter space here: their warning is expected.
+@pytest.mark.filterwarnings("ignore::artery_dae.solvers.trapezoid.StepWarning")
 def test_non_finite_trapezoid_output_is_reported(problem, monkeypatch):
     import artery_dae.solvers.trapezoid as trap
 

@@ -14,6 +14,7 @@ import math
 import os
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -80,6 +81,8 @@ METHODS = st.sampled_from(["ida", "trapezoid"])
 KINDS = st.sampled_from(["relaxation", "forced"])
 
 
+# Coarse trapezoid steps are part of the parameter space here: their warning is expected.
+@pytest.mark.filterwarnings("ignore::artery_dae.solvers.trapezoid.StepWarning")
 @settings(max_examples=EXAMPLES, deadline=None)
 @given(method=METHODS, kind=KINDS, **INSIDE)
 def test_within_the_ranges_every_run_is_finite(method, kind, **values):

@@ -7,6 +7,7 @@ from artery_dae import (
     GridParameters,
     IDAOptions,
     PhysicalParameters,
+    Scenario,
     SolverFailure,
     TrapezoidOptions,
     build_problem,
@@ -87,6 +88,7 @@ def test_every_step_satisfies_the_dae(problem):
         assert np.max(np.abs(F)) < 1e-6
 
 
+@pytest.mark.filterwarnings("ignore::artery_dae.solvers.trapezoid.StepWarning")
 def test_steps_land_on_t_end(problem):
     sol = solve_trapezoid(problem, 0.1, TrapezoidOptions(dt=0.03))
     assert sol.stats["steps"] == 4 and sol.options["dt_used"] == pytest.approx(0.025)
@@ -197,3 +199,27 @@ def test_simulate_with_the_trapezoid():
     sol = simulate(PhysicalParameters(), GridParameters(n=8), t_end=0.05, method="trapezoid",
                    options=TrapezoidOptions(dt=1e-3))
     assert sol.method == "trapezoid" and sol.stats["steps"] == 50
+
+
+def test_a_step_longer_than_the_physics_allows_is_warned(problem):
+    """dt = 0.05 against 1/St* = 0.163 (c = 50): fewer than 10 steps per period."""
+    from artery_dae.solvers.trapezoid import StepWarning, check_step_against_period
+
+    with pytest.warns(StepWarning, match=r"^dt = 0.05 is longer than 1/10 .* 1/St\* "
+                      r"\(linear estimate\) = 0.16"):
+        solve_trapezoid(problem, 0.1, TrapezoidOptions(dt=0.05))
+    assert check_step_against_period(problem, 0.015) is None
+    forced = build_problem(PhysicalParameters(), GridParameters(n=8),
+                           Scenario("forced", St=20.0))
+    assert "1/St of the forcing = 0.05" in check_step_against_period(forced, 0.01)
+    assert check_step_against_period(forced, 0.005) is None
+
+
+def test_the_cli_warns_in_one_line(tmp_path, capsys):
+    from artery_dae.cli import main
+
+    assert main(["run", "--method", "trapezoid", "--dt", "0.05", "--t-end", "0.1", "--n", "8",
+                 "--no-plots", "--out", str(tmp_path)]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("artery-dae: warning: dt = 0.05 is longer than 1/10")
+    assert err.count("\n") == 1

@@ -24,10 +24,12 @@ amplification factor tends to -1), which matters on the paper's layout.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..modes import natural_frequency_estimate
 from ..newton import BandedLU, SingularMatrixError
 from ..params import check_int, check_range
 from ..scenarios import Problem
@@ -47,6 +49,34 @@ from .base import (
 NEWTON_TOL = 0.1
 #: Contraction rate above which the factorisation is refreshed at the iterate.
 SLOW_RATE = 0.3
+#: Fewest steps per period of the fastest physical oscillation before a warning: at 10
+#: the rule's phase error is (2 pi / 10)^2 / 12 = 3 % of a period per period.
+MIN_STEPS_PER_PERIOD = 10
+
+
+class StepWarning(UserWarning):
+    """The trapezoid's step is too long for the oscillations the run carries."""
+
+
+def check_step_against_period(problem: Problem, dt: float) -> str | None:
+    """A warning text when dt exceeds 1/10 of the shortest physical period, else None.
+
+    The periods that can be estimated without a solve: the natural
+    oscillation 1 / St* (:func:`artery_dae.modes.natural_frequency_estimate`,
+    within 0.5 % for c = 5..1000) and, in a forced run, the forcing period
+    1 / St. A longer step runs (the rule is A-stable) but cannot represent
+    the oscillation: at dt = 0.25 against 1 / St* = 0.163 it is aliased.
+    """
+    periods = {"natural": 1.0 / natural_frequency_estimate(problem.physics)}
+    if problem.scenario.kind == "forced":
+        periods["forcing"] = 1.0 / problem.scenario.St
+    name, period = min(periods.items(), key=lambda item: item[1])
+    if not math.isfinite(period) or dt * MIN_STEPS_PER_PERIOD <= period:
+        return None
+    what = "1/St* (linear estimate)" if name == "natural" else "1/St of the forcing"
+    return (f"dt = {dt:.4g} is longer than 1/{MIN_STEPS_PER_PERIOD} of the shortest physical "
+            f"period, {what} = {period:.4g}: the trapezoidal rule cannot represent that "
+            f"oscillation; dt <= {period / MIN_STEPS_PER_PERIOD:.3g} resolves it")
 
 
 @dataclass(frozen=True)
@@ -291,6 +321,12 @@ def solve_trapezoid(
         (factorisations), backtracks, newton_failures (recovered or not),
         cpu_s, wall_s, t_reached; ``options["dt_used"]`` is the step taken.
 
+    Warns
+    -----
+    StepWarning
+        A step longer than 1/10 of the shortest physical period
+        (:func:`check_step_against_period`).
+
     Raises
     ------
     ValueError
@@ -314,6 +350,9 @@ def solve_trapezoid(
     span = t_end - t0
     n_steps = step_count(span, options)
     dt = span / n_steps
+    coarse = check_step_against_period(problem, dt)
+    if coarse is not None:
+        warnings.warn(coarse, StepWarning, stacklevel=2)
     newton = _Newton(model, options, 2.0 / dt)
     record = {**asdict(options), "dt_used": dt}
     clock = Clock(progress, clock)
