@@ -27,7 +27,7 @@ from typing import Any
 from . import analysis, plots
 from .config import Option, dump_toml, load_config, options_from_parser, versions
 from .modes import linear_modes, lowest_oscillatory_mode
-from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters
+from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters, shown
 from .scenarios import SCENARIOS, T0, InitialStateError, Scenario, build_problem
 from .solution import RunInterrupted, Solution, SolverFailure, package_version
 from .solvers import METHODS, IDAOptions, TrapezoidOptions
@@ -242,6 +242,7 @@ def _case(args: argparse.Namespace):
     Raises ValueError for any bad value or inconsistent combination (output
     times, dt against t_end and max_steps, the size of the outputs).
     """
+    _check_method_options(args)
     physics = PhysicalParameters(
         c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
     )
@@ -279,8 +280,10 @@ def _output_folder(path: str) -> Path:
 
 
 def _config(args: argparse.Namespace) -> dict[str, Any]:
-    """The resolved run options (file and flags merged), by option name."""
-    return {k: v for k, v in vars(args).items() if k in run_options()}
+    """The resolved run options (file and flags merged), by option name, without those of
+    the method that did not run (a rerun from config.toml must not be warned about them)."""
+    unused = {n for m, names in METHOD_OPTIONS.items() if m != args.method for n in names}
+    return {k: v for k, v in vars(args).items() if k in run_options() and k not in unused}
 
 
 class _Record:
@@ -393,13 +396,52 @@ def _oscillation_line(summary: dict) -> str:
 def _parse(argv: Sequence[str]) -> argparse.Namespace:
     """Parse; for ``run --config FILE`` the file's options become the defaults and the
     command line is parsed again, so that every flag given wins, even one equal to the
-    built-in default."""
+    built-in default.
+
+    ``args.given`` is the set of run options given as flags, ``args.from_file`` those
+    set by the config file (both empty for ``modes``).
+    """
     parser, run = _parsers()
     args = parser.parse_args(argv)
-    if args.command == "run" and args.config is not None:
-        run.set_defaults(**load_config(args.config, options_from_parser(run)))
-        args = parser.parse_args(argv)
+    args.given, args.from_file = set(), set()
+    if args.command != "run":
+        return args
+    options = options_from_parser(run)
+    run.set_defaults(**dict.fromkeys(options, _UNSET))
+    flagged = parser.parse_args(argv)
+    given = {k for k, v in vars(flagged).items() if k in options and v is not _UNSET}
+    from_file: dict[str, Any] = {}
+    if args.config is not None:
+        from_file = load_config(args.config, options)
+    parser, run = _parsers()
+    run.set_defaults(**from_file)
+    args = parser.parse_args(argv)
+    args.given, args.from_file = given, set(from_file) - given
     return args
+
+
+#: A default that no flag can produce: tells the flags given from those left out.
+_UNSET = object()
+#: The options each method reads; the other method's are refused when given as flags.
+METHOD_OPTIONS = {"ida": ("rtol", "atol"), "trapezoid": ("dt",)}
+
+
+def _check_method_options(args: argparse.Namespace) -> None:
+    """Refuse a flag of the other method (it would be ignored); warn for one from a file.
+
+    A config file written by an earlier ``run`` holds the options of both methods, so a
+    file value is only a warning, which keeps such files working.
+    """
+    for method, names in METHOD_OPTIONS.items():
+        if method == args.method:
+            continue
+        for name in names:
+            text = (f"{name} = {shown(getattr(args, name))} is an option of --method {method}, "
+                    f"which --method {args.method} does not use")
+            if name in args.given:
+                raise ValueError(f"{text}; admissible: leave out --{name}, or --method {method}")
+            if name in args.from_file:
+                warn(f"config file {args.config}: {text}; it is ignored")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -228,7 +228,8 @@ def test_run_folder_records_config_versions_and_timings(tmp_path, capsys):
     record = _run_json(out)
     assert record["status"] == "ok" and record["exit_code"] == 0
     assert record["command"] == ["artery-dae", "run", *QUICK, "--c", "30", "--out", str(out)]
-    assert set(record["config"]) == set(OPTIONS) and record["config"]["c"] == 30.0
+    # Every option but those of the method that did not run (the trapezoid's dt).
+    assert set(record["config"]) == set(OPTIONS) - {"dt"} and record["config"]["c"] == 30.0
     assert record["versions"]["scikit-sundae"] == versions()["scikit-sundae"]
     timings = record["timings"]
     assert set(timings) == {"build_s", "solve_s", "write_s", "total_s"}
@@ -254,3 +255,34 @@ def test_rerunning_from_the_written_config_gives_the_same_summary(tmp_path, caps
     assert a["steps"] > 0 and a["scenario"] == "forced"
     ca, cb = _run_json(first)["config"], _run_json(second)["config"]
     assert {**ca, "out": None} == {**cb, "out": None}
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--method", "trapezoid", "--rtol", "1e-8"],
+         "rtol = 1e-08 is an option of --method ida, which --method trapezoid does not use; "
+         "admissible: leave out --rtol, or --method ida"),
+        (["--method", "trapezoid", "--atol=1e-9"], "atol = 1e-09 is an option of --method ida"),
+        (["--dt", "1e-3"], "dt = 0.001 is an option of --method trapezoid, which --method ida"),
+    ],
+)
+def test_a_flag_of_the_other_method_is_refused(tmp_path, capsys, argv, words):
+    """Even when equal to its default: it would be ignored without a word."""
+    assert main(["run", *argv, "--out", str(tmp_path)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.startswith(f"artery-dae: error: {words}") and err.count("\n") == 1
+    assert not any(tmp_path.iterdir())
+
+
+def test_an_option_of_the_other_method_in_a_file_is_a_warning(tmp_path, capsys):
+    """Config files written before run.json left them out hold both methods' options."""
+    path = tmp_path / "case.toml"
+    path.write_text('method = "trapezoid"\ndt = 0.01\nrtol = 1e-8\n')
+    out = tmp_path / "o"
+    assert main(["run", "--config", str(path), *QUICK, "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert err == (f"artery-dae: warning: config file {path}: rtol = 1e-08 is an option of "
+                   "--method ida, which --method trapezoid does not use; it is ignored\n")
+    written = tomllib.loads((out / "config.toml").read_text())
+    assert "rtol" not in written and "atol" not in written and written["dt"] == 0.01

@@ -175,3 +175,16 @@ def test_bad_output_times(problem, kwargs, match):
 def test_bad_final_time(problem, t_end):
     with pytest.raises(ValueError, match="^t_end = "):
         solve_ida(problem, t_end)
+
+
+@pytest.mark.parametrize("method", ["ida", "trapezoid"])
+def test_dt_out_with_t_eval_is_refused(problem, method):
+    """dt_out would be ignored: both names are in the message."""
+    from artery_dae import simulate, solve_trapezoid
+
+    solve = solve_ida if method == "ida" else solve_trapezoid
+    match = r"^dt_out = 0.1 and t_eval are both given; admissible: one of them"
+    with pytest.raises(ValueError, match=match):
+        solve(problem, 0.5, t_eval=[0.0, 0.5], dt_out=0.1)
+    with pytest.raises(ValueError, match=match):
+        simulate(grid=GridParameters(n=8), t_end=0.5, method=method, t_eval=[0.5], dt_out=0.1)

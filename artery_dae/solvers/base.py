@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..params import check_finite, check_range
+from ..params import check_finite, check_range, shown
 from ..scenarios import Problem
 from ..solution import Solution
 
@@ -36,12 +36,18 @@ def output_times(
     Raises
     ------
     ValueError
+        t_eval and dt_out both given (dt_out would be ignored);
         t_end not finite or not after t0; dt_out not in (0, t_end - t0], or
         giving more than :data:`MAX_OUTPUT_TIMES` times; t_eval not a
         non-empty 1-D array of finite, strictly increasing numbers within
         [t0, t_end].
     """
     t_end = check_range("t_end", t_end, t0, low_open=True)
+    if t_eval is not None and dt_out is not None:
+        raise ValueError(
+            f"dt_out = {shown(dt_out)} and t_eval are both given; admissible: one of them "
+            "(t_eval lists the output times, dt_out spaces them evenly)"
+        )
     if t_eval is None:
         if dt_out is None:
             dt_out = (t_end - t0) / 1000.0
