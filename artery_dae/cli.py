@@ -68,7 +68,7 @@ def _add_case_arguments(parser: argparse.ArgumentParser) -> None:
                         help="grid layout: velocity at the midpoints (staggered, no undamped "
                         "grid-scale modes) or the paper's (velocity at the nodes)")
     parser.add_argument("--allow-inadmissible-c", action="store_true",
-                        help="accept 0 < c < 5 (outside the paper's admissible range)")
+                        help="accept any c > 0 outside the paper's admissible range 5..1000")
 
 
 def _parser() -> argparse.ArgumentParser:

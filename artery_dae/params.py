@@ -144,8 +144,10 @@ class PhysicalParameters:
     L : float
         Tube length. Paper: 2.
     R_u : float
-        Undeformed radius, which the clamped ends keep: R(0) = R(L) = 1, so
-        R_u = 1 means no circumferential pre-stretch at the ends.
+        Undeformed radius. The clamped ends are held at R(0) = R(L) = 1
+        whatever R_u is (as in the paper), so R_u = 1 means no
+        circumferential pre-stretch at the ends and R_u != 1 a pre-stretch
+        lambda2 = 1 / R_u there.
     L_u : float or None
         Undeformed membrane length, S(L) = L_u. ``None`` means L_u = L.
     Re : float or None
