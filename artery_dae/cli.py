@@ -467,6 +467,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: interrupted before the time stepping; nothing to save",
               file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of stdout left (``artery-dae modes | head``): no traceback, and no
+        # second error when Python flushes stdout at exit.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     return 2
 
 

@@ -270,3 +270,13 @@ def test_modes_json(capsys):
     assert result["St_star"] == pytest.approx(6.13, rel=0.01)
     assert 1.0 < result["decay_rate"] < 1.5
     assert len(result["modes"]) > 5
+
+
+def test_a_reader_that_leaves_early_gets_no_traceback():
+    """``artery-dae modes | head -1``: the pipe closes while the table is printed."""
+    proc = subprocess.Popen([sys.executable, "-m", "artery_dae", "modes", "--n", "16"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    proc.wait()
+    assert "Traceback" not in err and "BrokenPipe" not in err
