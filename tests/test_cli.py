@@ -145,6 +145,13 @@ def test_no_initial_state_is_exit_1_with_the_run_record(tmp_path, capsys):
     assert "build_s" in record["timings"] and (out / "config.toml").exists()
 
 
+def _default_sigint() -> None:
+    """In the child: SIGINT as Python expects it. A test run started in the background of a
+    non-interactive shell inherits SIGINT ignored, and Python then never raises
+    KeyboardInterrupt, so the Ctrl-C of these tests would be lost."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_during_a_run_saves_a_loadable_partial_solution(tmp_path):
     """Ctrl-C is sent on an event (the first progress line), to a run that cannot finish
     first on any machine (t_end = 1e5 at St = 6 needs over 1e7 steps; the budget is 5e6)."""
@@ -153,7 +160,7 @@ def test_sigint_during_a_run_saves_a_loadable_partial_solution(tmp_path):
         [sys.executable, "-m", "artery_dae", "run", "--n", "40", "--t-end", "1e5",
          "--dt-out", "1", "--scenario", "forced", "--st", "6",
          "--out", str(out), "--no-plots"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
     )
     # The first progress line comes 2 s into the run, during the time stepping.
     progress = proc.stderr.readline()

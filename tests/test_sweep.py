@@ -377,11 +377,17 @@ except SweepInterrupted as stop:
 """
 
 
+def _default_sigint() -> None:
+    """In the child: SIGINT as Python expects it (a test run in the background of a
+    non-interactive shell inherits SIGINT ignored, and the Ctrl-C would be lost)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_during_a_sweep_on_the_default_pool_then_resume(tmp_path):
     """Ctrl-C on an event (two records in the checkpoint), to a sweep that cannot finish."""
     log = tmp_path / "sweep.jsonl"
     proc = subprocess.Popen([sys.executable, "-c", SWEEP_SCRIPT, str(log)],
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
     while not log.exists() or log.read_text().count("\n") < 2:
         assert proc.poll() is None, proc.stderr.read()
         time.sleep(0.05)
