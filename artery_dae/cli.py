@@ -25,14 +25,14 @@ from pathlib import Path
 from typing import Any
 
 from . import analysis, plots
-from .config import Option, dump_toml, load_config, options_from_parser, versions
+from .config import FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
 from .modes import linear_modes, lowest_oscillatory_mode
-from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters, shown
-from .scenarios import SCENARIOS, T0, InitialStateError, Scenario, build_problem
+from .params import shown
+from .run import Run
+from .scenarios import InitialStateError
 from .solution import RunInterrupted, Solution, SolverFailure, package_version
-from .solvers import METHODS, IDAOptions, TrapezoidOptions
-from .solvers.base import check_output_size, output_times
-from .solvers.trapezoid import StepWarning, step_count
+from .solvers.trapezoid import StepWarning
+from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info
 
 PROG = "artery-dae"
 _METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
@@ -58,17 +58,21 @@ class _UsageError(Exception):
     pass
 
 
-def _add_case_arguments(parser: argparse.ArgumentParser) -> None:
-    """The wall and grid options that every subcommand shares."""
-    parser.add_argument("--c", type=float, default=50.0, help="wall parameter c (5..1000)")
-    parser.add_argument("--gamma", type=float, default=2.0,
-                        help="wall viscosity gamma (0, or >= 1e-12)")
-    parser.add_argument("--n", type=int, default=200, help="number of cells (even, >= 4)")
-    parser.add_argument("--layout", choices=LAYOUT_NAMES, default=LAYOUT_NAMES[0],
-                        help="grid layout: velocity at the midpoints (staggered, no undamped "
-                        "grid-scale modes) or the paper's (velocity at the nodes)")
-    parser.add_argument("--allow-inadmissible-c", action="store_true",
-                        help="accept any c > 0 outside the paper's admissible range 5..1000")
+def _add_field(parser: argparse.ArgumentParser, info) -> None:
+    """One flag of a run-specification field (or a folder option)."""
+    names = [info.flag] + ["--" + alias.replace("_", "-") for alias in info.aliases]
+    if info.kind is bool:
+        parser.add_argument(*names, dest=info.name, action="store_true", help=info.help)
+        return
+    parser.add_argument(*names, dest=info.name, type=info.kind, default=info.default,
+                        choices=info.choices, help=info.help)
+
+
+def _add_spec_fields(parser: argparse.ArgumentParser, groups: tuple[str, ...]) -> None:
+    """The flags of the run specification's fields in ``groups``, as the spec defines them."""
+    for info in field_info().values():
+        if info.group in groups:
+            _add_field(parser, info)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -76,7 +80,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
-    """The command line parser and its ``run`` subparser."""
+    """The command line parser and its ``run`` subparser (flags from :class:`RunSpec`)."""
     parser = _Parser(prog=PROG, description="Pulse and pressure waves in a deformable artery.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser(
@@ -91,31 +95,9 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         "(partial_solution.npz saved).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    _add_case_arguments(run)
-    run.add_argument("--t-end", type=float, default=10.0, help="final time")
-    run.add_argument("--dt-out", type=float, default=0.01,
-                     help="spacing of the output times (at most t_end)")
-    run.add_argument("--method", choices=tuple(METHODS), default="ida",
-                     help="time integrator: SUNDIALS IDA (adaptive BDF) or the fixed-step "
-                     "trapezoidal rule")
-    run.add_argument("--rtol", type=float, default=1e-6, help="IDA relative tolerance")
-    run.add_argument("--atol", type=float, default=1e-8, help="IDA absolute tolerance")
-    run.add_argument("--dt", type=float, default=1e-3, help="trapezoid time step")
-    run.add_argument("--max-steps", type=int, default=5_000_000, help="step budget")
-    run.add_argument("--max-wall-s", type=float, default=None,
-                     help="wall-clock limit of the time stepping, in seconds")
-    run.add_argument("--scenario", choices=SCENARIOS, default="relaxation",
-                     help="end pressures: (3.6) relaxation or (3.7) forced")
-    run.add_argument("--eps", type=float, default=1.0, help="forcing amplitude (forced)")
-    run.add_argument("--st", type=float, default=1.0, help="forcing Strouhal number (forced)")
-    run.add_argument("--end", choices=("right", "left"), default="right",
-                     help="forced end (forced)")
-    run.add_argument("--dp", type=float, default=1.0,
-                     help="pressure drop of the initial viscous steady flow")
-    run.add_argument("--out", default="artery-dae-out", help="output folder")
-    run.add_argument("--json", action="store_true",
-                     help="print one JSON summary on stdout instead of the text summary")
-    run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    _add_spec_fields(run, GROUPS)
+    for name, (kind, default, help_text) in FOLDER_OPTIONS.items():
+        _add_field(run, FieldInfo(name, kind, default, "folder", help_text))
     run.add_argument("--config", metavar="FILE.toml", default=None,
                      help="read these options from a TOML file (keys as the flags, with "
                      "underscores: t_end = 5.0); flags given here override it")
@@ -127,22 +109,22 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         "decay_rate of the lowest oscillatory mode seen at x = L/2.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    _add_case_arguments(modes)
+    _add_spec_fields(modes, ("physics", "grid"))
     modes.add_argument("--k", type=int, default=24, help="number of eigenvalues computed")
     modes.add_argument("--json", action="store_true", help="print one JSON object")
     return parser, run
 
 
-def run_options() -> dict[str, Option]:
-    """The options of ``artery-dae run`` that a config file may set (all but --config)."""
-    return options_from_parser(_parsers()[1])
+def _spec(args: argparse.Namespace, groups: tuple[str, ...] = GROUPS) -> RunSpec:
+    """The run specification of the parsed flags (the fields of ``groups``)."""
+    return RunSpec(**{name: getattr(args, name) for name, info in field_info().items()
+                      if info.group in groups})
 
 
 def _modes(args: argparse.Namespace) -> int:
-    physics = PhysicalParameters(
-        c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
-    )
-    found = linear_modes(physics, GridParameters(n=args.n, layout=args.layout), k=args.k)
+    spec = _spec(args, ("physics", "grid"))
+    physics = spec.physics()
+    found = linear_modes(physics, spec.grid(), k=args.k)
     low = lowest_oscillatory_mode(found)
     result = {"c": physics.c, "gamma": physics.gamma, "n": args.n, "layout": args.layout,
               "St_star": low.St, "decay_rate": low.decay_rate,
@@ -236,29 +218,18 @@ def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dic
     return files
 
 
-def _case(args: argparse.Namespace):
-    """Physics, grid, scenario and options of the run, all checked before anything runs.
+def _case(args: argparse.Namespace) -> Run:
+    """The validated run of the flags (and the config file), checked before anything runs.
 
-    Raises ValueError for any bad value or inconsistent combination (output
-    times, dt against t_end and max_steps, the size of the outputs).
+    Raises ValueError for any bad value or inconsistent combination (a flag of the other
+    method, output times, dt against t_end and max_steps, the size of the outputs).
     """
     _check_method_options(args)
-    physics = PhysicalParameters(
-        c=args.c, gamma=args.gamma, allow_inadmissible_c=args.allow_inadmissible_c
-    )
-    grid = GridParameters(n=args.n, layout=args.layout)
-    scenario = Scenario(kind=args.scenario, eps=args.eps, St=args.st, end=args.end, dp=args.dp)
-    scenario.pressures(physics)  # eps < p_ref
-    limits = {"max_steps": args.max_steps, "max_wall_s": args.max_wall_s}
-    # Both are built, so that a bad value is refused whichever method runs.
-    ida = IDAOptions(rtol=args.rtol, atol=args.atol, **limits)
-    trapezoid = TrapezoidOptions(dt=args.dt, **limits)
-    options = ida if args.method == "ida" else trapezoid
-    t_out = output_times(T0, args.t_end, dt_out=min(args.dt_out, args.t_end))
-    if args.method == "trapezoid":
-        step_count(float(t_out[-1]) - T0, options)
-    check_output_size(t_out.size, 4 * grid.n - 2)
-    return physics, grid, scenario, options
+    spec = _spec(args)
+    if spec.dt_out is not None and spec.t_end is not None:
+        # --dt-out is "at most t_end": a short run gets its end as the one output step.
+        spec = spec.replace(dt_out=min(spec.dt_out, spec.t_end))
+    return spec.build()
 
 
 def _output_folder(path: str) -> Path:
@@ -282,7 +253,7 @@ def _output_folder(path: str) -> Path:
 def _config(args: argparse.Namespace) -> dict[str, Any]:
     """The resolved run options (file and flags merged), by option name, without those of
     the method that did not run (a rerun from config.toml must not be warned about them)."""
-    unused = {n for m, names in METHOD_OPTIONS.items() if m != args.method for n in names}
+    unused = {n for m, names in METHOD_FIELDS.items() if m != args.method for n in names}
     return {k: v for k, v in vars(args).items() if k in run_options() and k not in unused}
 
 
@@ -316,15 +287,14 @@ class _Record:
 
 
 def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
-    physics, grid, scenario, options = _case(args)
+    run = _case(args)
     out = _output_folder(args.out)
     record = _Record(args, argv, out)
-    solve = METHODS[args.method][1]
     progress = _Progress()
     failure: SolverFailure | RunInterrupted | None = None
     with _stdout_to_stderr():
         try:
-            problem = build_problem(physics, grid, scenario)
+            problem = run.problem()
         except (InitialStateError, KeyboardInterrupt) as exc:
             record.lap("build_s")
             stopped = isinstance(exc, KeyboardInterrupt)
@@ -333,8 +303,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         record.lap("build_s")
         try:
             with _warnings_as_lines():
-                sol = solve(problem, args.t_end, options, dt_out=min(args.dt_out, args.t_end),
-                            progress=progress)
+                sol = run.integrate(problem, progress)
         except (SolverFailure, RunInterrupted) as exc:
             failure = exc
             sol = exc.partial
@@ -406,7 +375,7 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
     args.given, args.from_file = set(), set()
     if args.command != "run":
         return args
-    options = options_from_parser(run)
+    options = run_options()
     run.set_defaults(**dict.fromkeys(options, _UNSET))
     flagged = parser.parse_args(argv)
     given = {k for k, v in vars(flagged).items() if k in options and v is not _UNSET}
@@ -422,8 +391,6 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
 
 #: A default that no flag can produce: tells the flags given from those left out.
 _UNSET = object()
-#: The options each method reads; the other method's are refused when given as flags.
-METHOD_OPTIONS = {"ida": ("rtol", "atol"), "trapezoid": ("dt",)}
 
 
 def _check_method_options(args: argparse.Namespace) -> None:
@@ -432,7 +399,8 @@ def _check_method_options(args: argparse.Namespace) -> None:
     A config file written by an earlier ``run`` holds the options of both methods, so a
     file value is only a warning, which keeps such files working.
     """
-    for method, names in METHOD_OPTIONS.items():
+    defaults = {name: info.default for name, info in field_info().items()}
+    for method, names in METHOD_FIELDS.items():
         if method == args.method:
             continue
         for name in names:
@@ -442,6 +410,7 @@ def _check_method_options(args: argparse.Namespace) -> None:
                 raise ValueError(f"{text}; admissible: leave out --{name}, or --method {method}")
             if name in args.from_file:
                 warn(f"config file {args.config}: {text}; it is ignored")
+                setattr(args, name, defaults[name])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

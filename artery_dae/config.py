@@ -15,10 +15,11 @@ file. Example::
     dt = 1e-3
     no_plots = true
 
-The accepted keys, their types and their choices are those of the run
-parser (:func:`options_from_parser`), so a new flag is a new key. Every run
-folder gets ``config.toml`` (the resolved options, :func:`dump_toml`, which
-reruns the case) and ``run.json`` (with :func:`versions` and the timings).
+The accepted keys, their types and their choices are the fields of the run
+specification (:class:`artery_dae.spec.RunSpec`) and the options of the run
+folder (:data:`FOLDER_OPTIONS`): a new field is a new key and a new flag.
+Every run folder gets ``config.toml`` (the resolved options, :func:`dump_toml`,
+which reruns the case) and ``run.json`` (with :func:`versions` and the timings).
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
+
+from .spec import field_info
 
 #: The distributions whose versions every run records.
 DEPENDENCIES = ("artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib")
@@ -67,6 +70,29 @@ class Option:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
                 str: "a string"}[self.kind]
+
+
+#: Options of ``artery-dae run`` that are not part of the run itself but of its folder:
+#: name -> (kind, default, help).
+FOLDER_OPTIONS = {
+    "out": (str, "artery-dae-out", "output folder"),
+    "json": (bool, False, "print one JSON summary on stdout instead of the text summary"),
+    "no_plots": (bool, False, "skip the PNG figures"),
+}
+
+
+def run_options() -> dict[str, Option]:
+    """What a config file may set: the fields of the run specification, then the folder's
+    options (:data:`FOLDER_OPTIONS`)."""
+    options = {name: Option(name, f.kind, f.choices) for name, f in field_info().items()}
+    options.update({name: Option(name, kind) for name, (kind, _, _) in FOLDER_OPTIONS.items()})
+    return options
+
+
+def aliases() -> dict[str, str]:
+    """Other accepted names of the keys: ``st`` for ``St``, and every key with dashes."""
+    out = {a: f.name for f in field_info().values() for a in f.aliases}
+    return out
 
 
 def options_from_parser(parser: argparse.ArgumentParser) -> dict[str, Option]:
@@ -106,7 +132,7 @@ def load_config(
     path : path
         A TOML file of flat ``key = value`` lines.
     options : mapping of str to Option, optional
-        The admissible keys; default: those of ``artery-dae run``.
+        The admissible keys; default: :func:`run_options`.
 
     Returns
     -------
@@ -124,9 +150,8 @@ def load_config(
         option's choices.
     """
     if options is None:
-        from .cli import run_options  # the CLI defines the options; imported late (no cycle)
-
         options = run_options()
+    other_names = aliases()
     where = f"config file {os.fspath(path)}"
     try:
         raw = Path(path).read_bytes()
@@ -147,6 +172,7 @@ def load_config(
     result: dict[str, Any] = {}
     for key, value in doc.items():
         name = key.replace("-", "_")
+        name = other_names.get(name, name)
         if name not in options:
             raise ValueError(
                 f"{where}: {key} = {_show(value)} is not a run option; admissible: "

@@ -51,256 +51,26 @@ as ok::
 from __future__ import annotations
 
 import csv
-import itertools
 import json
 import os
 import signal
 import time
-import traceback
-import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from .analysis import summary
-from .params import GridParameters, PhysicalParameters
-from .scenarios import InitialStateError, Scenario, build_problem
-from .solution import RunInterrupted, SolverFailure
-from .solvers import METHODS
+from .cases import Case, _lost, case_key, grid_cases, run_case, simulate_case
+from .checkpoint import Checkpoint
 
 #: ``progress(done, total)``: called after each finished case.
 SweepProgress = Callable[[int, int], None]
 #: ``runner(case) -> record``: what a worker runs; :func:`run_case` by default.
-Runner = Callable[["Case"], dict]
+Runner = Callable[[Case], dict]
 
-#: Case fields that each method turns into its options (all others keep the options' defaults).
-_OPTION_FIELDS = {"ida": ("rtol", "atol", "max_order"), "trapezoid": ("dt",)}
-_LIMIT_FIELDS = ("max_steps", "max_wall_s")
-#: Fields always named in a label; the others only when they differ from their default.
-_LABEL_FIELDS = ("c", "gamma", "n", "scenario")
-#: Values that :func:`grid_cases` takes as an axis of the product.
-_AXIS_TYPES = (list, tuple, range, np.ndarray)
-
-
-@dataclass(frozen=True)
-class Case:
-    """The parameters of one run (nondimensional, as in the paper).
-
-    A Case is plain data: it is not validated when built, so that a sweep
-    containing a bad case still runs and reports it; :func:`run_case`
-    validates (through the parameter classes) and reports a ValueError as a
-    failed case. Numpy scalars are stored as Python numbers.
-
-    Parameters
-    ----------
-    c : float
-        Wall material parameter of w = c (e^Q - 1); the paper: 5 <= c <= 1000.
-    gamma : float
-        Wall viscosity coefficient: 0, or at least 1e-12.
-    n : int
-        Number of grid cells, even, >= 4.
-    layout : {"staggered", "paper"}
-        Grid layout (:class:`artery_dae.GridParameters`).
-    t_end : float
-        Final time.
-    scenario : {"relaxation", "forced"}
-        Relaxation from the viscous steady flow (3.6), or an oscillating end
-        pressure (3.7).
-    eps, St, end : float, float, {"right", "left"}
-        Amplitude, Strouhal number and end of the forcing (forced only).
-    dp : float
-        Pressure drop of the initial viscous steady flow.
-    method : {"ida", "trapezoid"}
-        The integrator.
-    rtol, atol : float
-        IDA's tolerances (the trapezoid's Newton tolerances keep their defaults).
-    max_order : int
-        IDA's largest BDF order, 1..5 (ignored by the trapezoid).
-    dt : float
-        Time step of the trapezoidal rule (ignored by IDA).
-    dt_out : float or None
-        Spacing of the output times; None: (t_end - t0) / 1000.
-    max_steps, max_wall_s : int or None, float or None
-        Step budget and wall-clock limit (s) of the integration; None keeps the
-        method's defaults. A case over its limit fails with SolverFailure.
-    allow_inadmissible_c : bool
-        Accept 0 < c < 5.
-    """
-
-    c: float = 50.0
-    gamma: float = 2.0
-    n: int = 200
-    layout: str = "staggered"
-    t_end: float = 10.0
-    scenario: str = "relaxation"
-    eps: float = 1.0
-    St: float = 1.0
-    end: str = "right"
-    dp: float = 1.0
-    method: str = "ida"
-    rtol: float = 1e-6
-    atol: float = 1e-8
-    max_order: int = 5
-    dt: float = 1e-3
-    dt_out: float | None = 0.01
-    max_steps: int | None = None
-    max_wall_s: float | None = None
-    allow_inadmissible_c: bool = False
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, np.generic):
-                object.__setattr__(self, f.name, value.item())
-
-    def to_dict(self) -> dict[str, Any]:
-        """The fields as a JSON-able dict (``Case(**d)`` gives the case back)."""
-        return asdict(self)
-
-    def label(self) -> str:
-        """A short id: c, gamma, n, scenario, then every field that is not its default.
-
-        Example: ``"c=50,gamma=2,n=16,forced,t_end=0.1,St=1.2"``.
-        """
-        parts = [f"{name}={_fmt(getattr(self, name))}" for name in _LABEL_FIELDS[:-1]]
-        parts.append(self.scenario)
-        parts += [
-            f"{f.name}={_fmt(getattr(self, f.name))}"
-            for f in fields(self)
-            if f.name not in _LABEL_FIELDS and getattr(self, f.name) != f.default
-        ]
-        return ",".join(parts)
-
-    def options(self):
-        """The method's options object (IDAOptions or TrapezoidOptions).
-
-        Raises
-        ------
-        ValueError
-            An unknown method or bad option values (those of the other method
-            too, as on the command line: a bad value is refused whichever
-            method runs).
-        """
-        if not isinstance(self.method, str) or self.method not in METHODS:
-            raise ValueError(
-                f"method = {self.method!r} is not known; admissible: {', '.join(METHODS)}"
-            )
-        built = {}
-        for method, (options_type, _) in METHODS.items():
-            names = _OPTION_FIELDS[method] + _LIMIT_FIELDS
-            values = {name: getattr(self, name) for name in names}
-            built[method] = options_type(**{k: v for k, v in values.items() if v is not None})
-        return built[self.method]
-
-
-def _fmt(value: Any) -> str:
-    """Shortest readable form of a value that still tells distinct floats apart."""
-    if isinstance(value, float):
-        short = f"{value:g}"
-        return short if float(short) == value else repr(value)
-    return str(value)
-
-
-def grid_cases(**fields_: Any) -> list[Case]:
-    """Cases on the Cartesian product of the fields given as sequences.
-
-    Every keyword is a :class:`Case` field. A list, tuple, range or array is
-    an axis of the product; any other value (a number, a string, None) is
-    common to all cases. The first axis varies slowest.
-
-    Examples
-    --------
-    >>> cases = grid_cases(c=[5, 50], gamma=[0.5, 2.0], St=[0.9, 1.1],
-    ...                    scenario="forced", n=16, t_end=0.1)
-    >>> len(cases), cases[1].label()
-    (8, 'c=5,gamma=0.5,n=16,forced,t_end=0.1,St=1.1')
-
-    Raises
-    ------
-    ValueError
-        An unknown field, or an empty axis.
-    """
-    known = {f.name for f in fields(Case)}
-    unknown = sorted(set(fields_) - known)
-    if unknown:
-        raise ValueError(
-            f"fields {', '.join(unknown)} are not known; admissible: {', '.join(sorted(known))}"
-        )
-    axes = {k: list(v) for k, v in fields_.items() if isinstance(v, _AXIS_TYPES)}
-    common = {k: v for k, v in fields_.items() if k not in axes}
-    for name, values in axes.items():
-        if not values:
-            raise ValueError(f"{name} = [] is empty; admissible: a non-empty sequence")
-    return [
-        Case(**common, **dict(zip(axes, values, strict=True)))
-        for values in itertools.product(*axes.values())
-    ]
-
-
-def simulate_case(case: Case):
-    """The Solution of one case (raises on bad input or a failed run)."""
-    physics = PhysicalParameters(
-        c=case.c, gamma=case.gamma, allow_inadmissible_c=case.allow_inadmissible_c
-    )
-    scenario = Scenario(kind=case.scenario, eps=case.eps, St=case.St, end=case.end, dp=case.dp)
-    options = case.options()
-    _, solve = METHODS[case.method]
-    problem = build_problem(physics, GridParameters(n=case.n, layout=case.layout), scenario)
-    return solve(problem, case.t_end, options, dt_out=case.dt_out)
-
-
-def run_case(case: Case) -> dict[str, Any]:
-    """Run one case; a failure is a record, not an exception.
-
-    Returns
-    -------
-    dict
-        ``case`` (``case.to_dict()``), ``label`` and ``status``. With status
-        "ok": ``result``, the run summary of :func:`artery_dae.analysis.summary`.
-        With status "failed": ``error_type`` (ValueError for bad input,
-        SolverFailure, InitialStateError, or any other exception's type name)
-        and ``reason``; a SolverFailure adds ``t_reached``, any unexpected
-        exception its ``traceback``.
-
-    Raises
-    ------
-    RunInterrupted
-        Ctrl-C during the integration: not a failure of the case, so it is
-        not turned into a record.
-    """
-    record: dict[str, Any] = {"case": case.to_dict(), "label": case.label()}
-    try:
-        result = summary(simulate_case(case))
-    except RunInterrupted:
-        raise  # Ctrl-C is not a result of the case: the sweep stops (see run_sweep)
-    except SolverFailure as exc:
-        return {**record, **_failure(exc, exc.reason), "t_reached": float(exc.t_reached)}
-    except (ValueError, InitialStateError) as exc:
-        return {**record, **_failure(exc)}
-    except Exception as exc:  # a bug or an unforeseen failure: still one case's record
-        return {**record, **_failure(exc), "traceback": traceback.format_exc()}
-    return {**record, "status": "ok", "result": result}
-
-
-def _failure(exc: BaseException, reason: str | None = None) -> dict[str, Any]:
-    return {
-        "status": "failed",
-        "error_type": type(exc).__name__,
-        "reason": str(exc) if reason is None else reason,
-    }
-
-
-def _lost(case: Any, exc: BaseException) -> dict[str, Any]:
-    """The record of a case whose future raised (worker died, pickling error, runner bug)."""
-    if isinstance(case, Case):
-        record = {"case": case.to_dict(), "label": case.label()}
-    else:
-        record = {"case": repr(case), "label": repr(case)}
-    return {**record, **_failure(exc, str(exc) or repr(exc))}
+__all__ = ["Case", "Runner", "SweepInterrupted", "SweepProgress", "SweepResult", "case_key",
+           "grid_cases", "run_case", "run_sweep", "simulate_case"]
 
 
 @dataclass
@@ -478,7 +248,7 @@ def run_sweep(
     cases = _check_sweep_arguments(cases, executor, runner, progress)
     start = time.perf_counter()
     records: list[dict[str, Any] | None] = [None] * len(cases)
-    log = None if checkpoint is None else _Checkpoint(checkpoint)
+    log = None if checkpoint is None else Checkpoint(checkpoint)
     todo = list(range(len(cases)))
     if log is not None:
         todo = log.fill_done(cases, records, retry_failed)
@@ -526,7 +296,7 @@ def _interrupted(case: Case) -> dict[str, Any]:
 
 
 def _keep_finished(
-    futures: Mapping[Future, int], cases: Sequence[Case], records: list, log: _Checkpoint | None
+    futures: Mapping[Future, int], cases: Sequence[Case], records: list, log: Checkpoint | None
 ) -> None:
     """After an interruption: collect the cases that finished but were not collected yet."""
     for future, i in futures.items():
@@ -574,91 +344,13 @@ def _check_sweep_arguments(cases, executor, runner, progress) -> list[Case]:
     return cases
 
 
-def case_key(case: Mapping[str, Any] | Case) -> str:
-    """The identity of a case in a checkpoint: its fields as canonical JSON."""
-    data = case.to_dict() if isinstance(case, Case) else dict(case)
-    return json.dumps(data, sort_keys=True)
-
-
-class _Checkpoint:
-    """The JSON-lines file of finished records: read on start, appended as cases finish."""
-
-    def __init__(self, path: str | os.PathLike) -> None:
-        self.path = Path(path)
-        self.done = self._read()
-        try:
-            self._fh = self.path.open("a", encoding="utf-8")
-        except OSError as exc:
-            raise ValueError(
-                f"checkpoint = {str(self.path)!r} cannot be written ({exc.strerror or exc}); "
-                "admissible: a writable file path"
-            ) from None
-
-    def _read(self) -> dict[str, dict[str, Any]]:
-        """Records by case key; the last line of a case wins. Unreadable lines are skipped."""
-        if not self.path.exists():
-            return {}
-        try:
-            text = self.path.read_text(encoding="utf-8", errors="replace")
-        except OSError as exc:
-            raise ValueError(
-                f"checkpoint = {str(self.path)!r} cannot be read ({exc.strerror or exc}); "
-                "admissible: a JSON-lines file written by run_sweep"
-            ) from None
-        done, skipped = {}, 0
-        for line in text.splitlines():
-            if not line.strip():
-                continue
-            try:
-                record = json.loads(line)
-                key = case_key(record["case"])
-                if record["status"] not in ("ok", "failed"):
-                    raise ValueError(record["status"])
-            except (ValueError, KeyError, TypeError):
-                skipped += 1  # e.g. the last line cut short by a killed process
-                continue
-            done[key] = record
-        if skipped:
-            warnings.warn(f"checkpoint {self.path}: {skipped} unreadable line(s) skipped",
-                          RuntimeWarning, stacklevel=3)
-        return done
-
-    def fill_done(self, cases: Sequence[Case], records: list, retry_failed: bool) -> list[int]:
-        """Copy the recorded results into ``records``; the indices still to run."""
-        todo = []
-        for i, case in enumerate(cases):
-            record = self.done.get(case_key(case))
-            if record is not None and (record["status"] == "ok" or not retry_failed):
-                records[i] = record
-            else:
-                todo.append(i)
-        return todo
-
-    def append(self, record: dict[str, Any]) -> None:
-        self._fh.write(json.dumps(record, default=_json_default) + "\n")
-        self._fh.flush()
-        os.fsync(self._fh.fileno())
-
-    def close(self) -> None:
-        self._fh.close()
-
-
-def _json_default(value: Any) -> Any:
-    """JSON for what a runner may put in a record: numpy values as numbers, the rest as text."""
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return repr(value)
-
-
 def _submit_all(
     executor: Executor,
     runner: Runner,
     cases: Sequence[Case],
     todo: Sequence[int],
     records: list,
-    log: _Checkpoint | None,
+    log: Checkpoint | None,
 ) -> dict[Future, int]:
     """Submit each case to run; a case whose submit itself raises gets its failed record now."""
     futures = {}

@@ -32,7 +32,8 @@ BAD_FILES = [
     ("c = nan", "c = nan is not finite"),
     ("t_end = inf", "t_end = inf is not finite"),
     ("t_end = 1.0\nt-end = 2.0", "t-end = 2.0 sets t_end a second time"),
-    ("layer = 3", "layer = 3 is not a run option; admissible: allow_inadmissible_c, atol, c"),
+    ("layer = 3", "layer = 3 is not a run option; admissible: L, L_u, R_u, Re, Re_initial, St, "
+     "allow_inadmissible_c, atol, c"),
     ('config = "other.toml"', "config = 'other.toml' is not a run option"),
     ("out = 3", "out = 3 is an integer; admissible: a string"),
     ("[run]\nc = 50", "run = {'c': 50} is not a run option"),

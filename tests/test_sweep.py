@@ -92,8 +92,9 @@ def test_grid_cases_is_the_cartesian_product_in_order():
     assert first == [(5, 0.5, 0.9), (5, 0.5, 1.1), (5, 2.0, 0.9)]
     assert all(k.n == 16 and k.end == "left" for k in cases)
     assert len({k.label() for k in cases}) == 8
-    with pytest.raises(ValueError, match="Re"):
-        grid_cases(c=[5], Re=[1.0])
+    with pytest.raises(ValueError, match="Reynolds"):
+        grid_cases(c=[5], Reynolds=[1.0])
+    assert [k.Re for k in grid_cases(Re=[1.0, 2.0])] == [1.0, 2.0]  # every run field is one
     with pytest.raises(ValueError, match="St = \\[\\] is empty"):
         grid_cases(St=[])
 
@@ -327,12 +328,12 @@ def test_a_truncated_checkpoint_line_is_skipped(tmp_path):
 
 
 def test_a_cases_ctrl_c_stops_the_sweep_instead_of_being_a_failed_record(monkeypatch):
-    import artery_dae.sweep as sweep
+    import artery_dae.cases as cases
 
     def interrupted(case):
         raise RunInterrupted("interrupted (KeyboardInterrupt)", None, 0.5, {})
 
-    monkeypatch.setattr(sweep, "simulate_case", interrupted)
+    monkeypatch.setattr(cases, "simulate_case", interrupted)
     with pytest.raises(RunInterrupted):
         run_case(Case(**QUICK))
 

@@ -1,0 +1,164 @@
+"""One validated run: parameters, method, options and output times, and its solve.
+
+:class:`Run` is what a :class:`~artery_dae.spec.RunSpec` (the flat run
+specification of the CLI, config files and sweeps) builds, and what
+:func:`simulate` (the object-level API) builds from its arguments: there is
+one path from a case to a :class:`~artery_dae.solution.Solution`::
+
+    RunSpec -> Run -> build_problem -> stepper and driver -> Solution
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .grid import make_layout
+from .params import GridParameters, PhysicalParameters, check_instance
+from .scenarios import T0, Problem, Scenario, build_problem
+from .solution import Solution
+from .solvers import METHODS
+from .solvers.base import ProgressCallback, WallClock, check_output_size, output_times
+from .solvers.trapezoid import step_count
+
+
+@dataclass(frozen=True)
+class Run:
+    """A run whose every part has been checked, before anything is computed.
+
+    Parameters
+    ----------
+    physics, grid, scenario :
+        Defaults: c = 50, gamma = 2, inviscid; n = 200; relaxation (3.6)
+        from the viscous steady flow with dp = 1.
+    method : str
+        A key of :data:`artery_dae.solvers.METHODS`: "ida" or "trapezoid".
+    options :
+        The method's options (:class:`IDAOptions` or :class:`TrapezoidOptions`);
+        None gives the method's defaults.
+    t_end : float
+        Final time (> t0 = 0).
+    t_eval : array, optional
+        Output times; or ``dt_out``, their spacing (not both).
+
+    Raises
+    ------
+    ValueError
+        On construction, for any bad part or combination: an unknown method,
+        options of another method, bad output times, t_eval with dt_out, a
+        trapezoid step count over its budget, outputs too large to store, a
+        forcing amplitude eps >= p_ref.
+    """
+
+    physics: PhysicalParameters = field(default_factory=PhysicalParameters)
+    grid: GridParameters = field(default_factory=GridParameters)
+    scenario: Scenario = field(default_factory=Scenario)
+    method: str = "ida"
+    options: Any = None
+    t_end: float = 10.0
+    t_eval: Any = None
+    dt_out: float | None = None
+
+    def __post_init__(self) -> None:
+        for name, cls in (("physics", PhysicalParameters), ("grid", GridParameters),
+                          ("scenario", Scenario)):
+            value = check_instance(name, getattr(self, name), cls) or cls()
+            object.__setattr__(self, name, value)
+        if not isinstance(self.method, str) or self.method not in METHODS:
+            raise ValueError(
+                f"method = {self.method!r} is not known; admissible: {', '.join(METHODS)}"
+            )
+        options_type, _ = METHODS[self.method]
+        if self.options is None:
+            object.__setattr__(self, "options", options_type())
+        elif not isinstance(self.options, options_type):
+            raise ValueError(
+                f"options = {type(self.options).__name__}(...) do not belong to method "
+                f"{self.method!r}; admissible: options of type {options_type.__name__}"
+            )
+        t_out = output_times(T0, self.t_end, self.t_eval, self.dt_out)
+        object.__setattr__(self, "t_end", float(self.t_end))
+        if self.method == "trapezoid":
+            step_count(float(t_out[-1]) - T0, self.options)
+        size = make_layout(self.grid.layout, self.grid.n, self.physics.L).size
+        check_output_size(t_out.size, size)
+        self.scenario.pressures(self.physics)  # eps < p_ref
+
+    @property
+    def output_times(self) -> np.ndarray:
+        """The output times of the run."""
+        return output_times(T0, self.t_end, self.t_eval, self.dt_out)
+
+    def solve(
+        self, progress: ProgressCallback | None = None, clock: WallClock | None = None
+    ) -> Solution:
+        """Build the discretised problem (steady initial state, consistent start) and
+        integrate it.
+
+        Raises
+        ------
+        InitialStateError
+            No steady initial state or consistent start.
+        SolverFailure
+            The integration failed; ``.partial`` holds what was computed.
+        RunInterrupted
+            Ctrl-C during the integration (a KeyboardInterrupt with the partial solution).
+        """
+        return self.integrate(self.problem(), progress, clock)
+
+    def problem(self) -> Problem:
+        """The discretised problem: the model and its consistent start (InitialStateError
+        if there is none)."""
+        return build_problem(self.physics, self.grid, self.scenario)
+
+    def integrate(
+        self, problem: Problem, progress: ProgressCallback | None = None,
+        clock: WallClock | None = None,
+    ) -> Solution:
+        """Integrate ``problem`` (from :meth:`problem`) with the run's method and outputs."""
+        _, solve = METHODS[self.method]
+        return solve(problem, self.t_end, self.options, t_eval=self.t_eval,
+                     dt_out=self.dt_out, progress=progress, clock=clock)
+
+
+def simulate(
+    physics: PhysicalParameters | None = None,
+    grid: GridParameters | None = None,
+    scenario: Scenario | None = None,
+    *,
+    t_end: float = 10.0,
+    method: str = "ida",
+    options=None,
+    t_eval=None,
+    dt_out: float | None = None,
+    progress: ProgressCallback | None = None,
+    clock: WallClock | None = None,
+) -> Solution:
+    """Build the problem and integrate it: the whole pipeline in one call.
+
+    Parameters
+    ----------
+    physics, grid, scenario, method, options, t_end, t_eval, dt_out :
+        See :class:`Run`; ``dt_out`` defaults to (t_end - t0) / 1000.
+    progress : callable(t, t_end, steps), optional
+        Called about every 0.5 s of wall time.
+    clock : callable() -> float, optional
+        The wall clock of ``max_wall_s`` and the progress reports.
+
+    Raises
+    ------
+    ValueError
+        Bad parameters, options or output times, checked before the problem
+        is built (see :class:`Run`).
+    InitialStateError
+        No steady initial state or consistent start.
+    SolverFailure
+        The integration failed; ``.partial`` holds what was computed.
+    RunInterrupted
+        Ctrl-C during the integration: a KeyboardInterrupt (not an Exception)
+        that carries the partial solution like SolverFailure.
+    """
+    run = Run(physics, grid, scenario, method, options, t_end, t_eval, dt_out)
+    return run.solve(progress, clock)

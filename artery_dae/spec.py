@@ -1,0 +1,284 @@
+"""The run specification: every field of a run, flat, as plain data.
+
+One schema for the command line (each field is a flag, ``--t-end``), the
+TOML config files (each field a key, ``t_end = 5.0``) and the sweeps (a
+:class:`RunSpec` is a sweep's case). A RunSpec is not validated when it is
+built, so that a sweep holding a bad case still runs and reports it;
+:meth:`RunSpec.build` validates everything once and gives the :class:`Run`.
+
+Fields by group (the paper's names where it has them):
+
+- physics: c, gamma, p_ref, c1, c3, L, R_u, L_u, Re, allow_inadmissible_c
+  (:class:`~artery_dae.params.PhysicalParameters`);
+- grid: n, layout (:class:`~artery_dae.params.GridParameters`);
+- scenario: scenario, eps, St, end, dp, Re_initial
+  (:class:`~artery_dae.scenarios.Scenario`);
+- solver: method, rtol, atol, max_order (IDA), dt (trapezoid), max_steps,
+  max_wall_s (both);
+- output: t_end, dt_out.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters, shown
+from .run import Run
+from .scenarios import ENDS, SCENARIOS, Scenario
+from .solvers import METHODS
+
+#: The fields each method reads: a field of the other method must keep its default.
+METHOD_FIELDS = {"ida": ("rtol", "atol", "max_order"), "trapezoid": ("dt",)}
+GROUPS = ("physics", "grid", "scenario", "solver", "output")
+
+
+def _field(default: Any, group: str, help: str, kind: type, choices: tuple | None = None,
+           aliases: tuple[str, ...] = ()) -> Any:
+    return field(default=default, metadata={"group": group, "help": help, "kind": kind,
+                                            "choices": choices, "aliases": aliases})
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """The parameters of one run (nondimensional, as in the paper). See the module docstring.
+
+    Numpy scalars are stored as Python numbers; nothing else is converted or
+    checked until :meth:`build`.
+    """
+
+    # physics
+    c: float = _field(50.0, "physics", "wall parameter c of w = c (e^Q - 1) (5..1000)", float)
+    gamma: float = _field(2.0, "physics", "wall viscosity gamma of (2.3) (0, or >= 1e-12)",
+                          float)
+    p_ref: float = _field(10.0, "physics", "reference transmural pressure at the ends (3.6)",
+                          float)
+    c1: float = _field(11.82, "physics", "constant c1 of the exponent Q", float)
+    c3: float = _field(1.18, "physics", "constant c3 of the exponent Q", float)
+    L: float = _field(2.0, "physics", "tube length", float)
+    R_u: float = _field(1.0, "physics", "undeformed radius (the ends are held at R = 1)",
+                        float)
+    L_u: float | None = _field(None, "physics", "undeformed membrane length (default L)",
+                               float)
+    Re: float | None = _field(None, "physics", "Reynolds number of the run's friction "
+                              "(default: inviscid, as in the paper)", float)
+    allow_inadmissible_c: bool = _field(
+        False, "physics", "accept any c > 0 outside the paper's admissible range 5..1000", bool)
+    # grid
+    n: int = _field(200, "grid", "number of cells (even, >= 4)", int)
+    layout: str = _field(LAYOUT_NAMES[0], "grid", "grid layout: velocity at the midpoints "
+                         "(staggered) or at the nodes (the paper's)", str, LAYOUT_NAMES)
+    # scenario
+    scenario: str = _field("relaxation", "scenario",
+                           "end pressures: (3.6) relaxation or (3.7) forced", str, SCENARIOS)
+    eps: float = _field(1.0, "scenario", "forcing amplitude (forced)", float)
+    St: float = _field(1.0, "scenario", "forcing Strouhal number (forced)", float,
+                       aliases=("st",))
+    end: str = _field("right", "scenario", "forced end (forced)", str, ENDS)
+    dp: float = _field(1.0, "scenario", "pressure drop of the initial viscous steady flow",
+                       float)
+    Re_initial: float = _field(1.0, "scenario",
+                               "Reynolds number of the initial steady flow", float)
+    # solver
+    method: str = _field("ida", "solver", "time integrator: SUNDIALS IDA (adaptive BDF) or "
+                         "the fixed-step trapezoidal rule", str, tuple(METHODS))
+    rtol: float = _field(1e-6, "solver", "IDA relative tolerance", float)
+    atol: float = _field(1e-8, "solver", "IDA absolute tolerance", float)
+    max_order: int = _field(5, "solver", "IDA's largest BDF order (1..5)", int)
+    dt: float = _field(1e-3, "solver", "trapezoid time step", float)
+    max_steps: int | None = _field(None, "solver",
+                                   "step budget (default: the method's)", int)
+    max_wall_s: float | None = _field(None, "solver",
+                                      "wall-clock limit of the time stepping, in seconds",
+                                      float)
+    # output
+    t_end: float = _field(10.0, "output", "final time", float)
+    dt_out: float | None = _field(0.01, "output", "spacing of the output times (at most "
+                                  "t_end; none: t_end / 1000)", float)
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.generic):
+                object.__setattr__(self, f.name, value.item())
+
+    # ------------------------------------------------------------------ data
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-able dict (``RunSpec(**d)`` gives the spec back)."""
+        return asdict(self)
+
+    def replace(self, **changes: Any) -> RunSpec:
+        """A copy with some fields changed."""
+        return RunSpec(**{**self.to_dict(), **changes})
+
+    def label(self) -> str:
+        """A short id: c, gamma, n, scenario, then every field that is not its default.
+
+        Example: ``"c=50,gamma=2,n=16,forced,t_end=0.1,St=1.2"``.
+        """
+        parts = [f"{name}={_fmt(getattr(self, name))}" for name in ("c", "gamma", "n")]
+        parts.append(str(self.scenario))
+        parts += [
+            f"{f.name}={_fmt(getattr(self, f.name))}"
+            for f in fields(self)
+            if f.name not in ("c", "gamma", "n", "scenario")
+            and getattr(self, f.name) != f.default
+        ]
+        return ",".join(parts)
+
+    # ------------------------------------------------------------ validation
+    def physics(self) -> PhysicalParameters:
+        """The physical parameters (validated)."""
+        return PhysicalParameters(**{name: getattr(self, name) for name in _group("physics")})
+
+    def grid(self) -> GridParameters:
+        """The grid (validated)."""
+        return GridParameters(n=self.n, layout=self.layout)
+
+    def scenario_parameters(self) -> Scenario:
+        """The scenario (validated)."""
+        return Scenario(kind=self.scenario, eps=self.eps, St=self.St, end=self.end, dp=self.dp,
+                        Re_initial=self.Re_initial)
+
+    def options(self):
+        """The method's options object (IDAOptions or TrapezoidOptions), validated.
+
+        Raises
+        ------
+        ValueError
+            An unknown method; bad option values (those of the other method
+            too: a bad value is refused whichever method runs); a field of the
+            other method set to a value other than its default (it would be
+            ignored).
+        """
+        if not isinstance(self.method, str) or self.method not in METHODS:
+            raise ValueError(
+                f"method = {self.method!r} is not known; admissible: {', '.join(METHODS)}"
+            )
+        built = {}
+        for method, (options_type, _) in METHODS.items():
+            names = METHOD_FIELDS[method] + ("max_steps", "max_wall_s")
+            values = {name: getattr(self, name) for name in names}
+            built[method] = options_type(**{k: v for k, v in values.items() if v is not None})
+        defaults = {f.name: f.default for f in fields(self)}
+        for method, names in METHOD_FIELDS.items():
+            for name in names:
+                value = getattr(self, name)
+                if method != self.method and value != defaults[name]:
+                    raise ValueError(
+                        f"{name} = {shown(value)} is an option of method {method!r}, which "
+                        f"method {self.method!r} does not use; admissible: {name} at its "
+                        f"default {defaults[name]!r}, or method = {method!r}"
+                    )
+        return built[self.method]
+
+    def build(self) -> Run:
+        """The validated run: every field and every combination checked once.
+
+        Raises
+        ------
+        ValueError
+            Any bad value or combination, naming the field, its value and what
+            is admissible.
+        """
+        return Run(self.physics(), self.grid(), self.scenario_parameters(), self.method,
+                   self.options(), self.t_end, dt_out=self.dt_out)
+
+    # ------------------------------------------------------------ conversion
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> RunSpec:
+        """A spec from field names (or their aliases, ``st`` for ``St``) to values.
+
+        Raises
+        ------
+        ValueError
+            A name that is not a field.
+        """
+        aliases = {a: f.name for f in fields(cls) for a in f.metadata["aliases"]}
+        data = {}
+        for key, value in values.items():
+            name = aliases.get(key, key)
+            if name not in FIELD_NAMES:
+                raise ValueError(
+                    f"{key} = {value!r:.80} is not a run field; admissible: "
+                    f"{', '.join(sorted(FIELD_NAMES))}"
+                )
+            data[name] = value
+        return cls(**data)
+
+
+def _group(group: str) -> tuple[str, ...]:
+    return tuple(f.name for f in fields(RunSpec) if f.metadata["group"] == group)
+
+
+def _fmt(value: Any) -> str:
+    """Shortest readable form of a value that still tells distinct floats apart."""
+    if isinstance(value, float):
+        short = f"{value:g}"
+        return short if float(short) == value else repr(value)
+    return str(value)
+
+
+@dataclass(frozen=True)
+class FieldInfo:
+    """What the CLI and the config files need to know of one field.
+
+    Attributes
+    ----------
+    name : str
+        The field, which is also the TOML key (``t_end``) and, with dashes,
+        the flag (``--t-end``).
+    kind : {bool, int, float, str}
+        Its type; an integer is accepted for a float, a bool for nothing else.
+    default : Any
+        Its default (None: the library's own default applies).
+    group, help : str
+    choices : tuple or None
+        The admissible values, if the field has choices.
+    aliases : tuple of str
+        Other accepted names (``st`` for ``St``).
+    """
+
+    name: str
+    kind: type
+    default: Any
+    group: str
+    help: str
+    choices: tuple | None = None
+    aliases: tuple[str, ...] = ()
+
+    @property
+    def flag(self) -> str:
+        return "--" + self.name.replace("_", "-")
+
+    def describe(self) -> str:
+        """The admissible values in words."""
+        if self.choices is not None:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
+                str: "a string"}[self.kind]
+
+    def accepts_type(self, value: Any) -> bool:
+        """Whether ``value`` has this field's type (TOML's types)."""
+        if isinstance(value, bool):
+            return self.kind is bool
+        if self.kind is float:
+            return isinstance(value, numbers.Real)
+        return isinstance(value, self.kind)
+
+
+def field_info() -> dict[str, FieldInfo]:
+    """The fields of :class:`RunSpec`, by name, in order."""
+    out = {}
+    for f in fields(RunSpec):
+        m = f.metadata
+        default = None if f.default is MISSING else f.default
+        out[f.name] = FieldInfo(f.name, m["kind"], default, m["group"], m["help"],
+                                m["choices"], m["aliases"])
+    return out
+
+
+FIELD_NAMES = tuple(f.name for f in fields(RunSpec))
