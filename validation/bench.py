@@ -24,25 +24,18 @@
 Writes ``validation/out/bench.csv`` (parts 2-3 in bench_ida's long format go
 to ``validation/out/bench_ida.csv``).
 
-Run: ``python validation/bench.py [--repeats 3] [--dense-max-wall 300] [--skip-scaling]``.
+Run: ``python -m validation.bench [--repeats 3] [--dense-max-wall 300] [--skip-scaling]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
-
-sys.path.insert(0, str(Path(__file__).parent))
-
-import bench_ida  # noqa: E402
-from ode_form import OdeForm  # noqa: E402
-from work_precision import timed  # noqa: E402
 
 from artery_dae import (  # noqa: E402
     GridParameters,
@@ -53,6 +46,9 @@ from artery_dae import (  # noqa: E402
     solve_ida,
     solve_trapezoid,
 )
+from validation import bench_ida
+from validation.ode_form import OdeForm
+from validation.work_precision import timed
 
 OUT = Path(__file__).parent / "out"
 TARGET = 1e-6

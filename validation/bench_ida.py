@@ -41,7 +41,7 @@ All numbers are also written, one per row, to ``validation/out/bench_ida.csv``.
 The machine this is meant for is shared and noisy (2 cores): wall times can
 vary by tens of per cent between runs; CPU times are printed alongside.
 
-Run ``python validation/bench_ida.py --help`` for the options.
+Run ``python -m validation.bench_ida --help`` for the options.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ trapezoidal rule at dt and dt/2, and reports:
 Writes ``validation/out/compare_ida_trapezoid.png`` (R(1, t) and p(1, t)
 overlaid, and their differences over time) and ``.csv`` (the time series).
 
-Run: ``python validation/compare_ida_trapezoid.py [--n 200] [--t-end 10] [--dt 1e-3]``.
+Run: ``python -m validation.compare_ida_trapezoid [--n 200] [--t-end 10] [--dt 1e-3]``.
 """
 
 from __future__ import annotations

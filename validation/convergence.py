@@ -19,7 +19,7 @@ spatial
 Writes CSV tables and log-log PNGs into ``validation/out/`` and prints the
 observed orders. The full study takes about half an hour on 2 cores.
 
-Run: ``python validation/convergence.py [--parts temporal ida spatial] [--n 200]``.
+Run: ``python -m validation.convergence [--parts temporal ida spatial] [--n 200]``.
 """
 
 from __future__ import annotations

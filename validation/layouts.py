@@ -15,7 +15,7 @@ and the largest error of p at t = 0.2, for dt = 1e-3 and 5e-4.
 
 Writes ``validation/out/layouts.md`` (the tables) and ``layouts.json``.
 
-Run: ``python validation/layouts.py [--grids 100 200 400] [--repeat 3]``.
+Run: ``python -m validation.layouts [--grids 100 200 400] [--repeat 3]``.
 """
 
 from __future__ import annotations
@@ -23,15 +23,10 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).parent))
-
-from spectrum import VARIANTS, describe, spectrum  # noqa: E402
 
 from artery_dae import (  # noqa: E402
     GridParameters,
@@ -45,6 +40,7 @@ from artery_dae import (  # noqa: E402
 )
 from artery_dae.analysis import two_cell_content  # noqa: E402
 from artery_dae.modes import linear_modes, lowest_oscillatory_mode  # noqa: E402
+from validation.spectrum import VARIANTS, describe, spectrum
 
 OUT = Path(__file__).parent / "out"
 LAYOUTS = ("paper", "staggered")

@@ -10,7 +10,7 @@ Tolerances, stated once: "independent of" means within 1 % (St*, R(1, inf))
 or 5 % (decay rate, a smaller and harder-to-measure number); "the same
 amplitudes" within 1 %.
 
-Run: ``python validation/paper_claims.py [--n 100]``.
+Run: ``python -m validation.paper_claims [--n 100]``.
 """
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ import csv
 from pathlib import Path
 
 import numpy as np
-from paper_cases import C_VALUES, oscillation, run_cases
-from paper_figures import RESONANCE_FACTORS, forced, relaxation
+
+from validation.paper_cases import C_VALUES, oscillation, run_cases
+from validation.paper_figures import RESONANCE_FACTORS, forced, relaxation
 
 OUT = Path(__file__).parent / "out"
 

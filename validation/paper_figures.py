@@ -12,7 +12,7 @@ Runs are cached (see paper_cases.py); default n = 100 (the paper's n = 200
 with --n 200: St* changes by 2e-4 between the two). Output:
 ``validation/out/paper_fig{1,2,3}.png``, ``paper_resonance.png`` and CSVs.
 
-Run: ``python validation/paper_figures.py [--n 100]``.
+Run: ``python -m validation.paper_figures [--n 100]``.
 """
 
 from __future__ import annotations
@@ -26,11 +26,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from paper_cases import C_VALUES, oscillation, run_cases  # noqa: E402
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.modes import linear_modes, lowest_oscillatory_mode  # noqa: E402
 from artery_dae.sweep import Case  # noqa: E402
+from validation.paper_cases import C_VALUES, oscillation, run_cases
 
 OUT = Path(__file__).parent / "out"
 RESONANCE_FACTORS = (0.5, 0.7, 0.8, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.5, 2.0)

@@ -24,7 +24,7 @@ index, and decay rate against frequency; grid-scale modes as crosses), and
 prints per layout and grid: the largest frequency whose decay rate is below 1,
 the smallest decay rate, the number of oscillatory grid-scale modes.
 
-Run: ``python validation/spectrum.py [--grids 50 100 200] [--c 50] [--gamma 2]``.
+Run: ``python -m validation.spectrum [--grids 50 100 200] [--c 50] [--gamma 2]``.
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ against n, two-cell content of p against gamma) and ``stability_gamma0.png``
 (R(1, t) at gamma = 0, IDA steps against gamma).
 The critical-gamma table is printed and written to ``stability_table.md``.
 
-Run: ``python validation/stability.py [--quick] [--workers 2]``. The full run
+Run: ``python -m validation.stability [--quick] [--workers 2]``. The full run
 takes about 20 minutes on two (shared) cores; ``--quick`` runs a small subset (a few
 minutes) to check the script.
 """
@@ -50,7 +50,6 @@ import csv
 import dataclasses
 import json
 import math
-import sys
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -58,9 +57,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).parent))
-
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.analysis import two_cell_content  # noqa: E402
@@ -284,9 +280,11 @@ def build_cases(gammas, c_values, grids, methods, t_end: float) -> list[Stabilit
                     period, decay = ref[(c, gamma)]
                     cases.append(StabilityCase(
                         c=c, gamma=gamma, n=n, layout=layout, t_end=t_end, method=method,
-                        rtol=RTOL, atol=ATOL, dt=dt if dt is not None else 1e-3,
+                        # Each method's own fields only (the spec refuses the others').
+                        **({"rtol": RTOL, "atol": ATOL, "max_order": order or 5}
+                           if method == "ida" else {"dt": dt}),
                         dt_out=DT_OUT, max_steps=IDA_MAX_STEPS if method == "ida" else None,
-                        max_wall_s=MAX_WALL_S, max_order=order or 5, name=name,
+                        max_wall_s=MAX_WALL_S, name=name,
                         period=period, decay_linear=decay,
                     ))
     # The dear ones first, so that the two workers finish together.

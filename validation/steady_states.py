@@ -10,7 +10,7 @@ For each c it prints and writes to ``validation/out/steady_states.csv``:
   grids n = 50 ... 1600, the observed order from successive grids and the
   Richardson-extrapolated value.
 
-Run: ``python validation/steady_states.py [--c 5 50 500] [--n 200] [--t-end 10]``.
+Run: ``python -m validation.steady_states [--c 5 50 500] [--n 200] [--t-end 10]``.
 """
 
 from __future__ import annotations

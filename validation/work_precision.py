@@ -40,7 +40,7 @@ Writes, per case, ``validation/out/work_precision_{case}.png`` (both error
 measures against CPU time, and correct digits -log10(error) against CPU
 time) and ``work_precision.csv`` (every point of every case).
 
-Run: ``python validation/work_precision.py [--cases default-staggered ...] [--repeat 3]``.
+Run: ``python -m validation.work_precision [--cases default-staggered ...] [--repeat 3]``.
 """
 
 from __future__ import annotations
@@ -48,7 +48,6 @@ from __future__ import annotations
 import argparse
 import csv
 import statistics
-import sys
 import time
 from pathlib import Path
 
@@ -58,10 +57,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).parent))
-
-from ode_form import OdeForm  # noqa: E402
 
 from artery_dae import (  # noqa: E402
     GridParameters,
@@ -73,6 +68,7 @@ from artery_dae import (  # noqa: E402
     solve_ida,
     solve_trapezoid,
 )
+from validation.ode_form import OdeForm
 
 OUT = Path(__file__).parent / "out"
 #: name -> (c, layout, t_end, rtol of the reference)
