@@ -1,14 +1,9 @@
-"""Shared helpers for the tests."""
+"""pytest configuration: a hypothesis profile that does not depend on the machine's speed.
+Helpers shared by the tests are in ``helpers.py``."""
 
 from __future__ import annotations
 
-import numpy as np
 from hypothesis import HealthCheck, settings
-
-from artery_dae.boundary import EndPressures
-from artery_dae.model import SemiDiscreteDAE
-from artery_dae.model import make_model as _make_model
-from artery_dae.params import GridParameters, PhysicalParameters
 
 # No hypothesis test may depend on the machine's speed: no deadline per example, and no
 # health check that fails when generating the examples is slow on a loaded machine.
@@ -16,46 +11,3 @@ settings.register_profile(
     "any-load", deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 settings.load_profile("any-load")
-
-
-def random_state(
-    model: SemiDiscreteDAE, rng: np.random.Generator
-) -> tuple[np.ndarray, np.ndarray]:
-    """A random admissible state: inflated tube, stretched wall, some flow, random rates."""
-    lay = model.layout
-    m = model.n - 1
-    y = np.empty(model.size)
-    nu = lay.indices("u").size
-    y[lay.indices("u")] = 0.1 * rng.random(nu) - 0.02
-    y[lay.indices("R")] = 1.0 + 0.08 * rng.random(m)
-    # S increasing with slope near 1, so that lambda1 stays near 1.
-    dS = (1.0 + 0.04 * (rng.random(model.n) - 0.5)) * model.dx
-    S = np.concatenate([[0.0], np.cumsum(dS)])
-    S *= model.physics.L_u / S[-1]
-    y[lay.indices("S")] = S[1:-1]
-    y[lay.indices("p")] = model.physics.p_ref + rng.standard_normal(m)
-    yp = 0.2 * rng.standard_normal(model.size)
-    return y, yp
-
-
-def make_model(
-    n: int = 10, pressures: EndPressures | None = None, layout: str = "staggered", **physics
-) -> SemiDiscreteDAE:
-    ph = PhysicalParameters(**physics)
-    if pressures is None:
-        pressures = EndPressures(ph.p_ref, ph.p_ref)
-    return _make_model(ph, GridParameters(n=n, layout=layout), pressures)
-
-
-def fd_jacobians(model: SemiDiscreteDAE, t: float, y: np.ndarray, yp: np.ndarray, h: float = 1e-6):
-    """Central finite differences of F with respect to y and y' (dense)."""
-    N = model.size
-    Jy = np.empty((N, N))
-    Jyp = np.empty((N, N))
-    for j in range(N):
-        e = np.zeros(N)
-        e[j] = h * max(1.0, abs(y[j]))
-        Jy[:, j] = (model.residual(t, y + e, yp) - model.residual(t, y - e, yp)) / (2 * e[j])
-        e[j] = h * max(1.0, abs(yp[j]))
-        Jyp[:, j] = (model.residual(t, y, yp + e) - model.residual(t, y, yp - e)) / (2 * e[j])
-    return Jy, Jyp

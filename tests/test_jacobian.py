@@ -2,7 +2,7 @@ import zlib
 
 import numpy as np
 import pytest
-from conftest import fd_jacobians, make_model, random_state
+from helpers import fd_jacobians, make_model, random_state
 
 from artery_dae.boundary import EndPressures
 
