@@ -20,6 +20,7 @@ Fields by group (the paper's names where it has them):
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from dataclasses import MISSING, asdict, dataclass, field, fields
 from typing import Any
@@ -111,8 +112,8 @@ class RunSpec:
         return asdict(self)
 
     def replace(self, **changes: Any) -> RunSpec:
-        """A copy with some fields changed."""
-        return RunSpec(**{**self.to_dict(), **changes})
+        """A copy with some fields changed (of the same class: a subclass keeps its fields)."""
+        return dataclasses.replace(self, **changes)
 
     def label(self) -> str:
         """A short id: c, gamma, n, scenario, then every field that is not its default.

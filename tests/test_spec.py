@@ -1,0 +1,113 @@
+"""The run specification: one schema for the API, the CLI, config files and sweeps."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from artery_dae import (
+    GridParameters,
+    IDAOptions,
+    PhysicalParameters,
+    Run,
+    RunSpec,
+    Scenario,
+    TrapezoidOptions,
+)
+from artery_dae.cli import _parsers
+from artery_dae.config import run_options
+from artery_dae.spec import FIELD_NAMES, GROUPS, METHOD_FIELDS, field_info
+
+
+def test_every_field_is_a_flag_and_a_config_key():
+    flags = {a.dest for a in _parsers()[1]._actions if a.option_strings}
+    assert set(FIELD_NAMES) <= flags and set(FIELD_NAMES) <= set(run_options())
+    info = field_info()
+    assert {f.group for f in info.values()} == set(GROUPS)
+    assert info["St"].flag == "--St" and info["St"].aliases == ("st",)
+    assert info["method"].choices == ("ida", "trapezoid") and info["n"].kind is int
+    for method, names in METHOD_FIELDS.items():
+        assert all(info[name].group == "solver" for name in names), method
+
+
+def test_build_gives_the_validated_objects():
+    spec = RunSpec(c=20.0, gamma=8.0, p_ref=12.0, L=3.0, Re=100.0, n=16, layout="paper",
+                   scenario="forced", eps=0.5, St=2.0, end="left", Re_initial=2.0,
+                   max_order=3, max_steps=1000, t_end=0.5, dt_out=0.05)
+    run = spec.build()
+    assert isinstance(run, Run)
+    assert run.physics == PhysicalParameters(c=20.0, gamma=8.0, p_ref=12.0, L=3.0, Re=100.0)
+    assert run.grid == GridParameters(n=16, layout="paper")
+    assert run.scenario == Scenario("forced", eps=0.5, St=2.0, end="left", Re_initial=2.0)
+    assert run.options == IDAOptions(max_order=3, max_steps=1000)
+    assert run.output_times.size == 11 and run.t_end == 0.5
+    trapezoid = RunSpec(method="trapezoid", dt=0.01, max_wall_s=5.0).build()
+    assert trapezoid.options == TrapezoidOptions(dt=0.01, max_wall_s=5.0)
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        ({"c": "50"}, r"^c = '50' is not a number"),
+        ({"n": 200.0}, r"^n = 200.0 is not an integer"),
+        ({"c": 2000.0}, r"^c = 2000.0 is above the paper's admissible range"),
+        ({"layout": "grid"}, r"^layout = 'grid' is not known"),
+        ({"scenario": "forced", "eps": 20.0}, r"^eps = 20.0 is out of range.*p_ref"),
+        ({"method": "rk4"}, r"^method = 'rk4' is not known"),
+        ({"method": "trapezoid", "rtol": 1e-8},
+         r"^rtol = 1e-08 is an option of method 'ida', which method 'trapezoid' does not use"),
+        ({"method": "ida", "dt": 0.01}, r"^dt = 0.01 is an option of method 'trapezoid'"),
+        ({"method": "trapezoid", "max_order": 2}, r"^max_order = 2 is an option of method"),
+        ({"method": "trapezoid", "rtol": float("nan")}, r"^rtol = nan is not finite"),
+        ({"method": "trapezoid", "dt": 1e-6, "max_steps": 10}, r"^dt = 1e-06 needs"),
+        ({"dt_out": 0.0}, r"^dt_out = 0.0 is out of range"),
+        ({"t_end": -1.0}, r"^t_end = -1.0 is out of range"),
+        ({"n": 1_000_000, "dt_out": 1e-5}, r"^outputs = .* is too large"),
+    ],
+)
+def test_build_refuses_each_bad_field_or_combination(changes, match):
+    spec = RunSpec(**{"n": 8, "t_end": 0.1, **changes})  # plain data: nothing is checked yet
+    with pytest.raises(ValueError, match=match):
+        spec.build()
+
+
+def test_round_trip_through_a_dict_and_json():
+    spec = RunSpec(c=np.float64(20.0), n=np.int64(16), St=1.5)
+    assert type(spec.c) is float and type(spec.n) is int
+    again = RunSpec(**json.loads(json.dumps(spec.to_dict())))
+    assert again == spec and again.label() == "c=20,gamma=2,n=16,relaxation,St=1.5"
+    assert RunSpec.from_mapping({"st": 2.0, "n": 8}) == RunSpec(St=2.0, n=8)
+    with pytest.raises(ValueError, match=r"^Reynolds = 3 is not a run field"):
+        RunSpec.from_mapping({"Reynolds": 3})
+    assert spec.replace(n=18).n == 18 and spec.n == 16
+
+
+def test_a_subclass_keeps_its_fields_through_replace():
+    @dataclasses.dataclass(frozen=True)
+    class Named(RunSpec):
+        name: str = ""
+
+    assert Named(name="a", n=8).replace(n=10) == Named(name="a", n=10)
+
+
+def test_run_refuses_what_simulate_refused():
+    with pytest.raises(ValueError, match="^options = TrapezoidOptions"):
+        Run(method="ida", options=TrapezoidOptions())
+    with pytest.raises(ValueError, match="^dt_out = 0.1 and t_eval are both given"):
+        Run(t_end=1.0, t_eval=[0.5, 1.0], dt_out=0.1)
+    with pytest.raises(ValueError, match="^physics = 3 is not a PhysicalParameters"):
+        Run(physics=3)
+    assert Run(t_end=1.0, t_eval=[0.5, 1.0]).output_times.tolist() == [0.5, 1.0]
+
+
+def test_spec_and_simulate_give_the_same_solution():
+    from artery_dae import simulate
+
+    spec = RunSpec(c=20.0, n=8, t_end=0.1, dt_out=0.01)
+    a = spec.build().solve()
+    b = simulate(PhysicalParameters(c=20.0), GridParameters(n=8), t_end=0.1, dt_out=0.01)
+    np.testing.assert_array_equal(a.R, b.R)
+    assert a.stats["steps"] == b.stats["steps"]
