@@ -231,7 +231,7 @@ def _toml_type(value: Any) -> str:
     return "a date or time"
 
 
-_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def dump_toml(config: Mapping[str, Any], header: str = "") -> str:
@@ -254,7 +254,7 @@ def dump_toml(config: Mapping[str, Any], header: str = "") -> str:
 
 
 def _toml_key(key: str) -> str:
-    return key if _BARE_KEY.match(key) else _toml_string(key)
+    return key if _BARE_KEY.fullmatch(key) else _toml_string(key)
 
 
 def _toml_value(key: str, value: Any) -> str:

@@ -9,7 +9,7 @@ import math
 import tomllib
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from artery_dae.cli import _parsers, main, run_options
@@ -179,6 +179,9 @@ _WRITABLE = st.dictionaries(
 
 @settings(max_examples=200, deadline=None)
 @given(config=_WRITABLE)
+# Found by this test: a key ending in a newline passed the bare-key check ($ matches
+# before a final newline) and was written unquoted.
+@example(config={"0\n": False})
 def test_dump_toml_reads_back(config):
     back = tomllib.loads(dump_toml(config, header="a header\nsecond line"))
     expected = {k: v for k, v in config.items() if v is not None}
