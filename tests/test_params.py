@@ -237,3 +237,15 @@ def test_grid_layout_is_checked():
     assert GridParameters(layout="paper").to_dict() == {"n": 200, "layout": "paper"}
     with pytest.raises(ValueError, match="^layout = 'mid' is not known; admissible: staggered"):
         GridParameters(layout="mid")
+
+
+def test_validation_helpers_are_reexported_from_params():
+    """artery_dae.checks is the bottom module; params keeps the old import path working."""
+    from artery_dae import checks, params
+
+    for name in ("check_bool", "check_finite", "check_instance", "check_int", "check_range",
+                 "shown"):
+        assert getattr(params, name) is getattr(checks, name)
+    with pytest.raises(ValueError, match=r"^x = 3.0 is out of range; admissible: finite numbers "
+                       r"in \[0, 1\]"):
+        checks.check_range("x", 3.0, 0.0, 1.0)
