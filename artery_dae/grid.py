@@ -49,7 +49,7 @@ class Layout:
         self.dx = self.L / self.n
         self.size = self._size()
         self.x = np.linspace(0.0, self.L, self.n + 1)
-        self.x_mid = 0.5 * (self.x[1:] + self.x[:-1])
+        self.x_midpoints = 0.5 * (self.x[1:] + self.x[:-1])
         self._indices = {f: self._all_indices(f) for f in FIELDS}
 
     def _size(self) -> int:
@@ -67,7 +67,7 @@ class Layout:
     @property
     def velocity_points(self) -> np.ndarray:
         """Positions of the velocity unknowns."""
-        return self.x_mid if self.velocity_at_midpoints else self.x
+        return self.x_midpoints if self.velocity_at_midpoints else self.x
 
     def _all_indices(self, field: str) -> np.ndarray:
         points = np.arange(self.velocity_points.size if field == "u" else self.n + 1)
@@ -122,7 +122,7 @@ class Layout:
         Returns
         -------
         dict with "u", "R", "S", "p" at the nodes and, in a layout with the
-        velocity at the midpoints, "u_mid" (the unknowns themselves).
+        velocity at the midpoints, "u_midpoints" (the unknowns themselves).
         """
         Y = np.asarray(Y)
         lead = Y.shape[:-1]
@@ -137,7 +137,7 @@ class Layout:
         u = Y[..., self.indices("u")]
         out["u"] = self.nodal_velocity(u)
         if self.velocity_at_midpoints:
-            out["u_mid"] = u
+            out["u_midpoints"] = u
         return out
 
 

@@ -60,7 +60,7 @@ class Solution:
         False for the partial solution carried by :class:`SolverFailure`.
     message : str
         How the run ended.
-    u_mid : array, shape (m, n), or None
+    u_midpoints : array, shape (m, n), or None
         In the staggered layout, the velocity unknowns at the midpoints
         (``u`` is then their second-order interpolation onto the nodes);
         None in the paper's layout, whose unknowns are ``u`` itself.
@@ -84,12 +84,12 @@ class Solution:
     stats: dict[str, Any] = field(default_factory=dict)
     success: bool = True
     message: str = "final time reached"
-    u_mid: np.ndarray | None = None
+    u_midpoints: np.ndarray | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Solution):
             return NotImplemented
-        for name in ("t", "x", *FIELD_NAMES, "u_mid"):
+        for name in ("t", "x", *FIELD_NAMES, "u_midpoints"):
             a, b = getattr(self, name), getattr(other, name)
             if (a is None) != (b is None):
                 return False
@@ -110,8 +110,8 @@ class Solution:
 
     @property
     def velocity_unknowns(self) -> np.ndarray:
-        """The velocity as the layout stores it: ``u_mid`` if present, else ``u``."""
-        return self.u if self.u_mid is None else self.u_mid
+        """The velocity as the layout stores it: ``u_midpoints`` if present, else ``u``."""
+        return self.u if self.u_midpoints is None else self.u_midpoints
 
     @property
     def mid(self) -> int:
@@ -146,7 +146,7 @@ class Solution:
         }
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write one .npz with arrays t, x, u, R, S, p (and u_mid) and a JSON string ``meta``.
+        """Write one .npz with arrays t, x, u, R, S, p (u_midpoints) and a JSON string ``meta``.
 
         ``.npz`` is added to a path that does not end with it (as numpy does, and as
         :meth:`load` does too, so ``load(p)`` reads what ``save(p)`` wrote).
@@ -157,7 +157,7 @@ class Solution:
             The file written.
         """
         target = solution_path(path)
-        extra = {} if self.u_mid is None else {"u_mid": self.u_mid}
+        extra = {} if self.u_midpoints is None else {"u_midpoints": self.u_midpoints}
         with open(target, "wb") as fh:
             np.savez_compressed(
                 fh,
@@ -186,8 +186,10 @@ class Solution:
                 raise ValueError("not an .npz archive")
             with np.load(path, allow_pickle=False) as data:
                 arrays = {k: np.asarray(data[k], dtype=float) for k in ("t", "x", *FIELD_NAMES)}
-                if "u_mid" in data:
-                    arrays["u_mid"] = np.asarray(data["u_mid"], dtype=float)
+                # "u_mid" in files written before the name was made unambiguous.
+                for name in ("u_midpoints", "u_mid"):
+                    if name in data:
+                        arrays["u_midpoints"] = np.asarray(data[name], dtype=float)
                 meta = json.loads(str(data["meta"]))
             sol = cls(
                 **arrays,
@@ -214,8 +216,8 @@ class Solution:
     def _check_shapes(self, path: str | os.PathLike) -> None:
         m, nodes = self.t.size, self.grid.n + 1
         bad = [name for name in FIELD_NAMES if getattr(self, name).shape != (m, nodes)]
-        if self.u_mid is not None and self.u_mid.shape != (m, self.grid.n):
-            bad.append("u_mid")
+        if self.u_midpoints is not None and self.u_midpoints.shape != (m, self.grid.n):
+            bad.append("u_midpoints")
         if self.t.ndim != 1 or self.x.shape != (nodes,) or bad:
             shapes = ", ".join(f"{k} {getattr(self, k).shape}" for k in ("t", "x", *FIELD_NAMES))
             raise ValueError(

@@ -19,7 +19,7 @@ def test_index_layout_is_node_interleaved():
 
 def test_staggered_layout_puts_u_at_the_midpoints():
     lay = StaggeredLayout(6, 2.0)
-    assert lay.size == 21 and lay.velocity_points.tolist() == pytest.approx(lay.x_mid.tolist())
+    assert lay.size == 21 and lay.velocity_points.tolist() == pytest.approx(lay.x_midpoints.tolist())
     assert lay.index("u", [0, 1, 5, 6, -1]).tolist() == [0, 4, 20, -1, -1]
     assert lay.index("R", [0, 1, 2, 5, 6]).tolist() == [-1, 1, 5, 17, -1]
     assert lay.index("S", [1]).tolist() == [2] and lay.index("p", [1]).tolist() == [3]
@@ -29,7 +29,7 @@ def test_staggered_layout_puts_u_at_the_midpoints():
 
 def test_staggered_nodal_velocity_is_exact_for_linear_profiles():
     lay = StaggeredLayout(8, 2.0)
-    u = lay.nodal_velocity(np.stack([3.0 - 2.0 * lay.x_mid, lay.x_mid**2]))
+    u = lay.nodal_velocity(np.stack([3.0 - 2.0 * lay.x_midpoints, lay.x_midpoints**2]))
     np.testing.assert_allclose(u[0], 3.0 - 2.0 * lay.x, atol=1e-14)
     # Second order: the error of a quadratic is dx^2 / 4 inside, 3 dx^2 / 4 at the ends.
     err = u[1] - lay.x**2
@@ -45,7 +45,7 @@ def test_pack_and_unpack_round_trip(layout):
     u = rng.random(lay.velocity_points.size)
     y = lay.pack(u, R, S, p)
     f = lay.unpack(y, 1.0, (0.0, 2.0), (10.0, 11.0))
-    np.testing.assert_array_equal(f.get("u_mid", f["u"]), u)
+    np.testing.assert_array_equal(f.get("u_midpoints", f["u"]), u)
     np.testing.assert_array_equal(f["u"], lay.nodal_velocity(u))
     for name, field, ends in (("R", R, (1.0, 1.0)), ("S", S, (0.0, 2.0)), ("p", p, (10.0, 11.0))):
         np.testing.assert_array_equal(f[name][1:-1], field[1:-1])

@@ -17,15 +17,15 @@ def test_save_and_load_round_trip(sol, tmp_path):
     path = tmp_path / "run.npz"
     sol.save(path)
     with np.load(path, allow_pickle=False) as data:
-        assert sorted(data.files) == sorted(["t", "x", "u", "R", "S", "p", "u_mid", "meta"])
+        assert sorted(data.files) == sorted(["t", "x", "u", "R", "S", "p", "u_midpoints", "meta"])
         meta = json.loads(str(data["meta"]))
     assert meta["physics"]["c"] == 20.0 and meta["scenario"]["dp"] == 2.0
     assert meta["method"] == "ida" and meta["stats"]["steps"] == sol.stats["steps"]
     assert "version" in meta and meta["options"]["rtol"] == 1e-6
     back = Solution.load(path)
-    for name in ("t", "x", "u", "R", "S", "p", "u_mid"):
+    for name in ("t", "x", "u", "R", "S", "p", "u_midpoints"):
         np.testing.assert_array_equal(getattr(back, name), getattr(sol, name))
-    assert back.u_mid.shape == (sol.t.size, 16) and back.grid.layout == "staggered"
+    assert back.u_midpoints.shape == (sol.t.size, 16) and back.grid.layout == "staggered"
     assert back.physics == sol.physics and back.grid == sol.grid
     assert back.scenario == sol.scenario and back.stats == sol.stats
     assert back.success and back.message == sol.message
@@ -52,7 +52,7 @@ def test_equality_answers_true_or_false(sol, tmp_path):
     changed.R[-1, 3] += 1e-15
     assert (changed == sol) is False
     assert (dataclasses.replace(back, message="other") == sol) is False
-    assert (dataclasses.replace(back, u_mid=None) == sol) is False
+    assert (dataclasses.replace(back, u_midpoints=None) == sol) is False
     assert (dataclasses.replace(back, stats={**back.stats, "steps": -1}) == sol) is False
     assert (sol == "a solution") is False
     with pytest.raises(TypeError):
@@ -141,7 +141,7 @@ def test_files_from_before_the_layouts_load_as_the_papers_layout(tmp_path):
     arrays["meta"] = np.array(json.dumps(meta))
     np.savez(path, **arrays)
     back = Solution.load(path)
-    assert back.grid.layout == "paper" and back.u_mid is None
+    assert back.grid.layout == "paper" and back.u_midpoints is None
     np.testing.assert_array_equal(back.u, sol.u)
 
 
@@ -158,3 +158,12 @@ def test_two_cell_content_measures_an_alternating_pattern():
     middle = smooth.copy()
     middle[20] += 1.0
     assert two_cell_content(middle, k=5) == pytest.approx(dx**2 * 2.0 / 4.0)
+
+
+def test_files_with_the_old_name_of_the_midpoint_velocity_load(sol, tmp_path):
+    """Before u_midpoints (R_mid alone means x = L/2) the array was saved as u_mid."""
+    path = tmp_path / "old.npz"
+    np.savez(path, t=sol.t, x=sol.x, u=sol.u, R=sol.R, S=sol.S, p=sol.p,
+             u_mid=sol.u_midpoints, meta=np.array(json.dumps(sol.meta())))
+    back = Solution.load(path)
+    np.testing.assert_array_equal(back.u_midpoints, sol.u_midpoints)

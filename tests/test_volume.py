@@ -29,9 +29,9 @@ def _balance(n, layout):
         Q = sol.flow_rate[k]
         mismatch.append(dV_dt - (Q[0] - Q[-1]))
         flux.append(Q[0] - Q[-1])
-        if "u_mid" in f:
+        if "u_midpoints" in f:
             # The flux form of (C): the fluxes through the first and last midpoints.
-            F = (0.5 * (f["R"][1:] + f["R"][:-1])) ** 2 * f["u_mid"]
+            F = (0.5 * (f["R"][1:] + f["R"][:-1])) ** 2 * f["u_midpoints"]
             midpoint_mismatch.append(dV_dt - (F[0] - F[-1]))
     return np.array(mismatch), np.array(flux), np.array(midpoint_mismatch)
 

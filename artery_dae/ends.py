@@ -1,0 +1,214 @@
+"""The ends of the tube: the clamped wall and the fluid condition at x = 0 and x = L.
+
+The wall is clamped at both ends (section 3 of the paper): R = 1, S(0) = 0,
+S(L) = L_u, whatever the condition on the fluid (:data:`CLAMP`). The fluid
+condition at each end is an :class:`EndCondition`:
+
+- :class:`PrescribedPressure`: p given as a function of time, the
+  relaxation (3.6) and the forcing (3.7) of the paper. It owns no unknown.
+- :class:`ResistanceOutflow`: p(L, t) = p_out + R_out Q(L, t), Q = R^2 u, a
+  resistance at the outlet. It owns one unknown, the end pressure, and one
+  algebraic equation.
+
+A condition that owns unknowns gets them at its end of the state vector y
+(the left one's first, the right one's last), so the Jacobian stays banded;
+the layouts see the end pressure as p at node 0 or n, wherever it comes from.
+A new condition (a three-element Windkessel, say) is a new subclass here:
+its unknowns, their equations and the derivatives of those.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .checks import check_range
+
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Clamp:
+    """The clamped wall at the two ends: R = R_end there, S(0) = 0, S(L) = L_u."""
+
+    R_end: float = 1.0
+
+    def S_ends(self, L_u: float) -> tuple[float, float]:
+        """S at x = 0 and x = L."""
+        return 0.0, float(L_u)
+
+
+#: The clamp of every run (the paper's): R = 1 at both ends.
+CLAMP = Clamp()
+
+
+class EndCondition:
+    """The fluid condition at one end of the tube.
+
+    Subclasses set :attr:`unknowns` (names of the unknowns the condition
+    owns; "p" is the end pressure) and :attr:`differential` (which of them
+    carry a time derivative), and implement :meth:`pressure` and, if they own
+    unknowns, :meth:`residual` and :meth:`derivatives`.
+    """
+
+    unknowns: ClassVar[tuple[str, ...]] = ()
+    differential: ClassVar[tuple[bool, ...]] = ()
+    kind: ClassVar[str] = ""
+
+    @property
+    def size(self) -> int:
+        """Number of unknowns (and equations) the condition owns."""
+        return len(self.unknowns)
+
+    @property
+    def owns_pressure(self) -> bool:
+        return "p" in self.unknowns
+
+    def pressure(self, t: float, z: np.ndarray) -> float:
+        """The end pressure at time t, from the condition's own unknowns z."""
+        raise NotImplementedError
+
+    def residual(self, t: float, z: np.ndarray, zp: np.ndarray, Q: float) -> np.ndarray:
+        """The condition's equations at time t, given the flow rate Q = R^2 u at its end."""
+        return np.empty(0)
+
+    def derivatives(
+        self, t: float, z: np.ndarray, zp: np.ndarray, Q: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(dG/dz, dG/dz', dG/dQ) of :meth:`residual`: shapes (k, k), (k, k), (k,)."""
+        k = self.size
+        return np.zeros((k, k)), np.zeros((k, k)), np.zeros(k)
+
+    def guess(self, p_end: float) -> np.ndarray:
+        """A first guess of the unknowns from a known end pressure (the consistent start
+        solves for them)."""
+        return np.full(self.size, p_end)
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind}
+
+
+@dataclass(frozen=True)
+class PrescribedPressure(EndCondition):
+    """p(end, t) = p + eps sin(2 pi St t): (3.6) with eps = 0, (3.7) with eps > 0.
+
+    Parameters
+    ----------
+    p : float
+        The constant part (p_ref in the paper).
+    eps, St : float
+        Amplitude (>= 0) and Strouhal number (> 0) of the oscillation.
+    """
+
+    p: float
+    eps: float = 0.0
+    St: float = 1.0
+    kind: ClassVar[str] = "pressure"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "p", check_range("p", self.p))
+        object.__setattr__(self, "eps", check_range("eps", self.eps, 0.0))
+        object.__setattr__(self, "St", check_range("St", self.St, 0.0, low_open=True))
+
+    def pressure(self, t: float, z: np.ndarray | None = None) -> float:
+        if self.eps == 0.0:
+            return self.p
+        return self.p + self.eps * math.sin(2.0 * math.pi * self.St * t)
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "p": self.p, "eps": self.eps, "St": self.St}
+
+
+@dataclass(frozen=True)
+class ResistanceOutflow(EndCondition):
+    """A resistance at the outlet: p(L, t) = p_out + R_out Q(L, t), Q = R^2 u.
+
+    Owns the end pressure as an algebraic unknown. With R_out = 0 it is the
+    prescribed pressure p_out.
+
+    Parameters
+    ----------
+    p_out : float
+        Pressure beyond the resistance (venous side).
+    R_out : float
+        Resistance, >= 0 (nondimensional: pressure per flow rate Q).
+    """
+
+    p_out: float
+    R_out: float
+    kind: ClassVar[str] = "resistance"
+    unknowns: ClassVar[tuple[str, ...]] = ("p",)
+    differential: ClassVar[tuple[bool, ...]] = (False,)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "p_out", check_range("p_out", self.p_out))
+        object.__setattr__(self, "R_out", check_range("R_out", self.R_out, 0.0))
+
+    def pressure(self, t: float, z: np.ndarray) -> float:
+        return float(z[0])
+
+    def residual(self, t: float, z: np.ndarray, zp: np.ndarray, Q: float) -> np.ndarray:
+        return np.array([z[0] - self.p_out - self.R_out * Q])
+
+    def derivatives(self, t, z, zp, Q):
+        return np.ones((1, 1)), np.zeros((1, 1)), np.array([-self.R_out])
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "p_out": self.p_out, "R_out": self.R_out}
+
+
+@dataclass(frozen=True)
+class Ends:
+    """The conditions at x = 0 and x = L, and the clamp of the wall.
+
+    Attributes
+    ----------
+    left, right : EndCondition
+    clamp : Clamp
+    """
+
+    left: EndCondition
+    right: EndCondition
+    clamp: Clamp = CLAMP
+
+    def __post_init__(self) -> None:
+        for side in SIDES:
+            if not isinstance(getattr(self, side), EndCondition):
+                raise ValueError(
+                    f"{side} = {getattr(self, side)!r:.80} is not an EndCondition; "
+                    "admissible: PrescribedPressure, ResistanceOutflow"
+                )
+
+    @property
+    def sizes(self) -> tuple[int, int]:
+        """Unknowns owned at the left and at the right end."""
+        return self.left.size, self.right.size
+
+    @property
+    def prescribed(self) -> bool:
+        """True when neither end owns an unknown (both pressures are given functions of t)."""
+        return self.sizes == (0, 0)
+
+    def __call__(self, t: float) -> tuple[float, float]:
+        """(p(0, t), p(L, t)) when both are prescribed."""
+        if not self.prescribed:
+            raise ValueError("the end pressures are unknowns of the state; use pressures(t, y)")
+        return self.left.pressure(t, None), self.right.pressure(t, None)
+
+    def to_dict(self) -> dict:
+        return {"left": self.left.to_dict(), "right": self.right.to_dict(),
+                "R_end": self.clamp.R_end}
+
+
+def prescribed(p_left: float, p_right: float, eps: float = 0.0, St: float = 1.0,
+               end: str = "right") -> Ends:
+    """Both end pressures prescribed: p_left and p_right, the oscillation of (3.7) at
+    ``end`` when eps > 0."""
+    if end not in SIDES:
+        raise ValueError(f"end = {end!r} is not known; admissible: {', '.join(SIDES[::-1])}")
+    forced = {side: (eps if side == end else 0.0) for side in SIDES}
+    return Ends(PrescribedPressure(p_left, forced["left"], St),
+                PrescribedPressure(p_right, forced["right"], St))
