@@ -19,7 +19,8 @@ def test_index_layout_is_node_interleaved():
 
 def test_staggered_layout_puts_u_at_the_midpoints():
     lay = StaggeredLayout(6, 2.0)
-    assert lay.size == 21 and lay.velocity_points.tolist() == pytest.approx(lay.x_midpoints.tolist())
+    assert lay.size == 21
+    assert lay.velocity_points.tolist() == pytest.approx(lay.x_midpoints.tolist())
     assert lay.index("u", [0, 1, 5, 6, -1]).tolist() == [0, 4, 20, -1, -1]
     assert lay.index("R", [0, 1, 2, 5, 6]).tolist() == [-1, 1, 5, 17, -1]
     assert lay.index("S", [1]).tolist() == [2] and lay.index("p", [1]).tolist() == [3]
