@@ -16,8 +16,9 @@ Quick use::
 from __future__ import annotations
 
 from .params import GridParameters, PhysicalParameters
+from .problem import T0, InitialStateError, Problem, build_problem
 from .run import Run, simulate
-from .scenarios import T0, InitialStateError, Problem, Scenario, build_problem
+from .scenarios import Scenario
 from .solution import RunInterrupted, Solution, SolverFailure
 from .solvers import METHODS, IDAOptions, TrapezoidOptions, solve_ida, solve_trapezoid
 from .spec import RunSpec

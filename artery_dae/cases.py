@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .analysis import summary
-from .scenarios import InitialStateError
+from .problem import InitialStateError
 from .solution import RunInterrupted, Solution, SolverFailure
 from .spec import RunSpec
 

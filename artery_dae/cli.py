@@ -28,8 +28,8 @@ from . import analysis, plots
 from .config import FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
 from .modes import linear_modes, lowest_oscillatory_mode
 from .params import shown
+from .problem import InitialStateError
 from .run import Run
-from .scenarios import InitialStateError
 from .solution import RunInterrupted, Solution, SolverFailure, package_version
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info

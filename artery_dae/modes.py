@@ -37,7 +37,7 @@ from .params import (
     check_int,
     check_range,
 )
-from .scenarios import steady_state
+from .problem import steady_state
 
 #: A mode whose R part is below this fraction of its largest component leaves R at rest.
 R_AT_REST = 1e-8

@@ -17,7 +17,8 @@ import numpy as np
 
 from .grid import make_layout
 from .params import GridParameters, PhysicalParameters, check_instance
-from .scenarios import T0, Problem, Scenario, build_problem
+from .problem import T0, Problem, build_problem
+from .scenarios import Scenario
 from .solution import Solution
 from .solvers import METHODS
 from .solvers.base import ProgressCallback, WallClock, check_output_size, output_times

@@ -1,14 +1,8 @@
-"""Scenarios: boundary forcing, the reconstructed initial state and a consistent start.
+"""Scenarios: what drives a run, the end pressures (3.6) or (3.7), and where it starts.
 
-The paper (section 3) starts from "a finite perturbed configuration of the
-steady Poiseuille flow, corresponding to a viscous fluid (Re = 1), a purely
-elastic wall and a non zero pressure gradient" and defers the details to a
-reference we do not have.  Our reading (``docs/model.md``, section "Initial
-state"): the steady state of the model with friction (Re = ``Re_initial``)
-and end pressures p(0) = p_ref + dp, p(L) = p_ref, found by Newton on the
-residual with y' = 0.
-At t = 0 the fluid becomes inviscid and the ends switch to the scenario's
-pressures, (3.6) or (3.7).
+A :class:`Scenario` is the specification; the initial state it describes
+(the viscous steady flow under a pressure drop dp) and the consistent start
+are computed by :mod:`artery_dae.problem`.
 """
 
 from __future__ import annotations
@@ -16,20 +10,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-import numpy as np
-
 from .boundary import ENDS, EndPressures
-from .model import SemiDiscreteDAE, make_model
-from .newton import newton
-from .params import GridParameters, PhysicalParameters, check_instance, check_range
+from .checks import check_range
+from .params import PhysicalParameters
 
 SCENARIOS = ("relaxation", "forced")
-#: Start time of every run.
-T0 = 0.0
-
-
-class InitialStateError(RuntimeError):
-    """The steady initial state or the consistent start could not be computed."""
 
 
 @dataclass(frozen=True)
@@ -88,132 +73,3 @@ class Scenario:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
-
-
-@dataclass
-class Problem:
-    """The discretised problem handed to a solver: model and consistent start."""
-
-    physics: PhysicalParameters
-    grid: GridParameters
-    scenario: Scenario
-    model: SemiDiscreteDAE
-    t0: float
-    y0: np.ndarray
-    yp0: np.ndarray
-
-
-def steady_state(
-    physics: PhysicalParameters,
-    grid: GridParameters,
-    pressures: EndPressures,
-    *,
-    max_halvings: int = 12,
-) -> tuple[SemiDiscreteDAE, np.ndarray]:
-    """Steady state F(y, y' = 0) = 0 under constant end pressures, by Newton.
-
-    The end pressures are reached by continuation from the undeformed tube at
-    zero pressure (an exact solution), so that stiff or soft walls do not
-    depend on a lucky first guess.
-
-    Returns
-    -------
-    model, y : the steady model and its steady state vector.
-    """
-    if pressures.eps:
-        raise ValueError("steady_state needs constant end pressures (eps = 0)")
-    model = make_model(physics, grid, pressures)
-    zero = np.zeros(model.size)
-    y = model.flat_state()
-    target = np.array([pressures.p_left, pressures.p_right])
-    s, ds = 0.0, 0.25
-    halvings = 0
-    while s < 1.0:
-        s_try = min(1.0, s + ds)
-        model.pressures = EndPressures(*(s_try * target))
-        result = newton(
-            lambda z: model.residual(0.0, z, zero),
-            lambda z: model.to_banded(model.jacobian_values(0.0, z, zero)[0]),
-            y,
-            (model.lband, model.uband),
-            ftol=1e-11 * max(1.0, float(np.max(np.abs(target)))),
-        )
-        if result.converged:
-            s, y = s_try, result.z
-            ds = min(2.0 * ds, 0.5)
-        else:
-            halvings += 1
-            ds *= 0.5
-            if halvings > max_halvings:
-                model.pressures = pressures
-                raise InitialStateError(
-                    f"steady state not found at {s_try:.3g} of the end pressures "
-                    f"({target[0]:g}, {target[1]:g}): {result.message}"
-                )
-    model.pressures = pressures
-    return model, y
-
-
-def consistent_start(
-    model: SemiDiscreteDAE, t0: float, y_guess: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Complete (y, y') at t0 so that F(t0, y, y') = 0.
-
-    The differential components of ``y_guess`` (u, R, and S when gamma > 0)
-    are kept; the algebraic components of y (p, and S when gamma = 0) and
-    the derivatives of the differential ones are solved for, by Newton on
-    z = (y'_differential, y_algebraic).  F is affine in y', so for gamma > 0
-    one Newton step is exact up to the nonlinearity in p (none): it converges
-    at once.
-    """
-    diff = model.differential
-    y = np.array(y_guess, dtype=float)
-    yp = np.zeros(model.size)
-
-    def split(z):
-        y_ = np.where(diff, y, z)
-        yp_ = np.where(diff, z, 0.0)
-        return y_, yp_
-
-    def fun(z):
-        return model.residual(t0, *split(z))
-
-    def jac(z):
-        J_y, J_yp = model.jacobian_values(t0, *split(z))
-        return model.to_banded(np.where(diff[model.cols], J_yp, J_y))
-
-    z0 = np.where(diff, yp, y)
-    result = newton(fun, jac, z0, (model.lband, model.uband), ftol=1e-11 * model.physics.p_ref)
-    if not result.converged:
-        raise InitialStateError(f"no consistent start at t = {t0:g}: {result.message}")
-    return split(result.z)
-
-
-def build_problem(
-    physics: PhysicalParameters | None = None,
-    grid: GridParameters | None = None,
-    scenario: Scenario | None = None,
-) -> Problem:
-    """Discretise the run: the model with the scenario's end pressures and its start.
-
-    The initial state is the viscous steady flow described in the module
-    docstring; the run itself uses ``physics`` (inviscid in the paper).
-
-    Raises
-    ------
-    ValueError
-        An argument of the wrong type, or a forcing amplitude eps >= p_ref.
-    InitialStateError
-        The steady initial state or the consistent start was not found.
-    """
-    physics = check_instance("physics", physics, PhysicalParameters) or PhysicalParameters()
-    grid = check_instance("grid", grid, GridParameters) or GridParameters()
-    scenario = check_instance("scenario", scenario, Scenario) or Scenario()
-    run_pressures = scenario.pressures(physics)
-    initial_physics = physics.replace(Re=scenario.Re_initial)
-    _, y_steady = steady_state(
-        initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
-    )
-    model = make_model(physics, grid, run_pressures)
-    y0, yp0 = consistent_start(model, T0, y_steady)
-    return Problem(physics, grid, scenario, model, T0, y0, yp0)

@@ -27,9 +27,10 @@ from typing import Any
 
 import numpy as np
 
+from .boundary import ENDS
 from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters, shown
 from .run import Run
-from .scenarios import ENDS, SCENARIOS, Scenario
+from .scenarios import SCENARIOS, Scenario
 from .solvers import METHODS
 
 #: The fields each method reads: a field of the other method must keep its default.

@@ -3,7 +3,7 @@ import pytest
 
 from artery_dae import GridParameters, PhysicalParameters, Scenario, build_problem
 from artery_dae.boundary import EndPressures
-from artery_dae.scenarios import consistent_start, steady_state
+from artery_dae.problem import consistent_start, steady_state
 
 
 @pytest.mark.parametrize("c", [5.0, 50.0, 1000.0])

@@ -5,8 +5,8 @@ import pytest
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, simulate
 from artery_dae.boundary import EndPressures
+from artery_dae.problem import steady_state
 from artery_dae.reference import static_membrane
-from artery_dae.scenarios import steady_state
 
 LAYOUTS = ["staggered", "paper"]
 

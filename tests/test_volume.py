@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, build_problem, solve_ida
-from artery_dae.scenarios import consistent_start
+from artery_dae.problem import consistent_start
 
 LAYOUTS = ["staggered", "paper"]
 TIMES = [0.0, 0.05, 0.1, 0.2, 0.3]

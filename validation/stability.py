@@ -61,7 +61,7 @@ import numpy as np
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.analysis import two_cell_content  # noqa: E402
 from artery_dae.modes import linear_modes, lowest_oscillatory_mode  # noqa: E402
-from artery_dae.scenarios import InitialStateError  # noqa: E402
+from artery_dae.problem import InitialStateError  # noqa: E402
 from artery_dae.solution import Solution, SolverFailure  # noqa: E402
 from artery_dae.sweep import Case, run_sweep, simulate_case  # noqa: E402
 

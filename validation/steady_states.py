@@ -24,8 +24,8 @@ import numpy as np
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, simulate
 from artery_dae.boundary import EndPressures
+from artery_dae.problem import steady_state
 from artery_dae.reference import static_membrane
-from artery_dae.scenarios import steady_state
 
 GRIDS = (50, 100, 200, 400, 800, 1600)
 

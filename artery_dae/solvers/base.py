@@ -8,7 +8,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..params import check_finite, check_range, shown
-from ..scenarios import Problem
+from ..problem import Problem
 from ..solution import Solution
 
 #: progress(t, t_end, steps) is called at most every ``PROGRESS_INTERVAL_S`` seconds.

@@ -27,7 +27,7 @@ import numpy as np
 import sksundae as sun
 
 from ..params import check_int, check_range
-from ..scenarios import Problem
+from ..problem import Problem
 from ..solution import RunInterrupted, Solution, SolverFailure
 from .base import (
     Clock,
@@ -161,7 +161,7 @@ def solve_ida(
     Parameters
     ----------
     problem : Problem
-        From :func:`artery_dae.scenarios.build_problem`.
+        From :func:`artery_dae.problem.build_problem`.
     t_end : float
         Final time (> t0).
     options : IDAOptions

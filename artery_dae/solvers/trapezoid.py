@@ -32,7 +32,7 @@ import numpy as np
 from ..modes import natural_frequency_estimate
 from ..newton import BandedLU, SingularMatrixError
 from ..params import check_int, check_range
-from ..scenarios import Problem
+from ..problem import Problem
 from ..solution import RunInterrupted, Solution, SolverFailure
 from .base import (
     Clock,
