@@ -28,6 +28,10 @@ import numpy as np
 from .checks import check_range
 
 SIDES = ("left", "right")
+#: The ends a forcing may be applied at, the paper's first.
+ENDS = ("right", "left")
+#: Outflow conditions at x = L: the paper's prescribed pressure, or a resistance.
+OUTFLOWS = ("pressure", "resistance")
 
 
 @dataclass(frozen=True)
@@ -203,12 +207,20 @@ class Ends:
                 "R_end": self.clamp.R_end}
 
 
-def prescribed(p_left: float, p_right: float, eps: float = 0.0, St: float = 1.0,
-               end: str = "right") -> Ends:
-    """Both end pressures prescribed: p_left and p_right, the oscillation of (3.7) at
-    ``end`` when eps > 0."""
-    if end not in SIDES:
-        raise ValueError(f"end = {end!r} is not known; admissible: {', '.join(SIDES[::-1])}")
+def EndPressures(p_left: float, p_right: float, eps: float = 0.0, St: float = 1.0,  # noqa: N802
+                 end: str = "right") -> Ends:
+    """Both end pressures prescribed: p(0) = p_left, p(L) = p_right, plus the oscillation
+    eps sin(2 pi St t) of (3.7) at ``end`` when eps > 0 (eps = 0: relaxation, (3.6)).
+
+    Raises
+    ------
+    ValueError
+        A bad pressure, amplitude, Strouhal number or end.
+    """
+    p_left = check_range("p_left", p_left)
+    p_right = check_range("p_right", p_right)
+    if end not in ENDS:
+        raise ValueError(f"end = {end!r} is not known; admissible: {', '.join(ENDS)}")
     forced = {side: (eps if side == end else 0.0) for side in SIDES}
     return Ends(PrescribedPressure(p_left, forced["left"], St),
                 PrescribedPressure(p_right, forced["right"], St))

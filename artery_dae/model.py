@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .boundary import EndPressures
+from .ends import EndPressures
 from .grid import Layout
 from .params import GridParameters, PhysicalParameters
 

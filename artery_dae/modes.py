@@ -28,7 +28,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from scipy import fft
 
-from .boundary import EndPressures
+from .ends import EndPressures
 from .model import make_model
 from .params import (
     GridParameters,

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .boundary import EndPressures
+from .ends import EndPressures, Ends, PrescribedPressure
 from .model import SemiDiscreteDAE, make_model
 from .newton import newton
 from .params import GridParameters, PhysicalParameters, check_instance
@@ -47,7 +47,7 @@ class Problem:
 def steady_state(
     physics: PhysicalParameters,
     grid: GridParameters,
-    pressures: EndPressures,
+    pressures: Ends,
     *,
     max_halvings: int = 12,
 ) -> tuple[SemiDiscreteDAE, np.ndarray]:
@@ -61,12 +61,13 @@ def steady_state(
     -------
     model, y : the steady model and its steady state vector.
     """
-    if pressures.eps:
-        raise ValueError("steady_state needs constant end pressures (eps = 0)")
+    sides = (pressures.left, pressures.right)
+    if not all(isinstance(e, PrescribedPressure) and e.eps == 0.0 for e in sides):
+        raise ValueError("steady_state needs constant prescribed end pressures (eps = 0)")
     model = make_model(physics, grid, pressures)
     zero = np.zeros(model.size)
     y = model.flat_state()
-    target = np.array([pressures.p_left, pressures.p_right])
+    target = np.array([e.p for e in sides])
     s, ds = 0.0, 0.25
     halvings = 0
     while s < 1.0:

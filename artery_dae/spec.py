@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .boundary import ENDS
+from .ends import ENDS
 from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters, shown
 from .run import Run
 from .scenarios import SCENARIOS, Scenario

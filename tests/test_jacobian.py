@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from helpers import fd_jacobians, make_model, random_state
 
-from artery_dae.boundary import EndPressures
+from artery_dae.ends import EndPressures
 
 SCENARIO_PRESSURES = {
     "relaxation": EndPressures(10.0, 10.0),

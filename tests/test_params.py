@@ -11,7 +11,7 @@ from artery_dae import (
     TrapezoidOptions,
     build_problem,
 )
-from artery_dae.boundary import EndPressures
+from artery_dae.ends import EndPressures
 from artery_dae.modes import linear_modes
 from artery_dae.params import N_MAX
 

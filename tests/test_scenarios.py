@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from artery_dae import GridParameters, PhysicalParameters, Scenario, build_problem
-from artery_dae.boundary import EndPressures
+from artery_dae.ends import EndPressures
 from artery_dae.problem import consistent_start, steady_state
 
 

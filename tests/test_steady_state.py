@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, simulate
-from artery_dae.boundary import EndPressures
+from artery_dae.ends import EndPressures
 from artery_dae.problem import steady_state
 from artery_dae.reference import static_membrane
 

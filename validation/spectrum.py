@@ -41,7 +41,7 @@ import numpy as np  # noqa: E402
 from scipy import fft  # noqa: E402
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
-from artery_dae.boundary import EndPressures  # noqa: E402
+from artery_dae.ends import EndPressures  # noqa: E402
 from artery_dae.layouts import PaperDAE, StaggeredDAE  # noqa: E402
 from artery_dae.modes import continuum_dispersion  # noqa: E402
 from artery_dae.newton import newton  # noqa: E402

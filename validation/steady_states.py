@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, simulate
-from artery_dae.boundary import EndPressures
+from artery_dae.ends import EndPressures
 from artery_dae.problem import steady_state
 from artery_dae.reference import static_membrane
 
