@@ -54,6 +54,8 @@ class SemiDiscreteDAE:
         self, physics: PhysicalParameters, grid: GridParameters, pressures: EndPressures
     ) -> None:
         self.physics = physics
+        #: The wall law: elastic tensions (2.2) and the viscous part of (2.3).
+        self.wall = physics.wall_law
         self.grid = grid
         self.pressures = pressures
         self.layout = self.layout_class(grid.n, physics.L)

@@ -216,7 +216,6 @@ def continuum_dispersion(
     imaginary part (the wave pair is s[:, 0] = conj(s[:, 2]) when it oscillates).
     """
     from .reference import _uniform_inflation
-    from .wall import tensions_and_derivatives
 
     physics = PhysicalParameters() if physics is None else physics
     k = np.atleast_1d(np.asarray(k, dtype=float))
@@ -224,7 +223,7 @@ def continuum_dispersion(
         raise ValueError(f"k = {k!r} is out of range; admissible: finite wavenumbers > 0")
     R0 = _uniform_inflation(physics)
     Ru, g = physics.R_u, physics.gamma
-    w = tensions_and_derivatives(1.0, R0 / Ru, physics.c, physics.c1, physics.c3)
+    w = physics.wall_law.tensions_and_derivatives(1.0, R0 / Ru)
     T1, T2 = float(w.T1e), float(w.T2e)
     T11, T12 = float(w.dT1e_dlambda1), float(w.dT1e_dlambda2)
     T21, T22 = float(w.dT2e_dlambda1), float(w.dT2e_dlambda2)

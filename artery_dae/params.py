@@ -18,27 +18,18 @@ from .checks import (  # noqa: F401  (re-exported: imported from here by the who
     check_range,
     shown,
 )
+from .walls import (  # noqa: F401  (C_ADMISSIBLE_*, GAMMA_MIN_POSITIVE: re-exported)
+    C_ADMISSIBLE_MAX,
+    C_ADMISSIBLE_MIN,
+    GAMMA_MIN_POSITIVE,
+    WallLaw,
+    make_wall,
+)
 
-#: The wall parameters the paper calls physically admissible (section 4): 5 <= c <= 1000.
-C_ADMISSIBLE_MIN = 5.0
-C_ADMISSIBLE_MAX = 1000.0
 #: Grid layouts, the default first (their models live in :mod:`artery_dae.layouts`).
 LAYOUT_NAMES = ("staggered", "paper")
 #: Largest number of cells: beyond it memory, not the model, is the limit.
 N_MAX = 1_000_000
-#: Smallest positive wall viscosity. The rate equation of S scales as 1 / gamma: below
-#: this the consistent start is singular in floating point and IDA fails on its inputs
-#: (found by the property tests at gamma ~ 1e-174 and below); gamma = 0 is the elastic wall.
-GAMMA_MIN_POSITIVE = 1e-12
-
-
-def _check_gamma(value: Any) -> float:
-    admissible = f"0 or finite numbers in [{GAMMA_MIN_POSITIVE:g}, inf)"
-    gamma = check_finite("gamma", value, admissible)
-    if gamma < 0.0 or 0.0 < gamma < GAMMA_MIN_POSITIVE:
-        raise ValueError(f"gamma = {shown(value)} is out of range; admissible: {admissible} "
-                         "(use 0 for a purely elastic wall)")
-    return gamma
 
 
 @dataclass(frozen=True)
@@ -72,6 +63,10 @@ class PhysicalParameters:
         inviscid fluid used in all runs of the paper (f = 0, tau = 0).
     allow_inadmissible_c : bool
         Accept any c > 0 outside the paper's admissible range [5, 1000].
+    wall : str
+        The wall law, a key of :data:`artery_dae.walls.WALL_LAWS`: "exponential"
+        (the paper's, section 2; default). c, gamma, c1 and c3 are its
+        parameters; :attr:`wall_law` is the law object, which validates them.
     """
 
     c: float = 50.0
@@ -84,23 +79,19 @@ class PhysicalParameters:
     L_u: float | None = None
     Re: float | None = None
     allow_inadmissible_c: bool = field(default=False, compare=False)
+    wall: str = "exponential"
 
     def __post_init__(self) -> None:
         check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
-        c = check_range("c", self.c, 0.0, low_open=True)
-        if not C_ADMISSIBLE_MIN <= c <= C_ADMISSIBLE_MAX and not self.allow_inadmissible_c:
-            side = "below" if c < C_ADMISSIBLE_MIN else "above"
-            raise ValueError(
-                f"c = {shown(self.c)} is {side} the paper's admissible range; admissible: "
-                f"[{C_ADMISSIBLE_MIN:g}, {C_ADMISSIBLE_MAX:g}] (allow_inadmissible_c=True, or "
-                "--allow-inadmissible-c, accepts any c > 0)"
-            )
+        # The law validates its own parameters (c, gamma, c1, c3) and the name.
+        law = make_wall(self)
+        object.__setattr__(self, "_wall_law", law)
         values = {
-            "c": c,
-            "gamma": _check_gamma(self.gamma),
+            "c": law.c,
+            "gamma": law.gamma,
             "p_ref": check_range("p_ref", self.p_ref, 0.0, low_open=True),
-            "c1": check_range("c1", self.c1, 0.0, low_open=True),
-            "c3": check_range("c3", self.c3, 0.0),
+            "c1": law.c1,
+            "c3": law.c3,
             "L": check_range("L", self.L, 0.0, low_open=True),
             "R_u": check_range("R_u", self.R_u, 0.0, low_open=True),
         }
@@ -110,6 +101,11 @@ class PhysicalParameters:
             values["Re"] = check_range("Re", self.Re, 0.0, low_open=True)
         for key, value in values.items():
             object.__setattr__(self, key, value)
+
+    @property
+    def wall_law(self) -> WallLaw:
+        """The wall law object (elastic tensions (2.2), viscous part of (2.3)), built once."""
+        return self._wall_law
 
     @property
     def viscous(self) -> bool:

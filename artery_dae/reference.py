@@ -23,7 +23,6 @@ import numpy as np
 from scipy.integrate import solve_bvp
 
 from artery_dae.params import PhysicalParameters
-from artery_dae.wall import tensions_and_derivatives
 
 
 def static_membrane(physics: PhysicalParameters, Q: float = 0.0, tol: float = 1e-8):
@@ -48,12 +47,13 @@ def static_membrane(physics: PhysicalParameters, Q: float = 0.0, tol: float = 1e
         If solve_bvp does not converge.
     """
     ph = physics
+    wall = ph.wall_law
 
     def rhs(x, z):
         R, a, S, b = z
         s = np.sqrt(1.0 + a * a)
         l1 = s / b
-        w = tensions_and_derivatives(l1, R / ph.R_u, ph.c, ph.c1, ph.c3)
+        w = wall.tensions_and_derivatives(l1, R / ph.R_u)
         p = ph.p_ref + 0.5 * Q * Q * (1.0 - R**-4)
         Rpp = (1.0 + a * a) * w.T2e / (R * w.T1e) - p * s**3 / w.T1e
         T1p = -a * (w.T1e - w.T2e) / R
@@ -81,8 +81,9 @@ def _uniform_inflation(ph: PhysicalParameters) -> float:
     """Radius of a long tube at lambda1 = 1 under p_ref: T2e(1, R/R_u) / R = p_ref."""
     from scipy.optimize import brentq
 
+    wall = ph.wall_law
+
     def f(R):
-        w = tensions_and_derivatives(1.0, R / ph.R_u, ph.c, ph.c1, ph.c3)
-        return w.T2e / R - ph.p_ref
+        return wall.tensions_and_derivatives(1.0, R / ph.R_u).T2e / R - ph.p_ref
 
     return brentq(f, ph.R_u * (1.0 + 1e-9), ph.R_u * 3.0)

@@ -5,6 +5,7 @@ import pytest
 from conftest import fd_jacobians, make_model, random_state
 
 from artery_dae.boundary import EndPressures
+from artery_dae.walls import WALL_LAWS
 
 SCENARIO_PRESSURES = {
     "relaxation": EndPressures(10.0, 10.0),
@@ -14,16 +15,18 @@ SCENARIO_PRESSURES = {
 
 
 LAYOUTS = ["staggered", "paper"]
+WALLS = sorted(WALL_LAWS)
 
 
+@pytest.mark.parametrize("wall", WALLS)
 @pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("gamma", [0.0, 2.0, 8.0])
 @pytest.mark.parametrize("scenario", sorted(SCENARIO_PRESSURES))
 @pytest.mark.parametrize("Re", [None, 1.0])
-def test_jacobians_match_finite_differences(layout, gamma, scenario, Re):
+def test_jacobians_match_finite_differences(wall, layout, gamma, scenario, Re):
     rng = np.random.default_rng(zlib.crc32(repr((gamma, scenario, Re)).encode()))
     model = make_model(n=12, pressures=SCENARIO_PRESSURES[scenario], layout=layout, c=50.0,
-                       gamma=gamma, Re=Re)
+                       gamma=gamma, Re=Re, wall=wall)
     for t in (0.0, 0.13):
         y, yp = random_state(model, rng)
         J_y, J_yp = model.jacobian_values(t, y, yp)
@@ -38,11 +41,12 @@ def test_jacobians_match_finite_differences(layout, gamma, scenario, Re):
         assert np.abs(FD_yp[outside]).max() == 0.0
 
 
+@pytest.mark.parametrize("wall", WALLS)
 @pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("c", [5.0, 1000.0])
-def test_jacobian_at_the_ends_of_the_wall_range(layout, c):
+def test_jacobian_at_the_ends_of_the_wall_range(wall, layout, c):
     rng = np.random.default_rng(7)
-    model = make_model(n=10, layout=layout, c=c, gamma=2.0)
+    model = make_model(n=10, layout=layout, c=c, gamma=2.0, wall=wall)
     y, yp = random_state(model, rng)
     J_y, _ = model.jacobian_values(0.0, y, yp)
     FD_y, _ = fd_jacobians(model, 0.0, y, yp)
@@ -85,3 +89,21 @@ def test_residual_is_affine_in_the_derivatives():
     F1 = model.residual(0.0, y, yp + d)
     _, J_yp = model.jacobian_values(0.0, y, yp)
     np.testing.assert_allclose(F1 - F0, model.to_dense(J_yp) @ d, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("wall", WALLS)
+@pytest.mark.parametrize("t2", ["nodes", "midpoints"])
+@pytest.mark.parametrize("gamma", [0.0, 2.0])
+def test_jacobians_of_the_staggered_layout_study_variants(wall, t2, gamma):
+    """The T2 placements of validation/spectrum.py ("nodes", "midpoints"): exact Jacobians."""
+    from artery_dae.layouts import StaggeredDAE
+    from artery_dae.params import GridParameters, PhysicalParameters
+
+    variant = type("Variant", (StaggeredDAE,), {"_t2": t2})
+    model = variant(PhysicalParameters(gamma=gamma, wall=wall), GridParameters(n=10),
+                    SCENARIO_PRESSURES["forced-right"])
+    y, yp = random_state(model, np.random.default_rng(9))
+    J_y, J_yp = model.jacobian_values(0.1, y, yp)
+    FD_y, FD_yp = fd_jacobians(model, 0.1, y, yp)
+    assert np.abs(model.to_dense(J_y) - FD_y).max() <= 1e-6 * np.abs(FD_y).max()
+    assert np.abs(model.to_dense(J_yp) - FD_yp).max() <= 1e-6 * max(1.0, np.abs(FD_yp).max())

@@ -76,8 +76,6 @@ def test_reference_bvp_satisfies_its_equations(c):
     assert R[1] == pytest.approx(R[3], abs=1e-9) and abs(a[2]) < 1e-8
     assert R[2] > 1.0
     # Far from the clamped ends a long tube inflates uniformly: T2e(l1, R)/R = p_ref there.
-    from artery_dae.wall import tensions
-
     l1 = np.sqrt(1 + a[2] ** 2) / b[2]
-    T2 = tensions(l1, R[2], ph.c, ph.c1, ph.c3)[1]
+    T2 = ph.wall_law.tensions(l1, R[2])[1]
     assert T2 / R[2] == pytest.approx(ph.p_ref, rel=1e-3)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..grid import Layout
 from ..model import SemiDiscreteDAE
-from ..wall import tensions, tensions_and_derivatives
+from .tensions import tension_derivatives
 
 #: Position of each field inside an inner node's block of four unknowns.
 _OFFSET = {"u": 0, "R": 1, "S": 2, "p": 3}
@@ -115,6 +115,7 @@ class PaperDAE(SemiDiscreteDAE):
         if out is None:
             out = np.empty(self.size)
         ph = self.physics
+        wall = self.wall
         n = self.n
         dx = self.dx
         u, R, S, p, ut = self._u, self._R, self._S, self._p, self._ut
@@ -136,17 +137,15 @@ class PaperDAE(SemiDiscreteDAE):
         s = np.sqrt(dR * dR * (1.0 / (dx * dx)) + 1.0)
         l1 = (s / dS) * dx
         l2 = (self._R_hi + self._R_lo) * (0.5 / ph.R_u)
-        T1, T2 = tensions(l1, l2, ph.c, ph.c1, ph.c3)
-        if ph.gamma > 0.0:
+        T1, T2 = wall.tensions(l1, l2)
+        if wall.viscous:
             Rt = self._Rt
             Rt[1:-1] = bp[:, 1]
             self._St[1:-1] = bp[:, 2]
             dRt = self._Rt_hi - self._Rt_lo
             l1t = (dR * dRt / (s * dx) - (s * dx) * (self._St_hi - self._St_lo) / dS) / dS
             l2t = (self._Rt_hi + self._Rt_lo) * (0.5 / ph.R_u)
-            g = ph.gamma
-            T1 += g * l1t + (0.5 * g) * l2t
-            T2 += g * l2t + (0.5 * g) * l1t
+            wall.add_viscous_tensions(T1, T2, l1t, l2t)
         else:
             Rt = None
 
@@ -208,46 +207,19 @@ class PaperDAE(SemiDiscreteDAE):
         self._load(t, y, yp)
         ph = self.physics
         dx = self.dx
-        g = ph.gamma
         inv_Re = self.inv_Re
         u, R, S = self._u, self._R, self._S
         Rt, St = self._Rt, self._St
 
-        # Midpoints: stretches and the derivatives of T1, T2 with respect to
-        # a = R_x, b = S_x, r = mean R, and (viscous part) their rates.
+        # Midpoints: T1, T2 and their derivatives with respect to a = R_x,
+        # b = S_x, r = mean R and (viscous part) their rates.
         a = np.diff(R) / dx
         b = np.diff(S) / dx
         s = np.sqrt(1.0 + a * a)
-        l1 = s / b
-        l2 = (0.5 / ph.R_u) * (R[1:] + R[:-1])
-        w = tensions_and_derivatives(l1, l2, ph.c, ph.c1, ph.c3)
-        dl1_da = a / (b * s)
-        dl1_db = -l1 / b
-        T1 = w.T1e.copy()
-        T2 = w.T2e.copy()
-        dT1 = {"a": w.dT1e_dlambda1 * dl1_da, "b": w.dT1e_dlambda1 * dl1_db,
-               "r": w.dT1e_dlambda2 / ph.R_u}
-        dT2 = {"a": w.dT2e_dlambda1 * dl1_da, "b": w.dT2e_dlambda1 * dl1_db,
-               "r": w.dT2e_dlambda2 / ph.R_u}
-        dT1t = dT2t = None
-        if g > 0.0:
-            at = np.diff(Rt) / dx
-            bt = np.diff(St) / dx
-            rt = (0.5 / ph.R_u) * (Rt[1:] + Rt[:-1])
-            l1t = a * at / (b * s) - s * bt / (b * b)
-            T1 += g * (l1t + 0.5 * rt)
-            T2 += g * (rt + 0.5 * l1t)
-            dl1t_da = at / (b * s**3) - a * bt / (s * b * b)
-            dl1t_db = -a * at / (b * b * s) + 2.0 * s * bt / b**3
-            dT1["a"] = dT1["a"] + g * dl1t_da
-            dT1["b"] = dT1["b"] + g * dl1t_db
-            dT2["a"] = dT2["a"] + 0.5 * g * dl1t_da
-            dT2["b"] = dT2["b"] + 0.5 * g * dl1t_db
-            # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
-            dT1t = {"a": g * dl1_da, "b": g * dl1_db,
-                    "r": np.full_like(a, 0.5 * g / ph.R_u)}
-            dT2t = {"a": 0.5 * g * dl1_da, "b": 0.5 * g * dl1_db,
-                    "r": np.full_like(a, g / ph.R_u)}
+        mid = tension_derivatives(self.wall, ph.R_u, a, b, s, s / b, 0.5 * (R[1:] + R[:-1]),
+                                  np.diff(Rt) / dx, np.diff(St) / dx, 0.5 * (Rt[1:] + Rt[:-1]))
+        T1, T2 = mid.T1, mid.T2
+        dT1, dT2, dT1t, dT2t = mid.dT1, mid.dT2, mid.dT1t, mid.dT2t
 
         uc = u[1:-1]
         Rc = R[1:-1]

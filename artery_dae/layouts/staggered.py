@@ -37,7 +37,7 @@ import numpy as np
 
 from ..grid import Layout
 from ..model import SemiDiscreteDAE
-from ..wall import tensions, tensions_and_derivatives
+from .tensions import tension_derivatives
 
 #: Position of each field inside node i's block [R_i S_i p_i v_i] (v_0 comes first, alone).
 _OFFSET = {"R": -3, "S": -2, "p": -1}
@@ -119,9 +119,9 @@ class StaggeredDAE(SemiDiscreteDAE):
         if out is None:
             out = np.empty(self.size)
         ph = self.physics
+        wall = self.wall
         dx = self.dx
         h2 = 0.5 / dx
-        g = ph.gamma
         v = self._load(t, y, yp)
         R, S, p, Rt, St, ub = self._R, self._S, self._p, self._Rt, self._St, self._ubar
         Rc = R[1:-1]
@@ -132,7 +132,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         s = np.sqrt(dR * dR * (1.0 / (dx * dx)) + 1.0)
         Rbar = 0.5 * (R[1:] + R[:-1])
         l1 = (s / dS) * dx
-        T1, T2m = tensions(l1, Rbar * (1.0 / ph.R_u), ph.c, ph.c1, ph.c3)
+        T1, T2m = wall.tensions(l1, Rbar * (1.0 / ph.R_u))
         A = (R[2:] - R[:-2]) * h2
         q = A * A + 1.0
         sq = np.sqrt(q)
@@ -140,19 +140,20 @@ class StaggeredDAE(SemiDiscreteDAE):
             # Nodes: T2 from lambda2 = R_i / R_u and the mean of the two
             # midpoint lambda1 (mirroring T1, which sees the mean of the nodal
             # lambda2): the cross couplings stay transposes of each other.
-            _, T2 = tensions(0.5 * (l1[1:] + l1[:-1]), Rc * (1.0 / ph.R_u), ph.c, ph.c1, ph.c3)
+            _, T2 = wall.tensions(0.5 * (l1[1:] + l1[:-1]), Rc * (1.0 / ph.R_u))
         else:
             T2 = 0.5 * (T2m[1:] + T2m[:-1])
-        if g > 0.0:
+        if wall.viscous:
             dRt = Rt[1:] - Rt[:-1]
             l1t = (dR * dRt / (s * dx) - (s * dx) * (St[1:] - St[:-1]) / dS) / dS
             l2t = (Rt[1:] + Rt[:-1]) * (0.5 / ph.R_u)
-            T1 += g * l1t + (0.5 * g) * l2t
+            T1 += wall.viscous_T1(l1t, l2t)
             if self._t2 == "midpoints":
-                T2v = g * l2t + (0.5 * g) * l1t
+                T2v = wall.viscous_T2(l1t, l2t)
                 T2 += 0.5 * (T2v[1:] + T2v[:-1])
             else:
-                T2 += g * (Rt[1:-1] * (1.0 / ph.R_u)) + (0.25 * g) * (l1t[1:] + l1t[:-1])
+                # At the nodes: lambda2_t = R_t / R_u, lambda1_t the midpoint mean.
+                T2 += wall.viscous_T2(0.5 * (l1t[1:] + l1t[:-1]), Rt[1:-1] * (1.0 / ph.R_u))
 
         T1n = 0.5 * (T1[1:] + T1[:-1])
         Rxx = (dR[1:] - dR[:-1]) * (1.0 / (dx * dx))
@@ -174,9 +175,10 @@ class StaggeredDAE(SemiDiscreteDAE):
     # --------------------------------------------------------------- Jacobian
     def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
         ph = self.physics
+        wall = self.wall
+        viscous = wall.viscous
         dx = self.dx
         h2 = 0.5 / dx
-        g = ph.gamma
         inv_Re = self.inv_Re
         v = self._load(t, y, yp)  # a view of y, which nothing here writes
         R, S, Rt, St, ub = self._R, self._S, self._Rt, self._St, self._ubar.copy()
@@ -190,24 +192,24 @@ class StaggeredDAE(SemiDiscreteDAE):
         s = np.sqrt(1.0 + a * a)
         l1 = s / b
         Rbar = 0.5 * (R[1:] + R[:-1])
-        mid = _tension_derivatives(ph, g, a, b, s, l1, Rbar, np.diff(Rt) / dx,
-                                   np.diff(St) / dx, 0.5 * (Rt[1:] + Rt[:-1]))
+        mid = tension_derivatives(wall, ph.R_u, a, b, s, l1, Rbar, np.diff(Rt) / dx,
+                                  np.diff(St) / dx, 0.5 * (Rt[1:] + Rt[:-1]))
         A = (R[2:] - R[:-2]) * h2
         q = 1.0 + A * A
         sq = np.sqrt(q)
         if self._t2 == "nodes":
             # T2 at the nodes from lambda2 = R_i / R_u and the midpoint mean of lambda1.
             l1_node = 0.5 * (l1[1:] + l1[:-1])
-            wn = tensions_and_derivatives(l1_node, Rc / ph.R_u, ph.c, ph.c1, ph.c3)
+            wn = wall.tensions_and_derivatives(l1_node, Rc / ph.R_u)
             T2 = wn.T2e.copy()
         else:
             T2 = 0.5 * (mid.T2e[1:] + mid.T2e[:-1])
-        if g > 0.0:
+        if viscous:
             if self._t2 == "midpoints":
                 T2v = mid.T2 - mid.T2e
                 T2 += 0.5 * (T2v[1:] + T2v[:-1])
             else:
-                T2 += g * Rt[1:-1] / ph.R_u + 0.25 * g * (mid.l1t[1:] + mid.l1t[:-1])
+                T2 += wall.viscous_T2(0.5 * (mid.l1t[1:] + mid.l1t[:-1]), Rt[1:-1] / ph.R_u)
         T1 = mid.T1
         T1n = 0.5 * (T1[1:] + T1[:-1])
         dT1dx = np.diff(T1) / dx
@@ -237,15 +239,17 @@ class StaggeredDAE(SemiDiscreteDAE):
                 terms.append(("y", eq, "inner", "R", 0, g2 * wn.dT2e_dlambda2 / ph.R_u))
             else:
                 midpoint_chain(eq, "y", half, half, mid.dT2e)
-            if g > 0.0:
-                midpoint_chain(eq, "y", 0.5 * g * half, 0.5 * g * half, mid.dl1t)
+            if viscous:
+                # T2v at the node: lambda1_t the mean of the two midpoint rates.
+                k21 = wall.dT2v_dlambda1t * half
+                midpoint_chain(eq, "y", k21, k21, mid.dl1t)
                 # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
-                midpoint_chain(eq, "yp", 0.5 * g * half, 0.5 * g * half, mid.dl1)
-                terms.append(("yp", eq, "inner", "R", 0, g * g2 / ph.R_u))
+                midpoint_chain(eq, "yp", k21, k21, mid.dl1)
+                terms.append(("yp", eq, "inner", "R", 0, wall.dT2v_dlambda2t * g2 / ph.R_u))
 
         def tension_chain(eq, gL, gR, g2):
             # gL, gR: sensitivities of the equation to T1 at midpoints i-1/2, i+1/2; g2 to T2.
-            kinds = [("y", "dT1", "dT2")] + ([("yp", "dT1t", "dT2t")] if g > 0.0 else [])
+            kinds = [("y", "dT1", "dT2")] + ([("yp", "dT1t", "dT2t")] if viscous else [])
             for kind, k1, k2 in kinds:
                 midpoint_chain(eq, kind, gL, gR, getattr(mid, k1))
                 if self._t2 == "midpoints":
@@ -311,7 +315,7 @@ class StaggeredDAE(SemiDiscreteDAE):
             ("y", "M", "mid", "R", 0, -8.0 * inv_Re * v / Rbar**3),
             ("y", "M", "mid", "R", 1, -8.0 * inv_Re * v / Rbar**3),
         ])
-        if g == 0.0:
+        if not viscous:
             # S_t does not enter, but keep the pattern of dF/dy' the same for
             # every gamma so that one structure serves all.
             for eq in ("X", "P"):
@@ -320,53 +324,3 @@ class StaggeredDAE(SemiDiscreteDAE):
                         terms.append(("yp", eq, "inner", var, off, 0.0))
         return terms
 
-
-class _Tensions:
-    """T1, T2 with their partial derivatives at a set of points (see below)."""
-
-    __slots__ = ("T1", "T2", "T2e", "dT1", "dT2", "dT2e", "dT1t", "dT2t", "l1t", "dl1", "dl1t")
-
-
-def _tension_derivatives(ph, g, a, b, s, l1, r, at, bt, rt) -> _Tensions:
-    """Viscoelastic tensions (2.3) and their derivatives at points with R_x = a, S_x = b, R = r.
-
-    ``at``, ``bt``, ``rt`` are the rates of a, b, r.  The derivatives are
-    returned as dicts keyed "a", "b", "r": with respect to the state
-    (``dT1``, ``dT2``) and to the rates (``dT1t``, ``dT2t``; None when
-    gamma = 0).
-    """
-    w = tensions_and_derivatives(l1, r / ph.R_u, ph.c, ph.c1, ph.c3)
-    dl1_da = a / (b * s)
-    dl1_db = -l1 / b
-    out = _Tensions()
-    out.T1 = w.T1e.copy()
-    out.T2 = w.T2e.copy()
-    out.dT1 = {"a": w.dT1e_dlambda1 * dl1_da, "b": w.dT1e_dlambda1 * dl1_db,
-               "r": w.dT1e_dlambda2 / ph.R_u}
-    out.dT2 = {"a": w.dT2e_dlambda1 * dl1_da, "b": w.dT2e_dlambda1 * dl1_db,
-               "r": w.dT2e_dlambda2 / ph.R_u}
-    out.T2e = w.T2e
-    out.dT2e = dict(out.dT2)
-    out.dT1t = out.dT2t = None
-    zero = np.zeros_like(a)
-    out.dl1 = {"a": dl1_da, "b": dl1_db, "r": zero}
-    out.l1t = zero
-    out.dl1t = {"a": zero, "b": zero, "r": zero}
-    if g > 0.0:
-        l1t = a * at / (b * s) - s * bt / (b * b)
-        out.l1t = l1t
-        l2t = rt / ph.R_u
-        out.T1 += g * (l1t + 0.5 * l2t)
-        out.T2 += g * (l2t + 0.5 * l1t)
-        dl1t_da = at / (b * s**3) - a * bt / (s * b * b)
-        dl1t_db = -a * at / (b * b * s) + 2.0 * s * bt / b**3
-        out.dl1t = {"a": dl1t_da, "b": dl1t_db, "r": zero}
-        out.dT1["a"] = out.dT1["a"] + g * dl1t_da
-        out.dT1["b"] = out.dT1["b"] + g * dl1t_db
-        out.dT2["a"] = out.dT2["a"] + 0.5 * g * dl1t_da
-        out.dT2["b"] = out.dT2["b"] + 0.5 * g * dl1t_db
-        # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
-        out.dT1t = {"a": g * dl1_da, "b": g * dl1_db, "r": np.full_like(a, 0.5 * g / ph.R_u)}
-        out.dT2t = {"a": 0.5 * g * dl1_da, "b": 0.5 * g * dl1_db,
-                    "r": np.full_like(a, g / ph.R_u)}
-    return out

@@ -1,0 +1,67 @@
+"""Wall laws: the elastic tensions (2.2) of the membrane plus the viscous part of (2.3).
+
+:class:`WallLaw` (``base.py``) is the interface the layouts, the reference
+BVP and the mode analysis call; each law is a subclass in its own module,
+registered in :data:`WALL_LAWS` under the name ``PhysicalParameters(wall=...)``
+selects. ``docs/model.md``, section "Wall laws", gives their equations.
+
+This package imports nothing of artery_dae but :mod:`artery_dae.checks`, so
+that :mod:`artery_dae.params` can build the law of its parameters.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .base import (
+    C_ADMISSIBLE_MAX,
+    C_ADMISSIBLE_MIN,
+    GAMMA_MIN_POSITIVE,
+    Tensions,
+    WallLaw,
+    check_c,
+    check_gamma,
+)
+from .exponential import ExponentialWall
+
+if TYPE_CHECKING:
+    from ..params import PhysicalParameters
+
+#: name -> wall-law class; the default first.
+WALL_LAWS: dict[str, type[WallLaw]] = {
+    "exponential": ExponentialWall,
+}
+
+
+def wall_class(wall: object) -> type[WallLaw]:
+    """The class of the wall law named ``wall`` (a key of :data:`WALL_LAWS`).
+
+    Raises
+    ------
+    ValueError
+        ``wall`` is not the name of a law, naming the admissible ones.
+    """
+    if not isinstance(wall, str) or wall not in WALL_LAWS:
+        raise ValueError(
+            f"wall = {wall!r:.80} is not known; admissible: {', '.join(WALL_LAWS)}"
+        )
+    return WALL_LAWS[wall]
+
+
+def make_wall(physics: PhysicalParameters) -> WallLaw:
+    """The wall law of ``physics``: its ``wall`` name with its c, gamma, c1 and c3.
+
+    Raises
+    ------
+    ValueError
+        Unknown law, or a parameter out of the law's range.
+    """
+    return wall_class(physics.wall)(
+        c=physics.c, gamma=physics.gamma, c1=physics.c1, c3=physics.c3,
+        allow_inadmissible_c=physics.allow_inadmissible_c,
+    )
+
+
+__all__ = ["C_ADMISSIBLE_MAX", "C_ADMISSIBLE_MIN", "ExponentialWall", "GAMMA_MIN_POSITIVE",
+           "Tensions", "WALL_LAWS", "WallLaw", "check_c", "check_gamma", "make_wall",
+           "wall_class"]

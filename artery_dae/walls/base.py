@@ -1,0 +1,186 @@
+"""The wall-law interface: elastic tensions (2.2) of a law, and the viscous part of (2.3).
+
+A wall law gives the tensions of the membrane as functions of the stretches
+lambda1 (meridional) and lambda2 (circumferential) and of their rates:
+
+    T1 = T1e(lambda1, lambda2) + T1v(lambda1_t, lambda2_t)                   (2.3)
+    T2 = T2e(lambda1, lambda2) + T2v(lambda1_t, lambda2_t)
+
+The elastic part T_ke is the law's own (a subclass's :meth:`WallLaw.tensions`
+and :meth:`WallLaw.tensions_and_derivatives`); the viscous part is the
+paper's Kelvin-Voigt term, the same for every law and defined here:
+
+    T1v = gamma (lambda1_t + lambda2_t / 2),  T2v = gamma (lambda2_t + lambda1_t / 2),
+
+with the constant derivatives dT1v/dl1t = dT2v/dl2t = gamma and
+dT1v/dl2t = dT2v/dl1t = gamma / 2.  Tensions are per unit length of the
+deformed wall, nondimensional like everything else (``docs/model.md``).
+
+All methods are vectorised over numpy arrays of stretches and rates and add
+no Python-level work per point: the residual calls them about 10^4 times per
+run.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, NamedTuple
+
+import numpy as np
+
+from ..checks import check_bool, check_finite, check_range, shown
+
+#: The wall parameters the paper calls physically admissible (section 4): 5 <= c <= 1000.
+C_ADMISSIBLE_MIN = 5.0
+C_ADMISSIBLE_MAX = 1000.0
+#: Smallest positive wall viscosity. The rate equation of S scales as 1 / gamma: below
+#: this the consistent start is singular in floating point and IDA fails on its inputs
+#: (found by the property tests at gamma ~ 1e-174 and below); gamma = 0 is the elastic wall.
+GAMMA_MIN_POSITIVE = 1e-12
+
+
+class Tensions(NamedTuple):
+    """Elastic tensions and their partial derivatives with respect to the stretches."""
+
+    T1e: np.ndarray
+    T2e: np.ndarray
+    dT1e_dlambda1: np.ndarray
+    dT1e_dlambda2: np.ndarray
+    dT2e_dlambda1: np.ndarray
+    dT2e_dlambda2: np.ndarray
+
+
+def check_c(value: Any, allow_inadmissible_c: bool = False) -> float:
+    """Validate the wall parameter c: > 0, and in the paper's [5, 1000] unless allowed.
+
+    Raises
+    ------
+    ValueError
+        Naming c, its value and the admissible range.
+    """
+    c = check_range("c", value, 0.0, low_open=True)
+    if not C_ADMISSIBLE_MIN <= c <= C_ADMISSIBLE_MAX and not allow_inadmissible_c:
+        side = "below" if c < C_ADMISSIBLE_MIN else "above"
+        raise ValueError(
+            f"c = {shown(value)} is {side} the paper's admissible range; admissible: "
+            f"[{C_ADMISSIBLE_MIN:g}, {C_ADMISSIBLE_MAX:g}] (allow_inadmissible_c=True, or "
+            "--allow-inadmissible-c, accepts any c > 0)"
+        )
+    return c
+
+
+def check_gamma(value: Any) -> float:
+    """Validate the wall viscosity gamma of (2.3): 0 or at least :data:`GAMMA_MIN_POSITIVE`.
+
+    Raises
+    ------
+    ValueError
+        Naming gamma, its value and the admissible range.
+    """
+    admissible = f"0 or finite numbers in [{GAMMA_MIN_POSITIVE:g}, inf)"
+    gamma = check_finite("gamma", value, admissible)
+    if gamma < 0.0 or 0.0 < gamma < GAMMA_MIN_POSITIVE:
+        raise ValueError(f"gamma = {shown(value)} is out of range; admissible: {admissible} "
+                         "(use 0 for a purely elastic wall)")
+    return gamma
+
+
+@dataclass(frozen=True)
+class WallLaw(ABC):
+    """A wall law: elastic tensions T1e, T2e (2.2) of a subclass plus Kelvin-Voigt viscosity.
+
+    Parameters
+    ----------
+    c : float
+        Stiffness scale of the law (the c of w = c (e^Q - 1), section 2), in
+        the paper's admissible [5, 1000] unless ``allow_inadmissible_c``.
+    gamma : float
+        Wall viscosity of (2.3): 0 (purely elastic wall) or at least
+        :data:`GAMMA_MIN_POSITIVE`.
+    c1, c3 : float
+        Material constants of the law (section 2), c1 > 0 and c3 >= 0.
+    allow_inadmissible_c : bool
+        Accept any c > 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of its range, naming it, its value and the range.
+
+    Notes
+    -----
+    Subclasses set ``name`` (their key in :data:`artery_dae.walls.WALL_LAWS`)
+    and define :meth:`tensions` and :meth:`tensions_and_derivatives`. The
+    object is immutable and may be shared by any number of models.
+    """
+
+    c: float
+    gamma: float
+    c1: float
+    c3: float
+    allow_inadmissible_c: bool = field(default=False, compare=False)
+
+    #: The law's key in :data:`artery_dae.walls.WALL_LAWS`.
+    name: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
+        object.__setattr__(self, "c", check_c(self.c, self.allow_inadmissible_c))
+        object.__setattr__(self, "gamma", check_gamma(self.gamma))
+        object.__setattr__(self, "c1", check_range("c1", self.c1, 0.0, low_open=True))
+        object.__setattr__(self, "c3", check_range("c3", self.c3, 0.0))
+
+    # ------------------------------------------------------------- elastic part
+    @abstractmethod
+    def tensions(self, lambda1: Any, lambda2: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Elastic tensions (T1e, T2e) of eq. (2.2) at the stretches (lambda1, lambda2)."""
+
+    @abstractmethod
+    def tensions_and_derivatives(self, lambda1: Any, lambda2: Any) -> Tensions:
+        """Elastic tensions and their four partial derivatives dT_ke / dlambda_j."""
+
+    # ------------------------------------------------------------- viscous part
+    @property
+    def viscous(self) -> bool:
+        """True when the wall is viscoelastic (gamma > 0): the rates enter (2.3)."""
+        return self.gamma > 0.0
+
+    @property
+    def dT1v_dlambda1t(self) -> float:
+        """dT1v / dlambda1_t = gamma (2.3)."""
+        return self.gamma
+
+    @property
+    def dT1v_dlambda2t(self) -> float:
+        """dT1v / dlambda2_t = gamma / 2 (2.3)."""
+        return 0.5 * self.gamma
+
+    @property
+    def dT2v_dlambda1t(self) -> float:
+        """dT2v / dlambda1_t = gamma / 2 (2.3)."""
+        return 0.5 * self.gamma
+
+    @property
+    def dT2v_dlambda2t(self) -> float:
+        """dT2v / dlambda2_t = gamma (2.3)."""
+        return self.gamma
+
+    def viscous_T1(self, lambda1_t: Any, lambda2_t: Any) -> np.ndarray:
+        """Viscous part of T1 in (2.3): gamma (lambda1_t + lambda2_t / 2)."""
+        return self.gamma * lambda1_t + (0.5 * self.gamma) * lambda2_t
+
+    def viscous_T2(self, lambda1_t: Any, lambda2_t: Any) -> np.ndarray:
+        """Viscous part of T2 in (2.3): gamma (lambda2_t + lambda1_t / 2)."""
+        return self.gamma * lambda2_t + (0.5 * self.gamma) * lambda1_t
+
+    def viscous_tensions(self, lambda1_t: Any, lambda2_t: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Viscous parts (T1v, T2v) of (2.3) at the strain rates (1/time)."""
+        return self.viscous_T1(lambda1_t, lambda2_t), self.viscous_T2(lambda1_t, lambda2_t)
+
+    def add_viscous_tensions(
+        self, T1: np.ndarray, T2: np.ndarray, lambda1_t: np.ndarray, lambda2_t: np.ndarray
+    ) -> None:
+        """T1 += T1v, T2 += T2v in place (2.3): elastic arrays made viscoelastic, no copies."""
+        T1 += self.viscous_T1(lambda1_t, lambda2_t)
+        T2 += self.viscous_T2(lambda1_t, lambda2_t)
