@@ -27,9 +27,13 @@ FIELDS = ("u", "R", "S", "p")
 class Layout:
     """Index bookkeeping of the unknown vector on a grid of n cells.
 
-    Subclasses define :attr:`name`, :attr:`size`, :meth:`index` (where each
-    unknown sits) and :meth:`nodal_velocity` (u at the nodes from the
-    unknowns).
+    Subclasses define :attr:`name`, :meth:`_core_size`, :meth:`_core_index`
+    (where each unknown of the grid sits) and :meth:`nodal_velocity` (u at the
+    nodes from the unknowns). End conditions that own unknowns
+    (:mod:`artery_dae.ends`) get ``end_sizes`` = (left, right) places at the
+    two ends of y, before and after the grid's unknowns, so the Jacobian
+    stays banded; an end condition that owns the end pressure makes p at
+    node 0 (or n) an unknown at its first place.
 
     Parameters
     ----------
@@ -37,22 +41,40 @@ class Layout:
         Number of cells (n >= 4).
     L : float
         Tube length.
+    end_sizes : (int, int)
+        Unknowns owned by the left and the right end condition.
+    end_pressures : (bool, bool)
+        Whether the left / right end condition owns the end pressure.
     """
 
     name = ""
     #: True when u is stored at the midpoints rather than at the nodes.
     velocity_at_midpoints = False
 
-    def __init__(self, n: int, L: float) -> None:
+    def __init__(self, n: int, L: float, end_sizes: tuple[int, int] = (0, 0),
+                 end_pressures: tuple[bool, bool] = (False, False)) -> None:
         self.n = int(n)
         self.L = float(L)
         self.dx = self.L / self.n
-        self.size = self._size()
+        self.n_left, self.n_right = (int(k) for k in end_sizes)
+        self.core_size = self._core_size()
+        #: Where the grid's unknowns sit in y.
+        self.core = slice(self.n_left, self.n_left + self.core_size)
+        self.size = self.core_size + self.n_left + self.n_right
+        #: Positions in y of each end condition's own unknowns.
+        self.end_slots = (np.arange(self.n_left),
+                          self.n_left + self.core_size + np.arange(self.n_right))
+        self._p_end = tuple(slots[0] if owns else None
+                            for slots, owns in zip(self.end_slots, end_pressures, strict=True))
         self.x = np.linspace(0.0, self.L, self.n + 1)
         self.x_midpoints = 0.5 * (self.x[1:] + self.x[:-1])
         self._indices = {f: self._all_indices(f) for f in FIELDS}
 
-    def _size(self) -> int:
+    def _core_size(self) -> int:
+        raise NotImplementedError
+
+    def _core_index(self, field: str, points) -> np.ndarray:
+        """Indices among the grid's own unknowns (-1 where there is none)."""
         raise NotImplementedError
 
     def index(self, field: str, points) -> np.ndarray:
@@ -60,9 +82,17 @@ class Layout:
 
         ``points`` are node numbers (0..n) for R, S, p; for u they are node
         numbers in the paper's layout and midpoint numbers (0..n-1, midpoint
-        j lies between nodes j and j+1) in the staggered one.
+        j lies between nodes j and j+1) in the staggered one. p at node 0 or n
+        is an unknown only when that end's condition owns it.
         """
-        raise NotImplementedError
+        k = np.asarray(points, dtype=np.int64)
+        idx = self._core_index(field, k)
+        idx = np.where(idx >= 0, idx + self.n_left, -1)
+        if field == "p":
+            for node, place in ((0, self._p_end[0]), (self.n, self._p_end[1])):
+                if place is not None:
+                    idx = np.where(k == node, place, idx)
+        return idx
 
     @property
     def velocity_points(self) -> np.ndarray:
@@ -70,13 +100,22 @@ class Layout:
         return self.x_midpoints if self.velocity_at_midpoints else self.x
 
     def _all_indices(self, field: str) -> np.ndarray:
-        points = np.arange(self.velocity_points.size if field == "u" else self.n + 1)
+        if field == "u":
+            points = np.arange(self.velocity_points.size)
+        else:
+            points = np.arange(1, self.n)  # the inner nodes: the grid's own unknowns
         idx = self.index(field, points)
         return idx[idx >= 0]
 
     def indices(self, field: str) -> np.ndarray:
-        """Positions in y of all unknowns of ``field``, in order along the tube."""
+        """Positions in y of the grid's unknowns of ``field``, in order along the tube (the
+        end conditions' own unknowns are in :attr:`end_slots`)."""
         return self._indices[field]
+
+    def end_velocity_weights(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        """(velocity points, weights) whose weighted sum is u at end ``side`` (0: x = 0,
+        1: x = L), as :meth:`nodal_velocity` gives it."""
+        raise NotImplementedError
 
     def differential_mask(self, gamma: float) -> np.ndarray:
         """True for differential components: u, R, and S when gamma > 0 (p is algebraic)."""
@@ -96,7 +135,7 @@ class Layout:
         ``u`` has one value per velocity point (:attr:`velocity_points`); the
         boundary values of R, S and p are dropped.
         """
-        y = np.empty(self.size)
+        y = np.zeros(self.size)  # the end conditions' own unknowns: 0 (see the model)
         y[self.indices("u")] = u
         for name, f in (("R", R), ("S", S), ("p", p)):
             y[self.indices(name)] = np.asarray(f)[1:-1]

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .ends import EndPressures
+from .ends import Ends
 from .grid import Layout
 from .params import GridParameters, PhysicalParameters
 
@@ -36,35 +36,43 @@ class SemiDiscreteDAE:
     ----------
     physics : PhysicalParameters
     grid : GridParameters
-    pressures : EndPressures
-        p(0, t) and p(L, t).
+    ends : Ends
+        The conditions at x = 0 and x = L (:mod:`artery_dae.ends`): the
+        clamp of the wall and the fluid condition at each end. A condition
+        that owns unknowns gets them at its end of y, with its equations in
+        their rows.
 
     Notes
     -----
-    Subclasses (one per layout) define ``layout_class``, :meth:`residual`,
-    :meth:`_jacobian_terms` and ``_point_sets`` (the point numbers at which
-    each family of equations is written).  The residual reuses work buffers
-    owned by the instance: one instance must not be evaluated from two
-    threads at once.
+    Subclasses (one per layout) define ``layout_class``, :meth:`_core_residual`
+    and :meth:`_jacobian_terms` (on the grid's part of y, with the end
+    pressures in ``self._p_ends``) and ``_point_sets`` (the point numbers at
+    which each family of equations is written).  The residual reuses work
+    buffers owned by the instance: one instance must not be evaluated from
+    two threads at once.
     """
 
     layout_class: type[Layout] = Layout
 
-    def __init__(
-        self, physics: PhysicalParameters, grid: GridParameters, pressures: EndPressures
-    ) -> None:
+    def __init__(self, physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> None:
         self.physics = physics
         #: The wall law: elastic tensions (2.2) and the viscous part of (2.3).
         self.wall = physics.wall_law
         self.grid = grid
-        self.pressures = pressures
-        self.layout = self.layout_class(grid.n, physics.L)
+        self._ends = ends
+        sides = (ends.left, ends.right)
+        self.layout = self.layout_class(
+            grid.n, physics.L, end_sizes=ends.sizes,
+            end_pressures=tuple(e.owns_pressure for e in sides),
+        )
         self.n = grid.n
         self.dx = self.layout.dx
         self.size = self.layout.size
         # 1/Re, 0 for the inviscid fluid: the friction terms vanish identically.
         self.inv_Re = 0.0 if physics.Re is None else 1.0 / physics.Re
         self.differential = self.layout.differential_mask(physics.gamma)
+        for side, cond in enumerate(sides):
+            self.differential[self.layout.end_slots[side]] = cond.differential
         self.algebraic_idx = np.flatnonzero(~self.differential)
         n = self.n
         self._R = np.empty(n + 1)
@@ -72,20 +80,65 @@ class SemiDiscreteDAE:
         self._p = np.empty(n + 1)
         self._Rt = np.zeros(n + 1)
         self._St = np.zeros(n + 1)
-        self._R[[0, -1]] = 1.0
-        self._S[0] = 0.0
-        self._S[-1] = physics.L_u
+        self._R[[0, -1]] = ends.clamp.R_end
+        self._S[0], self._S[-1] = ends.clamp.S_ends(physics.L_u)
+        self._p_ends = (0.0, 0.0)
+        self._core = self.layout.core
+        self._owned = [(side, cond) for side, cond in enumerate(sides) if cond.size]
         self._setup()
         self._build_pattern()
 
     def _setup(self) -> None:
         """Layout-specific buffers (called before the pattern is built)."""
 
+    # ------------------------------------------------------------- the ends
+    @property
+    def ends(self) -> Ends:
+        """The end conditions."""
+        return self._ends
+
+    @ends.setter
+    def ends(self, ends: Ends) -> None:
+        # Another set of ends of the same structure (the steady state's continuation in
+        # the end pressures); a different structure needs a new model.
+        if ends.sizes != self._ends.sizes:
+            raise ValueError("the end conditions own other unknowns; build a new model")
+        self._ends = ends
+
+    #: The former name of :attr:`ends` (a pair of prescribed pressures is callable, t ->
+    #: (p(0, t), p(L, t))).
+    pressures = ends
+
+    def end_pressures(self, t: float, y: np.ndarray) -> tuple[float, float]:
+        """(p(0, t), p(L, t)) of state y: given, or the end conditions' own unknowns."""
+        slots = self.layout.end_slots
+        ends = self._ends
+        return (ends.left.pressure(t, y[slots[0]]), ends.right.pressure(t, y[slots[1]]))
+
+    def end_flow(self, y: np.ndarray, side: int) -> float:
+        """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L)."""
+        points, w = self.layout.end_velocity_weights(side)
+        return float(self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)]))
+
     # ------------------------------------------------------------------ state
     def fields(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:
         """Node fields u, R, S, p (length n+1, boundary values included) of one state."""
-        p0, pL = self.pressures(t)
-        return self.layout.unpack(y, 1.0, (0.0, self.physics.L_u), (p0, pL))
+        fields = self.node_fields(np.array([t]), np.asarray(y)[None, :])
+        return {name: f[0] for name, f in fields.items()}
+
+    def node_fields(self, t: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
+        """Node fields of states Y (shape (m, size)) at times t: the grid's unknowns and the
+        end conditions' values (clamp, end pressures).
+
+        Returns a dict with "u", "R", "S", "p" of shape (m, n+1) (and
+        "u_midpoints" in a layout with the velocity at the midpoints).
+        """
+        Y = np.asarray(Y)
+        p = np.array([self.end_pressures(tk, yk) for tk, yk in zip(t, Y, strict=True)])
+        p = p.reshape(len(t), 2)
+        clamp = self._ends.clamp
+        return self.layout.unpack(Y, clamp.R_end, clamp.S_ends(self.physics.L_u),
+                                  (p[:, 0], p[:, 1]))
 
     def flat_state(self) -> np.ndarray:
         """Undeformed tube at rest: R = 1, S = x (L_u / L), u = p = 0."""
@@ -93,11 +146,63 @@ class SemiDiscreteDAE:
         return lay.pack(np.zeros(lay.velocity_points.size), np.ones(self.n + 1),
                         lay.x * (self.physics.L_u / self.physics.L), np.zeros(self.n + 1))
 
+    def embed(self, y_grid: np.ndarray) -> np.ndarray:
+        """A state of this model from the grid's unknowns of a model with prescribed ends
+        (the steady initial state): the end conditions' unknowns get their guess from the
+        pressure at the neighbouring node."""
+        y = np.zeros(self.size)
+        y[self._core] = y_grid
+        p_inner = y[self.layout.indices("p")]
+        for side, cond in self._owned:
+            y[self.layout.end_slots[side]] = cond.guess(p_inner[0 if side == 0 else -1])
+        return y
+
+    # --------------------------------------------------------------- residual
     def residual(
         self, t: float, y: np.ndarray, yp: np.ndarray, out: np.ndarray | None = None
     ) -> np.ndarray:
         """F(t, y, y'), vectorised over the grid (``out`` is filled in place if given)."""
+        if out is None:
+            out = np.empty(self.size)
+        if not self._owned:
+            self._p_ends = self._ends(t)
+            return self._core_residual(t, y, yp, out)
+        self._p_ends = self.end_pressures(t, y)
+        c = self._core
+        self._core_residual(t, y[c], yp[c], out[c])
+        for side, cond in self._owned:
+            slots = self.layout.end_slots[side]
+            out[slots] = cond.residual(t, y[slots], yp[slots], self.end_flow(y, side))
+        return out
+
+    def _core_residual(
+        self, t: float, y: np.ndarray, yp: np.ndarray, out: np.ndarray
+    ) -> np.ndarray:
+        """The grid's equations on the grid's part of y (end pressures in ``_p_ends``)."""
         raise NotImplementedError
+
+    def _terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
+        """The layout's Jacobian terms and those of the end conditions' equations."""
+        if not self._owned:
+            self._p_ends = self._ends(t)
+            return self._jacobian_terms(t, y, yp)
+        self._p_ends = self.end_pressures(t, y)
+        c = self._core
+        terms = self._jacobian_terms(t, y[c], yp[c])
+        lay = self.layout
+        R2 = self._ends.clamp.R_end ** 2
+        for side, cond in self._owned:
+            slots = lay.end_slots[side]
+            points, w = lay.end_velocity_weights(side)
+            u_idx = lay.index("u", points)
+            dz, dzp, dQ = cond.derivatives(t, y[slots], yp[slots], self.end_flow(y, side))
+            k = slots.size
+            rows, cols = np.repeat(slots, k), np.tile(slots, k)
+            terms.append(("y", None, rows, cols, None, dz.ravel()))
+            terms.append(("yp", None, rows, cols, None, dzp.ravel()))
+            terms.append(("y", None, np.repeat(slots, u_idx.size), np.tile(u_idx, k), None,
+                          (R2 * dQ[:, None] * w[None, :]).ravel()))
+        return terms
 
     def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
         """Partial derivatives as (kind, equation, points, unknown, offset, values).
@@ -105,21 +210,27 @@ class SemiDiscreteDAE:
         ``kind`` is "y" (dF/dy) or "yp" (dF/dy'); ``points`` names a key of
         ``_point_sets``; the unknown sits at point ``point + offset`` in the
         numbering of :meth:`Layout.index`.  Terms that land on the same matrix
-        entry are summed when the values are assembled.
+        entry are summed when the values are assembled.  A term with
+        ``equation`` None gives its rows and columns explicitly in place of
+        ``points`` and ``unknown`` (the end conditions' equations).
         """
         raise NotImplementedError
 
     # --------------------------------------------------------------- Jacobian
     def _build_pattern(self) -> None:
         lay = self.layout
-        terms = self._jacobian_terms(0.0, self.flat_state(), np.zeros(self.size))
+        terms = self._terms(0.0, self.flat_state(), np.zeros(self.size))
         rows, cols, kinds, lengths = [], [], [], []
         for kind, eq, where, var, off, _ in terms:
-            i = self._point_sets[where]
-            rows.append(lay.index(ROW_OF[eq], i))
-            cols.append(lay.index(var, i + off))
-            kinds.append(np.full(i.size, kind == "y"))
-            lengths.append(i.size)
+            if eq is None:
+                r, c = where, var
+            else:
+                i = self._point_sets[where]
+                r, c = lay.index(ROW_OF[eq], i), lay.index(var, i + off)
+            rows.append(r)
+            cols.append(c)
+            kinds.append(np.full(r.size, kind == "y"))
+            lengths.append(r.size)
         rows = np.concatenate(rows)
         cols = np.concatenate(cols)
         is_y = np.concatenate(kinds)
@@ -144,7 +255,7 @@ class SemiDiscreteDAE:
         self, t: float, y: np.ndarray, yp: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """dF/dy and dF/dy' as value vectors on the pattern (``rows``, ``cols``)."""
-        terms = self._jacobian_terms(t, y, yp)
+        terms = self._terms(t, y, yp)
         if len(terms) != len(self._lengths):
             raise RuntimeError("the Jacobian terms changed since the pattern was built")
         raw = self._raw
@@ -185,10 +296,8 @@ class SemiDiscreteDAE:
         return self.to_csc(np.ones(self.nnz))
 
 
-def make_model(
-    physics: PhysicalParameters, grid: GridParameters, pressures: EndPressures
-) -> SemiDiscreteDAE:
-    """The semi-discrete model in the layout that ``grid.layout`` names."""
+def make_model(physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> SemiDiscreteDAE:
+    """The semi-discrete model in the layout that ``grid.layout`` names, with ``ends``."""
     from .layouts import LAYOUT_CLASSES
 
-    return LAYOUT_CLASSES[grid.layout][1](physics, grid, pressures)
+    return LAYOUT_CLASSES[grid.layout][1](physics, grid, ends)

@@ -33,14 +33,14 @@ class PaperLayout(Layout):
 
     name = "paper"
 
-    def _size(self) -> int:
+    def _core_size(self) -> int:
         return 4 * self.n - 2
 
-    def index(self, field: str, points) -> np.ndarray:
+    def _core_index(self, field: str, points) -> np.ndarray:
         i = np.asarray(points, dtype=np.int64)
         inner = 1 + 4 * (i - 1) + _OFFSET[field]
         if field == "u":
-            out = np.where(i == 0, 0, np.where(i == self.n, self.size - 1, inner))
+            out = np.where(i == 0, 0, np.where(i == self.n, self.core_size - 1, inner))
         else:
             out = np.where((i >= 1) & (i <= self.n - 1), inner, -1)
         return np.where((i < 0) | (i > self.n), -1, out)
@@ -48,6 +48,9 @@ class PaperLayout(Layout):
     def nodal_velocity(self, u: np.ndarray) -> np.ndarray:
         return np.array(u, dtype=float)
 
+
+    def end_velocity_weights(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        return np.array([0 if side == 0 else self.n]), np.array([1.0])
 
 class PaperDAE(SemiDiscreteDAE):
     """F(t, y, y') = 0 in the paper's layout.
@@ -84,7 +87,7 @@ class PaperDAE(SemiDiscreteDAE):
         R[1:-1] = block[:, 1]
         S[1:-1] = block[:, 2]
         p[1:-1] = block[:, 3]
-        p[0], p[-1] = self.pressures(t)
+        p[0], p[-1] = self._p_ends
         bp = yp[1:-1].reshape(self.n - 1, 4)
         self._ut[0] = yp[0]
         self._ut[-1] = yp[-1]
@@ -93,7 +96,7 @@ class PaperDAE(SemiDiscreteDAE):
         self._St[1:-1] = bp[:, 2]
 
     # --------------------------------------------------------------- residual
-    def residual(
+    def _core_residual(
         self, t: float, y: np.ndarray, yp: np.ndarray, out: np.ndarray | None = None
     ) -> np.ndarray:
         """F(t, y, y'), vectorised over the nodes.
@@ -126,7 +129,7 @@ class PaperDAE(SemiDiscreteDAE):
         R[1:-1] = blk[:, 1]
         S[1:-1] = blk[:, 2]
         p[1:-1] = blk[:, 3]
-        p[0], p[-1] = self.pressures(t)
+        p[0], p[-1] = self._p_ends
         bp = yp[1:-1].reshape(n - 1, 4)
         ut[0] = yp[0]
         ut[-1] = yp[-1]
@@ -302,6 +305,8 @@ class PaperDAE(SemiDiscreteDAE):
             ("y", "M", "left", "u", 2, -u0 * h2),
             ("y", "M", "left", "p", 1, 4.0 * h2),
             ("y", "M", "left", "p", 2, -h2),
+            # p at the end node: an unknown only when the end condition owns it.
+            ("y", "M", "left", "p", 0, -3.0 * h2),
             ("yp", "M", "left", "u", 0, 1.0),
             ("y", "M", "right", "u", 0, (3.0 * un - 4.0 * un1 + un2) * h2 + 3.0 * un * h2
              + 8.0 * inv_Re),
@@ -309,6 +314,7 @@ class PaperDAE(SemiDiscreteDAE):
             ("y", "M", "right", "u", -2, un * h2),
             ("y", "M", "right", "p", -1, -4.0 * h2),
             ("y", "M", "right", "p", -2, h2),
+            ("y", "M", "right", "p", 0, 3.0 * h2),
             ("yp", "M", "right", "u", 0, 1.0),
         ])
         if dT1t is None:

@@ -49,10 +49,10 @@ class StaggeredLayout(Layout):
     name = "staggered"
     velocity_at_midpoints = True
 
-    def _size(self) -> int:
+    def _core_size(self) -> int:
         return 4 * self.n - 3
 
-    def index(self, field: str, points) -> np.ndarray:
+    def _core_index(self, field: str, points) -> np.ndarray:
         k = np.asarray(points, dtype=np.int64)
         if field == "u":
             return np.where((k >= 0) & (k <= self.n - 1), 4 * k, -1)
@@ -67,6 +67,11 @@ class StaggeredLayout(Layout):
         out[..., -1] = 1.5 * u[..., -1] - 0.5 * u[..., -2]
         return out
 
+
+    def end_velocity_weights(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        # The second-order extrapolation of nodal_velocity.
+        points = np.array([0, 1]) if side == 0 else np.array([self.n - 1, self.n - 2])
+        return points, np.array([1.5, -0.5])
 
 class StaggeredDAE(SemiDiscreteDAE):
     """F(t, y, y') = 0 in the staggered layout (velocity at the midpoints).
@@ -93,7 +98,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         self._R[1:-1] = y[1::4]
         self._S[1:-1] = y[2::4]
         self._p[1:-1] = y[3::4]
-        self._p[0], self._p[-1] = self.pressures(t)
+        self._p[0], self._p[-1] = self._p_ends
         self._Rt[1:-1] = yp[1::4]
         self._St[1:-1] = yp[2::4]
         v = y[0::4]
@@ -104,7 +109,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         return v
 
     # --------------------------------------------------------------- residual
-    def residual(
+    def _core_residual(
         self, t: float, y: np.ndarray, yp: np.ndarray, out: np.ndarray | None = None
     ) -> np.ndarray:
         """F(t, y, y'), vectorised over the grid.

@@ -206,11 +206,10 @@ def make_solution(
     message: str = "final time reached",
 ) -> Solution:
     """Node fields from state vectors Y of shape (len(t), model.size)."""
-    model = problem.model
-    ends = np.array([model.pressures(tk) for tk in t]).reshape(len(t), 2)
-    f = model.layout.unpack(Y, 1.0, (0.0, problem.physics.L_u), (ends[:, 0], ends[:, 1]))
+    # The end conditions give the boundary values (clamp, end pressures).
+    f = problem.model.node_fields(np.asarray(t, dtype=float), Y)
     return Solution(
-        t=np.asarray(t, dtype=float), x=model.layout.x.copy(), **f,
+        t=np.asarray(t, dtype=float), x=problem.model.layout.x.copy(), **f,
         physics=problem.physics, grid=problem.grid, scenario=problem.scenario,
         method=method, options=options, stats=stats, success=success, message=message,
     )
