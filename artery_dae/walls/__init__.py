@@ -23,6 +23,7 @@ from .base import (
     check_gamma,
 )
 from .exponential import ExponentialWall
+from .linear import LinearWall
 
 if TYPE_CHECKING:
     from ..params import PhysicalParameters
@@ -30,6 +31,7 @@ if TYPE_CHECKING:
 #: name -> wall-law class; the default first.
 WALL_LAWS: dict[str, type[WallLaw]] = {
     "exponential": ExponentialWall,
+    "linear": LinearWall,
 }
 
 
@@ -63,5 +65,5 @@ def make_wall(physics: PhysicalParameters) -> WallLaw:
 
 
 __all__ = ["C_ADMISSIBLE_MAX", "C_ADMISSIBLE_MIN", "ExponentialWall", "GAMMA_MIN_POSITIVE",
-           "Tensions", "WALL_LAWS", "WallLaw", "check_c", "check_gamma", "make_wall",
+           "LinearWall", "Tensions", "WALL_LAWS", "WallLaw", "check_c", "check_gamma", "make_wall",
            "wall_class"]
