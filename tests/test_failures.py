@@ -96,7 +96,7 @@ def test_solver_failure_pickles_with_its_partial_solution(problem, monkeypatch):
 
 
 class _PoisonedIDA:
-    """Wraps scikit-sundae's IDA; after ``t_bad`` its one-step results carry NaN in ``field``."""
+    """Wraps scikit-sundae's IDA; after ``t_bad`` its results carry NaN in ``field``."""
 
     def __init__(self, real, t_bad: float, field: str) -> None:
         self.real, self.t_bad, self.field = real, t_bad, field
@@ -106,7 +106,7 @@ class _PoisonedIDA:
 
     def step(self, t, method, tstop=None):
         r = self.real.step(t, method=method, tstop=tstop)
-        if method != "onestep" or r.t <= self.t_bad:
+        if r.t <= self.t_bad:
             return r
         values = {"y": r.y.copy(), "yp": r.yp.copy()}
         values[self.field][2] = np.nan
@@ -116,14 +116,16 @@ class _PoisonedIDA:
 
 @pytest.mark.parametrize("field", ["y", "yp"])
 def test_non_finite_state_from_ida_is_reported_not_stored(problem, monkeypatch, field):
+    """The stepper finds the NaN at the first step past 0.05."""
     real_ida = ida_module.sun.ida.IDA
     monkeypatch.setattr(ida_module.sun.ida, "IDA",
                         lambda *a, **k: _PoisonedIDA(real_ida(*a, **k), 0.05, field))
-    with pytest.raises(SolverFailure, match=f"non-finite {field} at t") as info:
+    with pytest.raises(SolverFailure, match=f": non-finite {field} at t") as info:
         solve_ida(problem, 0.2, dt_out=0.01)
     exc = info.value
     assert not isinstance(exc, RunInterrupted)
     assert exc.t_reached <= 0.05 and exc.partial.t[-1] <= exc.t_reached
+    assert exc.stats["t_reached"] == exc.t_reached
     assert np.all(np.isfinite(exc.partial.R)) and np.all(np.isfinite(exc.partial.p))
 
 
@@ -157,11 +159,12 @@ def test_non_finite_trapezoid_output_is_reported(problem, monkeypatch):
         return out
 
     monkeypatch.setattr(trap, "_hermite", hermite)
-    with pytest.raises(SolverFailure, match="non-finite interpolated output") as info:
+    with pytest.raises(SolverFailure, match=r": non-finite y at t = 0.07$") as info:
         solve_trapezoid(problem, 0.2, TrapezoidOptions(dt=0.02), dt_out=0.01)
     # Outputs 0.01 ... 0.06 are finite (0.06 is a step point); 0.07 is the first bad one.
     part = info.value.partial
     assert part.t[-1] == pytest.approx(0.06) and np.all(np.isfinite(part.R))
+    assert info.value.t_reached == pytest.approx(0.06)
 
 
 @pytest.mark.parametrize("method", SOLVERS)

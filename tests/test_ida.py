@@ -41,6 +41,7 @@ def test_statistics(problem):
     assert st["cpu_s"] > 0 and st["wall_s"] > 0
     assert st["t_reached"] == 0.5
     assert st["nonlinear_conv_failures"] >= 0 and st["error_test_failures"] >= 0
+    assert st["backtracks"] is None  # IDA's Newton does no line search
 
 
 def test_outputs_do_not_change_the_integration(problem):
@@ -119,7 +120,8 @@ class FakeClock:
 
 def test_wall_clock_limit(problem):
     """The limit is read from the injected clock: 1 s per reading passes 2.5 s at the third
-    step, whatever the machine's speed."""
+    step, whatever the machine's speed. The clock is read once at the start and once per
+    accepted step, when the next step begins (from inside IDA's residual callback)."""
     with pytest.raises(SolverFailure, match="wall-clock limit max_wall_s = 2.5 s") as info:
         solve_ida(problem, 100.0, IDAOptions(max_wall_s=2.5), clock=FakeClock(1.0))
     assert info.value.stats["steps"] == 3 and info.value.stats["wall_s"] > 2.5
@@ -147,9 +149,9 @@ def test_non_finite_residual_is_reported_not_propagated(problem, monkeypatch):
 
 
 def test_progress_is_reported(problem, monkeypatch):
-    import artery_dae.solvers.base as base
+    import artery_dae.solvers.driver as driver
 
-    monkeypatch.setattr(base, "PROGRESS_INTERVAL_S", 0.0)
+    monkeypatch.setattr(driver, "PROGRESS_INTERVAL_S", 0.0)
     calls = []
     solve_ida(problem, 0.1, progress=lambda t, t_end, steps: calls.append((t, t_end, steps)))
     assert calls and all(0 < t <= 0.1 and te == 0.1 for t, te, _ in calls)
@@ -188,3 +190,4 @@ def test_dt_out_with_t_eval_is_refused(problem, method):
         solve(problem, 0.5, t_eval=[0.0, 0.5], dt_out=0.1)
     with pytest.raises(ValueError, match=match):
         simulate(grid=GridParameters(n=8), t_end=0.5, method=method, t_eval=[0.5], dt_out=0.1)
+

@@ -66,10 +66,11 @@ def test_statistics_and_options_recorded(problem):
     sol = solve_trapezoid(problem, 0.2, TrapezoidOptions(dt=1e-2))
     st = sol.stats
     assert st["steps"] == 20 and st["t_reached"] == pytest.approx(0.2)
-    assert st["newton_iters"] >= st["steps"]
-    assert 1 <= st["jacobian_evals"] <= st["newton_iters"]
-    assert st["residual_evals"] > st["newton_iters"]
-    assert st["backtracks"] >= 0 and st["newton_failures"] >= 0
+    assert st["nonlinear_iters"] >= st["steps"]
+    assert 1 <= st["jacobian_evals"] <= st["nonlinear_iters"]
+    assert st["residual_evals"] > st["nonlinear_iters"]
+    assert st["backtracks"] >= 0 and st["nonlinear_conv_failures"] >= 0
+    assert st["error_test_failures"] is None  # no error test
     assert st["cpu_s"] > 0 and st["wall_s"] > 0
     assert sol.method == "trapezoid" and sol.options["dt_used"] == pytest.approx(1e-2)
 

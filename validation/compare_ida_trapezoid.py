@@ -78,9 +78,9 @@ def main() -> None:
         dp = np.abs(sol.p_mid - ida.p_mid)
         err[dt] = (dR.max(), dp.max(), np.abs(sol.R - ida.R).max())
         st = sol.stats
-        print(f"trapezoid dt {dt:g}: {st['steps']} steps, {st['newton_iters']} Newton iterations, "
-              f"{st['jacobian_evals']} factorisations, {st['backtracks']} backtracks, "
-              f"{st['newton_failures']} Newton failures, {secs:.1f} s")
+        print(f"trapezoid dt {dt:g}: {st['steps']} steps, {st['nonlinear_iters']} Newton "
+              f"iterations, {st['jacobian_evals']} factorisations, {st['backtracks']} backtracks, "
+              f"{st['nonlinear_conv_failures']} Newton failures, {secs:.1f} s")
         print(f"  max |R(1,t) - R_IDA(1,t)| = {dR.max():.3e} (at t = {sol.t[dR.argmax()]:.3g}); "
               f"max |p(1,t) - p_IDA(1,t)| = {dp.max():.3e}; max over x, t of |dR| = "
               f"{err[dt][2]:.3e}")

@@ -96,7 +96,7 @@ def temporal(problem, t_end: float, out: Path) -> dict:
             "dt": dt, "err_R_mid": np.abs(sol.R_mid - ref.R_mid).max(),
             "err_p_mid": np.abs(sol.p_mid - ref.p_mid).max(),
             "err_R_all": np.abs(sol.R - ref.R).max(), "steps": sol.stats["steps"],
-            "newton_iters": sol.stats["newton_iters"], "wall_s": secs,
+            "nonlinear_iters": sol.stats["nonlinear_iters"], "wall_s": secs,
         })
         print(f"[temporal] dt {dt:g}: err R(1,.) {rows[-1]['err_R_mid']:.3e}, "
               f"err p(1,.) {rows[-1]['err_p_mid']:.3e}, err R(x,t) {rows[-1]['err_R_all']:.3e}, "
@@ -143,14 +143,15 @@ def ida_sweep(problem, t_end: float, out: Path, richardson: dict | None,
             "rtol": rtol, "err_R_mid": np.abs(sol.R_mid - ref.R_mid[:k]).max(),
             "err_p_mid": np.abs(sol.p_mid - ref.p_mid[:k]).max(),
             "steps": sol.stats["steps"], "residual_evals": sol.stats["residual_evals"],
-            "conv_failures": sol.stats["nonlinear_conv_failures"],
+            "nonlinear_conv_failures": sol.stats["nonlinear_conv_failures"],
             "error_test_failures": sol.stats["error_test_failures"], "wall_s": secs,
             "failure": failed,
         })
         print(f"[ida] rtol {rtol:g}: err R(1,.) {rows[-1]['err_R_mid']:.3e}, err p(1,.) "
               f"{rows[-1]['err_p_mid']:.3e}, {sol.stats['steps']} steps, "
-              f"{rows[-1]['error_test_failures']} error-test and {rows[-1]['conv_failures']} "
-              f"convergence failures, {secs:.1f} s" + (f", FAILED: {failed}" if failed else ""))
+              f"{rows[-1]['error_test_failures']} error-test and "
+              f"{rows[-1]['nonlinear_conv_failures']} convergence failures, {secs:.1f} s"
+              + (f", FAILED: {failed}" if failed else ""))
     errs = [r["err_R_mid"] for r in rows]
     shrinking = all(a > b for a, b in zip(errs[:-1], errs[1:], strict=True))
     print(f"[ida] error shrinks monotonically with rtol down to {RTOLS[-1]:g}: {shrinking}; "

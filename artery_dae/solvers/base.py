@@ -1,4 +1,4 @@
-"""What every time integrator shares: output times, progress, building the Solution."""
+"""What the driver and the steppers share: output times, argument checks, the Solution."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ from ..params import check_finite, check_range, shown
 from ..scenarios import Problem
 from ..solution import Solution
 
-#: progress(t, t_end, steps) is called at most every ``PROGRESS_INTERVAL_S`` seconds.
+#: progress(t, t_end, steps): called by the driver at most every
+#: :data:`artery_dae.solvers.driver.PROGRESS_INTERVAL_S` seconds.
 ProgressCallback = Callable[[float, float, int], None]
-PROGRESS_INTERVAL_S = 0.5
 
 
 class NonFiniteError(ArithmeticError):
@@ -161,38 +161,6 @@ def check_clock(clock: WallClock | None) -> WallClock:
             "seconds"
         )
     return clock
-
-
-class Clock:
-    """CPU and wall time since creation, and a throttle for progress reports.
-
-    ``wall_clock`` is what the wall-clock limit and the progress reports read;
-    tests inject a fake one so that a limit test does not depend on the
-    machine's speed.
-    """
-
-    def __init__(
-        self, progress: ProgressCallback | None, wall_clock: WallClock | None = None
-    ) -> None:
-        self._now = check_clock(wall_clock)
-        self.cpu0 = time.process_time()
-        self.wall0 = self._now()
-        self._progress = progress
-        self._next = self.wall0 + PROGRESS_INTERVAL_S
-
-    def cpu(self) -> float:
-        return time.process_time() - self.cpu0
-
-    def wall(self) -> float:
-        return self._now() - self.wall0
-
-    def tick(self, t: float, t_end: float, steps: int) -> None:
-        if self._progress is None:
-            return
-        now = self._now()
-        if now >= self._next:
-            self._next = now + PROGRESS_INTERVAL_S
-            self._progress(t, t_end, steps)
 
 
 def make_solution(

@@ -1,45 +1,42 @@
-"""SUNDIALS IDA (variable-order, variable-step BDF) through scikit-sundae.
+"""SUNDIALS IDA (variable-order, variable-step BDF) through scikit-sundae, as a stepper.
 
 scikit-sundae 1.2 exposes only the residual and Jacobian counts of IDA.  The
-other statistics are measured here: the driver advances one internal step at
-a time (so it counts steps, enforces the step budget and wall-clock limit and
-reports progress), and the residual wrapper watches the times IDA evaluates
-at.  With a user Jacobian every residual call during stepping is one Newton
-iteration (SUNDIALS' Newton solver evaluates F once per iteration, starting
-at the predictor), and a step attempt that is followed by an attempt at a
-different time without having been accepted has failed.  A failed attempt
-whose last Newton sequence (since the last Jacobian evaluation) used
-``max_nonlin_iters`` residual calls is counted as a convergence failure, any
-other as an error-test failure.  This split is inferred, not read from IDA;
-an attempt that converged in exactly ``max_nonlin_iters`` iterations and then
-failed the error test is miscounted as a convergence failure.  With
+other statistics are measured here: the stepper advances IDA one internal
+step at a time (``step(t_end, "onestep")``, so the steps come from IDA's
+returns, and the driver's limits are checked between them), and the
+residual wrapper watches the times IDA evaluates at: a step attempt starts
+when the residual is evaluated at a new time.  With a user Jacobian every
+residual call during stepping is one Newton iteration (SUNDIALS' Newton
+solver evaluates F once per iteration, starting at the predictor), and a
+step attempt that is followed by an attempt at an earlier time without
+having been accepted has failed.  A failed attempt whose last Newton
+sequence (since the last Jacobian evaluation) used ``max_nonlin_iters``
+residual calls is counted as a convergence failure, any other as an
+error-test failure.  This split is inferred, not read from IDA; an attempt
+that converged in exactly ``max_nonlin_iters`` iterations and then failed
+the error test is miscounted as a convergence failure.  With
 ``jacobian="finite-difference"`` SUNDIALS' own difference-quotient calls are
-indistinguishable from Newton iterations: those counts are then None, and the
-Jacobian count is scikit-sundae's.
+indistinguishable from Newton iterations: those counts are then None, and
+the Jacobian count is scikit-sundae's.
+
+The outputs are IDA's own interpolant inside its last step (no extra
+steps), so the output times never change the integration.
 """
 
 from __future__ import annotations
 
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 import sksundae as sun
 
 from ..params import check_int, check_range
 from ..scenarios import Problem
-from ..solution import RunInterrupted, Solution, SolverFailure
-from .base import (
-    Clock,
-    NonFiniteError,
-    ProgressCallback,
-    WallClock,
-    check_run_arguments,
-    first_non_finite,
-    make_solution,
-    output_buffer,
-    output_times,
-)
+from ..solution import Solution
+from .base import NonFiniteError, ProgressCallback, WallClock, first_non_finite
+from .driver import drive
+from .stepper import Counters, StepFailure, Stepper
 
 LINEAR_SOLVERS = ("auto", "band", "sparse", "dense")
 JACOBIANS = ("analytic", "finite-difference")
@@ -90,60 +87,172 @@ class IDAOptions:
             object.__setattr__(
                 self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
             )
-        if self.linear_solver not in LINEAR_SOLVERS:
-            raise ValueError(
-                f"linear_solver = {self.linear_solver!r} is not known; admissible: "
-                f"{', '.join(LINEAR_SOLVERS)}"
-            )
-        if self.jacobian not in JACOBIANS:
-            raise ValueError(
-                f"jacobian = {self.jacobian!r} is not known; admissible: {', '.join(JACOBIANS)}"
-            )
+        for name, known in (("linear_solver", LINEAR_SOLVERS), ("jacobian", JACOBIANS)):
+            value = getattr(self, name)
+            if not isinstance(value, str) or value not in known:
+                raise ValueError(
+                    f"{name} = {value!r} is not known; admissible: {', '.join(known)}"
+                )
 
 
-class _Counters:
-    """Residual/Jacobian calls and step attempts, seen from the callbacks."""
+class _Attempts:
+    """Step attempts seen from the residual and Jacobian callbacks (see the module's text)."""
 
-    def __init__(self) -> None:
-        self.residual_evals = 0
-        self.jacobian_evals = 0
-        self.nonlinear_iters = 0
-        self.conv_failures = 0
-        self.error_test_failures = 0
+    def __init__(self, stepper: IDAStepper) -> None:
+        self.stepper = stepper
+        self.counters = stepper.counters
         self.stepping = False
-        self._t_attempt: float | None = None
-        self._accepted = True
-        self._since_jac = 0
+        self.t_attempt: float | None = None
+        self.pending = False  # an attempt neither accepted nor failed yet
+        self.since_jac = 0
 
     def on_residual(self, t: float) -> None:
-        self.residual_evals += 1
-        if not self.stepping:
-            return
-        self.nonlinear_iters += 1
-        if t != self._t_attempt:
-            if not self._accepted:
-                if self._since_jac >= MAX_NONLIN_ITERS:
-                    self.conv_failures += 1
+        c = self.counters
+        if self.stepping and t != self.t_attempt:
+            if self.pending:
+                if t > self.t_attempt:
+                    self.stepper._accept(self.t_attempt)
+                elif c.nonlinear_conv_failures is None:
+                    pass  # finite-difference Jacobian: the kind of failure is unknown
+                elif self.since_jac >= MAX_NONLIN_ITERS:
+                    c.nonlinear_conv_failures += 1
                 else:
-                    self.error_test_failures += 1
-            self._t_attempt = t
-            self._accepted = False
-            self._since_jac = 0
-        self._since_jac += 1
+                    c.error_test_failures += 1
+                self.pending = False
+            # Before the attempt's first evaluation: the driver may stop the run here
+            # (the evaluation is then not made, nor counted).
+            self.stepper._begin_step()
+            self.t_attempt = t
+            self.pending = True
+            self.since_jac = 0
+        c.residual_evals += 1
+        if self.stepping:
+            if c.nonlinear_iters is not None:
+                c.nonlinear_iters += 1
+            self.since_jac += 1
 
     def on_jacobian(self) -> None:
-        self.jacobian_evals += 1
-        self._since_jac = 0
+        self.counters.jacobian_evals += 1
+        self.since_jac = 0
 
-    def on_step(self, t: float) -> None:
-        if t == self._t_attempt:
-            self._accepted = True
+    def on_return(self, t: float) -> None:
+        """step() returned successfully: its last attempt, if any, was accepted (at ``t``)."""
+        if self.pending:
+            self.pending = False
+            self.stepper._accept(t)
 
 
 def _linear_solver(options: IDAOptions, model) -> str:
     if options.linear_solver != "auto":
         return options.linear_solver
     return "band" if model.size**2 * 8 <= BAND_TEMPLATE_MAX_BYTES else "sparse"
+
+
+class IDAStepper(Stepper):
+    """IDA on one problem: steps (inside scikit-sundae) and IDA's interpolant at outputs."""
+
+    method = "ida"
+    options_type = IDAOptions
+
+    def __init__(self, problem: Problem, t_end: float, options: IDAOptions) -> None:
+        super().__init__(problem, t_end, options)
+        self.linsolver = _linear_solver(options, problem.model)
+        self.analytic = options.jacobian == "analytic"
+        if not self.analytic:
+            self.counters = Counters(nonlinear_iters=None, nonlinear_conv_failures=None,
+                                     error_test_failures=None, backtracks=None)
+        else:
+            self.counters = Counters(backtracks=None)
+        self.attempts = _Attempts(self)
+        self.solver = None
+        self._last = None  # the last one-step result
+
+    def record(self) -> dict:
+        return {**super().record(), "linear_solver_used": self.linsolver}
+
+    def start(self) -> None:
+        """Create scikit-sundae's IDA and initialise it at the consistent start."""
+        model = self.problem.model
+        attempts = self.attempts
+
+        def resfn(t, y, yp, res):
+            attempts.on_residual(t)
+            model.residual(t, y, yp, res)
+            if not np.isfinite(res).all():
+                raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
+
+        kwargs = dict(
+            algebraic_idx=model.algebraic_idx,
+            rtol=self.options.rtol,
+            atol=self.options.atol,
+            max_order=self.options.max_order,
+            max_num_steps=10**9,
+            max_nonlin_iters=MAX_NONLIN_ITERS,
+            linsolver=self.linsolver,
+        )
+        if self.analytic:
+            rows, cols = model.rows, model.cols
+
+            if self.linsolver == "sparse":
+                def jacfn(t, y, yp, res, cj, JJ):
+                    attempts.on_jacobian()
+                    JJ[:] = model.iteration_matrix(t, y, yp, cj)
+
+                kwargs["sparsity"] = model.sparsity()
+            else:
+                def jacfn(t, y, yp, res, cj, JJ):
+                    attempts.on_jacobian()
+                    JJ[rows, cols] = model.iteration_matrix(t, y, yp, cj)
+
+            kwargs["jacfn"] = jacfn
+        elif self.linsolver == "sparse":
+            kwargs["sparsity"] = model.sparsity()
+        if self.linsolver == "band":
+            kwargs.update(lband=model.lband, uband=model.uband)
+        with warnings.catch_warnings():
+            # scikit-sundae warns that its own coloured finite-difference Jacobian
+            # is unused when a sparsity pattern comes with a jacfn: that is intended.
+            warnings.filterwarnings("ignore", "Custom sparse Jacobian", UserWarning)
+            self.solver = sun.ida.IDA(resfn, **kwargs)
+        self.solver.init_step(self.t0, self.problem.y0, self.problem.yp0)
+        attempts.stepping = True
+
+    def _call(self, t: float, method: str):
+        """One step() call; IDA's and scikit-sundae's failures become StepFailure."""
+        try:
+            r = self.solver.step(t, method=method, tstop=self.t_end)
+        except StepFailure:  # the driver's limits, raised from the residual
+            raise
+        except NonFiniteError as exc:
+            raise StepFailure(str(exc)) from None
+        except RuntimeError as exc:  # scikit-sundae's own error messages
+            raise StepFailure(f"IDA: {exc}") from None
+        if not r.success:
+            raise StepFailure(f"IDA flag {r.status}: {r.message}")
+        if not self.analytic:
+            self.counters.jacobian_evals = int(r.njev)
+        return r
+
+    def _one_step(self) -> None:
+        """One internal step toward t_end; y and y' checked there."""
+        r = self._call(self.t_end, "onestep")
+        if r.t == self.t:
+            # After an interpolated output IDA's next one-step call returns the
+            # same internal time again without stepping.
+            return
+        bad = first_non_finite(y=r.y, yp=r.yp)
+        if bad is not None:
+            raise StepFailure(f"non-finite {bad} at t = {r.t:.6g}")
+        self.attempts.on_return(r.t)
+        self._last = r
+
+    def _advance_impl(self, t_out: float):
+        while self.t < t_out:
+            self._one_step()
+        if t_out == self.t:
+            return self._last.y, self._last.yp
+        r = self._call(t_out, "normal")
+        return r.y, r.yp
 
 
 def solve_ida(
@@ -179,6 +288,8 @@ def solve_ida(
     Returns
     -------
     Solution
+        ``stats`` as listed in :mod:`artery_dae.solvers.driver` (backtracks
+        None).
 
     Raises
     ------
@@ -194,127 +305,5 @@ def solve_ida(
         A KeyboardInterrupt during the integration (itself a
         KeyboardInterrupt, not an Exception), with the partial solution.
     """
-    options = IDAOptions() if options is None else options
-    check_run_arguments(problem, options, IDAOptions, progress)
-    model = problem.model
-    t0 = problem.t0
-    t_out = output_times(t0, t_end, t_eval, dt_out)
-    t_end = float(t_out[-1]) if t_eval is not None else float(t_end)
-    linsolver = _linear_solver(options, model)
-    counters = _Counters()
-
-    def resfn(t, y, yp, res):
-        counters.on_residual(t)
-        model.residual(t, y, yp, res)
-        if not np.isfinite(res).all():
-            raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
-
-    kwargs = dict(
-        algebraic_idx=model.algebraic_idx,
-        rtol=options.rtol,
-        atol=options.atol,
-        max_order=options.max_order,
-        max_num_steps=10**9,
-        max_nonlin_iters=MAX_NONLIN_ITERS,
-        linsolver=linsolver,
-    )
-    if options.jacobian == "analytic":
-        rows, cols = model.rows, model.cols
-
-        if linsolver == "sparse":
-            def jacfn(t, y, yp, res, cj, JJ):
-                counters.on_jacobian()
-                JJ[:] = model.iteration_matrix(t, y, yp, cj)
-
-            kwargs["sparsity"] = model.sparsity()
-        else:
-            def jacfn(t, y, yp, res, cj, JJ):
-                counters.on_jacobian()
-                JJ[rows, cols] = model.iteration_matrix(t, y, yp, cj)
-
-        kwargs["jacfn"] = jacfn
-    elif linsolver == "sparse":
-        kwargs["sparsity"] = model.sparsity()
-    if linsolver == "band":
-        kwargs.update(lband=model.lband, uband=model.uband)
-
-    record = {**asdict(options), "linear_solver_used": linsolver}
-    Y = output_buffer(t_out.size, model.size)
-    clock = Clock(progress, clock)
-    k = 0
-    steps = 0
-    t = t0
-    last_njev = 0
-    failure = None
-    interrupted = False
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        # scikit-sundae warns that its own coloured finite-difference Jacobian
-        # is unused when a sparsity pattern comes with a jacfn: that is intended.
-        warnings.filterwarnings("ignore", "Custom sparse Jacobian", UserWarning)
-        try:
-            solver = sun.ida.IDA(resfn, **kwargs)
-            solver.init_step(t0, problem.y0, problem.yp0)
-            while k < t_out.size and t_out[k] <= t0:
-                Y[k] = problem.y0
-                k += 1
-            counters.stepping = True
-            while t < t_end and failure is None:
-                try:
-                    r = solver.step(t_end, method="onestep", tstop=t_end)
-                except NonFiniteError as exc:
-                    failure = str(exc)
-                    break
-                except RuntimeError as exc:  # scikit-sundae's own error messages
-                    failure = f"IDA: {exc}"
-                    break
-                if not r.success:
-                    failure = f"IDA flag {r.status}: {r.message}"
-                    break
-                if r.t == t:
-                    # After an interpolated output IDA's next one-step call returns
-                    # the same internal time again without stepping.
-                    continue
-                bad = first_non_finite(y=r.y, yp=r.yp)
-                if bad is not None:
-                    failure = f"non-finite {bad} at t = {r.t:.6g}"
-                    break
-                steps += 1
-                t = r.t
-                last_njev = r.njev
-                counters.on_step(t)
-                while k < t_out.size and t_out[k] <= t:
-                    row = r.y if t_out[k] == t else solver.step(t_out[k], method="normal").y
-                    if not np.isfinite(row).all():
-                        failure = f"non-finite interpolated y at t = {t_out[k]:.6g}"
-                        break
-                    Y[k] = row
-                    k += 1
-                if failure is not None or t >= t_end:
-                    break
-                if steps >= options.max_steps:
-                    failure = f"step budget max_steps = {options.max_steps} exhausted"
-                elif options.max_wall_s is not None and clock.wall() > options.max_wall_s:
-                    failure = f"wall-clock limit max_wall_s = {options.max_wall_s:g} s reached"
-                else:
-                    clock.tick(t, t_end, steps)
-        except KeyboardInterrupt:
-            interrupted = True
-            failure = "interrupted (KeyboardInterrupt)"
-    analytic = options.jacobian == "analytic"
-    # With SUNDIALS' difference-quotient Jacobian its extra residual calls
-    # cannot be told from Newton iterations: those counts are not measurable.
-    stats = {
-        "steps": steps,
-        "residual_evals": counters.residual_evals,
-        "jacobian_evals": counters.jacobian_evals if analytic else int(last_njev),
-        "nonlinear_iters": counters.nonlinear_iters if analytic else None,
-        "nonlinear_conv_failures": counters.conv_failures if analytic else None,
-        "error_test_failures": counters.error_test_failures if analytic else None,
-        "cpu_s": clock.cpu(),
-        "wall_s": clock.wall(),
-        "t_reached": t,
-    }
-    if failure is not None:
-        partial = make_solution(problem, t_out[:k], Y[:k], "ida", record, stats, False, failure)
-        raise (RunInterrupted if interrupted else SolverFailure)(failure, partial, t, stats)
-    return make_solution(problem, t_out, Y, "ida", record, stats)
+    return drive(IDAStepper, problem, t_end, options, t_eval=t_eval, dt_out=dt_out,
+                 progress=progress, clock=clock)

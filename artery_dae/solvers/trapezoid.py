@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,16 +33,10 @@ from ..modes import natural_frequency_estimate
 from ..newton import BandedLU, SingularMatrixError
 from ..params import check_int, check_range
 from ..scenarios import Problem
-from ..solution import RunInterrupted, Solution, SolverFailure
-from .base import (
-    Clock,
-    ProgressCallback,
-    WallClock,
-    check_run_arguments,
-    make_solution,
-    output_buffer,
-    output_times,
-)
+from ..solution import Solution
+from .base import ProgressCallback, WallClock
+from .driver import drive
+from .stepper import Counters, StepFailure, Stepper
 
 #: Newton corrections are accepted once the estimated remaining error is below
 #: this fraction of the WRMS unit (IDA uses 0.33 of its error-test norm).
@@ -131,25 +125,24 @@ class _StepFailure(Exception):
 class _Newton:
     """Newton iterations of one trapezoidal step, with a reusable banded LU."""
 
-    def __init__(self, model, options: TrapezoidOptions, cj: float) -> None:
+    def __init__(self, model, options: TrapezoidOptions, cj: float, counters: Counters) -> None:
         self.model = model
         self.options = options
         self.cj = cj
         self.diff = model.differential
         self.lu: BandedLU | None = None
-        # newton_failures: steps whose Newton iteration with a reused matrix
-        # failed and that were solved again by damped full Newton.
-        self.stats = {"newton_iters": 0, "residual_evals": 0, "jacobian_evals": 0,
-                      "backtracks": 0, "newton_failures": 0}
+        # nonlinear_conv_failures: steps whose Newton iteration with a reused
+        # matrix failed and that were solved again by damped full Newton.
+        self.count = counters
 
     def _residual(self, t, z, y_k, yp_k):
         yp = np.where(self.diff, self.cj * (z - y_k) - yp_k, 0.0)
-        self.stats["residual_evals"] += 1
+        self.count.residual_evals += 1
         return self.model.residual(t, z, yp), yp
 
     def _factorise(self, t, z, yp) -> None:
         m = self.model
-        self.stats["jacobian_evals"] += 1
+        self.count.jacobian_evals += 1
         try:
             self.lu = BandedLU(m.to_banded(m.iteration_matrix(t, z, yp, self.cj)),
                                m.lband, m.uband)
@@ -178,7 +171,7 @@ class _Newton:
         try:
             return self._solve(t, y_k, yp_k, z, full=False)
         except _StepFailure:
-            self.stats["newton_failures"] += 1
+            self.count.nonlinear_conv_failures += 1
             self.lu = None
             return self._solve(t, y_k, yp_k, z, full=True)
 
@@ -199,7 +192,7 @@ class _Newton:
             if (rate is None and norm <= NEWTON_TOL) or (
                 rate is not None and rate < 1.0 and rate / (1.0 - rate) * norm <= NEWTON_TOL
             ):
-                self.stats["newton_iters"] += 1
+                self.count.nonlinear_iters += 1
                 z = z + delta
                 G, yp = self._residual(t, z, y_k, yp_k)
                 if not np.all(np.isfinite(G)):
@@ -227,7 +220,7 @@ class _Newton:
                     if norm_try <= (1.0 - 0.25 * lam) * norm:
                         break
                 lam *= 0.5
-                self.stats["backtracks"] += 1
+                self.count.backtracks += 1
             else:
                 if at_z:
                     raise _StepFailure("damped Newton cannot reduce the correction")
@@ -238,7 +231,7 @@ class _Newton:
             z, G, yp, delta, norm = z_try, G_try, yp_try, delta_try, norm_try
             at_z = False
             iters += 1
-            self.stats["newton_iters"] += 1
+            self.count.nonlinear_iters += 1
 
 
 def _hermite(t, t0, t1, y0, y1, yp0, yp1, diff):
@@ -251,23 +244,6 @@ def _hermite(t, t0, t1, y0, y1, yp0, yp1, diff):
     h11 = s * s * (s - 1)
     cubic = h00 * y0 + h10 * h * yp0 + h01 * y1 + h11 * h * yp1
     return np.where(diff, cubic, (1 - s) * y0 + s * y1)
-
-
-def _store_outputs(Y, t_out, k_out, t, t_new, y, y_new, yp, yp_new, diff, dt) -> int:
-    """Fill the output rows in (t, t_new]; returns the next output index.
-
-    Raises _StepFailure for a non-finite interpolated row (which is not kept).
-    """
-    while k_out < t_out.size and t_out[k_out] <= t_new + 1e-12 * dt:
-        if abs(t_out[k_out] - t_new) <= 1e-12 * dt:
-            row = y_new
-        else:
-            row = _hermite(t_out[k_out], t, t_new, y, y_new, yp, yp_new, diff)
-        if not np.isfinite(row).all():
-            raise _StepFailure(f"non-finite interpolated output at t = {t_out[k_out]:.6g}")
-        Y[k_out] = row
-        k_out += 1
-    return k_out
 
 
 def step_count(span: float, options: TrapezoidOptions) -> int:
@@ -289,6 +265,72 @@ def step_count(span: float, options: TrapezoidOptions) -> int:
             f"max_steps = {options.max_steps}"
         )
     return n_steps
+
+
+
+class TrapezoidStepper(Stepper):
+    """The trapezoidal rule on one problem: equal steps landing on t_end, Hermite outputs.
+
+    Warns
+    -----
+    StepWarning
+        A step longer than 1/10 of the shortest physical period
+        (:func:`check_step_against_period`).
+
+    Raises
+    ------
+    ValueError
+        dt larger than t_end - t0, or more steps than ``max_steps``
+        (:func:`step_count`: refused before starting).
+    """
+
+    method = "trapezoid"
+    options_type = TrapezoidOptions
+
+    def __init__(self, problem: Problem, t_end: float, options: TrapezoidOptions) -> None:
+        super().__init__(problem, t_end, options)
+        self.n_steps = step_count(self.t_end - self.t0, options)
+        self.dt = (self.t_end - self.t0) / self.n_steps
+        coarse = check_step_against_period(problem, self.dt)
+        if coarse is not None:
+            # 4: the caller of solve_trapezoid (here < drive < solve_trapezoid < caller).
+            warnings.warn(coarse, StepWarning, stacklevel=4)
+        self.counters = Counters(error_test_failures=None)
+        self.newton = _Newton(problem.model, options, 2.0 / self.dt, self.counters)
+        self.y, self.yp = problem.y0.copy(), problem.yp0.copy()
+        self._previous = None  # (t, y, y') at the start of the last step
+
+    def record(self) -> dict:
+        return {**super().record(), "dt_used": self.dt}
+
+    def _advance_impl(self, t_out: float):
+        tol = 1e-12 * self.dt
+        while t_out > self.t + tol:
+            self._begin_step()
+            self._step_impl()
+        if abs(t_out - self.t) <= tol:
+            return self.y, None
+        t, y, yp = self._previous
+        diff = self.problem.model.differential
+        return _hermite(t_out, t, self.t, y, self.y, yp, self.yp, diff), None
+
+    def _step_impl(self) -> None:
+        j = self.steps + 1
+        t_new = self.t0 + j * self.dt if j < self.n_steps else self.t_end
+        # Predictor: linear extrapolation of the last two step values, i.e.
+        # y_k + dt (y'_(k-1) + y'_k) / 2. Not y_k + dt y'_k: the rule's y'
+        # keeps the undamped ringing of stiff modes and predicts badly.
+        y, yp = self.y, self.yp
+        predictor = y + self.dt * yp if self._previous is None else 2.0 * y - self._previous[1]
+        try:
+            y_new, yp_new = self.newton.step(t_new, y, yp, predictor)
+            if not (np.isfinite(y_new).all() and np.isfinite(yp_new).all()):
+                raise _StepFailure("non-finite y or y'")
+        except _StepFailure as exc:
+            raise StepFailure(f"trapezoidal step to t = {t_new:.6g} failed: {exc}") from None
+        self._previous = (self.t, y, yp)
+        self.y, self.yp = y_new, yp_new
+        self._accept(t_new)
 
 
 def solve_trapezoid(
@@ -317,9 +359,10 @@ def solve_trapezoid(
     Returns
     -------
     Solution
-        ``stats``: steps, newton_iters, residual_evals, jacobian_evals
-        (factorisations), backtracks, newton_failures (recovered or not),
-        cpu_s, wall_s, t_reached; ``options["dt_used"]`` is the step taken.
+        ``stats`` as listed in :mod:`artery_dae.solvers.driver`
+        (jacobian_evals counts factorisations, nonlinear_conv_failures the
+        steps rescued by damped full Newton, error_test_failures is None);
+        ``options["dt_used"]`` is the step taken.
 
     Warns
     -----
@@ -336,68 +379,10 @@ def solve_trapezoid(
     SolverFailure
         A step whose Newton iteration cannot converge, non-finite values in
         the residual, y or y', or the wall-clock limit; carries the partial
-        solution up to the last good step.
+        solution up to the last good output time.
     RunInterrupted
         A KeyboardInterrupt during the integration (itself a
         KeyboardInterrupt, not an Exception), with the partial solution.
     """
-    options = TrapezoidOptions() if options is None else options
-    check_run_arguments(problem, options, TrapezoidOptions, progress)
-    model = problem.model
-    t0 = problem.t0
-    t_out = output_times(t0, t_end, t_eval, dt_out)
-    t_end = float(t_out[-1]) if t_eval is not None else float(t_end)
-    span = t_end - t0
-    n_steps = step_count(span, options)
-    dt = span / n_steps
-    coarse = check_step_against_period(problem, dt)
-    if coarse is not None:
-        warnings.warn(coarse, StepWarning, stacklevel=2)
-    newton = _Newton(model, options, 2.0 / dt)
-    record = {**asdict(options), "dt_used": dt}
-    clock = Clock(progress, clock)
-    Y = output_buffer(t_out.size, model.size)
-    y, yp, t = problem.y0.copy(), problem.yp0.copy(), t0
-    y_prev = None
-    k_out = 0
-    while k_out < t_out.size and t_out[k_out] <= t0:
-        Y[k_out] = y
-        k_out += 1
-    failure = None
-    interrupted = False
-    steps = 0
-    with np.errstate(all="ignore"):
-        try:
-            for j in range(1, n_steps + 1):
-                t_new = t0 + j * dt if j < n_steps else t_end
-                # Predictor: linear extrapolation of the last two step values, i.e.
-                # y_k + dt (y'_(k-1) + y'_k) / 2. Not y_k + dt y'_k: the rule's y'
-                # keeps the undamped ringing of stiff modes and predicts badly.
-                predictor = y + dt * yp if y_prev is None else 2.0 * y - y_prev
-                try:
-                    y_new, yp_new = newton.step(t_new, y, yp, predictor)
-                    if not (np.isfinite(y_new).all() and np.isfinite(yp_new).all()):
-                        raise _StepFailure("non-finite y or y'")
-                    k_out = _store_outputs(Y, t_out, k_out, t, t_new, y, y_new, yp, yp_new,
-                                           model.differential, dt)
-                except _StepFailure as exc:
-                    failure = f"trapezoidal step to t = {t_new:.6g} failed: {exc}"
-                    break
-                y_prev, y, yp, t = y, y_new, yp_new, t_new
-                steps = j
-                if j < n_steps and options.max_wall_s is not None and (
-                    clock.wall() > options.max_wall_s
-                ):
-                    failure = f"wall-clock limit max_wall_s = {options.max_wall_s:g} s reached"
-                    break
-                clock.tick(t, t_end, steps)
-        except KeyboardInterrupt:
-            interrupted = True
-            failure = "interrupted (KeyboardInterrupt)"
-    stats = {"steps": steps, **newton.stats, "cpu_s": clock.cpu(), "wall_s": clock.wall(),
-             "t_reached": t}
-    if failure is not None:
-        partial = make_solution(problem, t_out[:k_out], Y[:k_out], "trapezoid", record, stats,
-                                False, failure)
-        raise (RunInterrupted if interrupted else SolverFailure)(failure, partial, t, stats)
-    return make_solution(problem, t_out, Y, "trapezoid", record, stats)
+    return drive(TrapezoidStepper, problem, t_end, options, t_eval=t_eval, dt_out=dt_out,
+                 progress=progress, clock=clock)
