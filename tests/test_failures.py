@@ -114,18 +114,24 @@ class _PoisonedIDA:
                                      message=r.message, njev=r.njev, **values)
 
 
+@pytest.mark.parametrize("output_mode", ["normal", "onestep"])
 @pytest.mark.parametrize("field", ["y", "yp"])
-def test_non_finite_state_from_ida_is_reported_not_stored(problem, monkeypatch, field):
-    """The stepper finds the NaN at the first step past 0.05."""
+def test_non_finite_state_from_ida_is_reported_not_stored(problem, monkeypatch, field,
+                                                          output_mode):
+    """Normal mode: the driver finds the NaN in the output at t = 0.06 and reports the last
+    good output, 0.05, as reached; one-step mode: the stepper finds it at the first step
+    past 0.05."""
     real_ida = ida_module.sun.ida.IDA
     monkeypatch.setattr(ida_module.sun.ida, "IDA",
                         lambda *a, **k: _PoisonedIDA(real_ida(*a, **k), 0.05, field))
     with pytest.raises(SolverFailure, match=f": non-finite {field} at t") as info:
-        solve_ida(problem, 0.2, dt_out=0.01)
+        solve_ida(problem, 0.2, IDAOptions(output_mode=output_mode), dt_out=0.01)
     exc = info.value
     assert not isinstance(exc, RunInterrupted)
     assert exc.t_reached <= 0.05 and exc.partial.t[-1] <= exc.t_reached
     assert exc.stats["t_reached"] == exc.t_reached
+    if output_mode == "normal":
+        assert exc.reason == f"non-finite {field} at t = 0.06" and exc.t_reached == 0.05
     assert np.all(np.isfinite(exc.partial.R)) and np.all(np.isfinite(exc.partial.p))
 
 

@@ -93,9 +93,11 @@ def test_low_orders_run(problem, max_order):
     np.testing.assert_allclose(sol.R[-1], high.R[-1], atol=1e-5)
 
 
-def test_step_budget_raises_with_partial_solution(problem):
+@pytest.mark.parametrize("output_mode", ["normal", "onestep"])
+def test_step_budget_raises_with_partial_solution(problem, output_mode):
     with pytest.raises(SolverFailure) as info:
-        solve_ida(problem, 1.0, IDAOptions(max_steps=200), dt_out=0.001)
+        solve_ida(problem, 1.0, IDAOptions(max_steps=200, output_mode=output_mode),
+                  dt_out=0.001)
     exc = info.value
     assert "max_steps" in exc.reason
     assert 0.0 < exc.t_reached < 1.0
@@ -118,12 +120,15 @@ class FakeClock:
         return self.now
 
 
-def test_wall_clock_limit(problem):
+@pytest.mark.parametrize("output_mode", ["normal", "onestep"])
+def test_wall_clock_limit(problem, output_mode):
     """The limit is read from the injected clock: 1 s per reading passes 2.5 s at the third
     step, whatever the machine's speed. The clock is read once at the start and once per
-    accepted step, when the next step begins (from inside IDA's residual callback)."""
+    accepted step, when the next step begins (in normal mode from inside IDA's residual
+    callback, in one-step mode too): the same readings in both modes."""
     with pytest.raises(SolverFailure, match="wall-clock limit max_wall_s = 2.5 s") as info:
-        solve_ida(problem, 100.0, IDAOptions(max_wall_s=2.5), clock=FakeClock(1.0))
+        solve_ida(problem, 100.0, IDAOptions(max_wall_s=2.5, output_mode=output_mode),
+                  clock=FakeClock(1.0))
     assert info.value.stats["steps"] == 3 and info.value.stats["wall_s"] > 2.5
     assert not info.value.partial.success and info.value.t_reached < 1.0
     sol = solve_ida(problem, 0.05, IDAOptions(max_wall_s=1e9), clock=FakeClock(1.0))
@@ -191,3 +196,73 @@ def test_dt_out_with_t_eval_is_refused(problem, method):
     with pytest.raises(ValueError, match=match):
         simulate(grid=GridParameters(n=8), t_end=0.5, method=method, t_eval=[0.5], dt_out=0.1)
 
+
+class _CountingIDA:
+    """scikit-sundae's IDA with its step() calls counted."""
+
+    def __init__(self, real) -> None:
+        self.real, self.calls = real, 0
+
+    def init_step(self, *args):
+        return self.real.init_step(*args)
+
+    def step(self, t, method, tstop=None):
+        self.calls += 1
+        return self.real.step(t, method=method, tstop=tstop)
+
+
+@pytest.mark.parametrize(
+    "physics, grid, scenario",
+    [
+        ({}, {}, {}),
+        ({"c": 5.0}, {}, {}),
+        ({"c": 1000.0}, {}, {}),
+        ({}, {"layout": "paper"}, {}),
+        ({}, {}, {"kind": "forced", "St": 1.2}),
+    ],
+    ids=["default", "c=5", "c=1000", "paper", "forced"],
+)
+def test_normal_mode_reproduces_one_step_mode_bit_for_bit(monkeypatch, physics, grid,
+                                                          scenario):
+    """The steps, failures and evaluations inferred from the residual callback in normal
+    mode are those one-step mode reads from IDA's returns, and the outputs are identical,
+    with far fewer step() calls."""
+    from artery_dae import Scenario
+    from artery_dae.solvers import ida as ida_module
+
+    pb = build_problem(PhysicalParameters(**{"gamma": 2.0, **physics}),
+                       GridParameters(**{"n": 16, **grid}), Scenario(**scenario))
+    made = []
+    real_ida = ida_module.sun.ida.IDA
+    monkeypatch.setattr(ida_module.sun.ida, "IDA",
+                        lambda *a, **k: made.append(_CountingIDA(real_ida(*a, **k))) or made[-1])
+    sols = {mode: solve_ida(pb, 1.0, IDAOptions(output_mode=mode), dt_out=0.01)
+            for mode in ("normal", "onestep")}
+    normal, onestep = sols["normal"], sols["onestep"]
+    for name in ("u", "R", "S", "p"):
+        assert np.array_equal(normal[name], onestep[name])
+    timing = ("cpu_s", "wall_s")
+    counts = {k: v for k, v in normal.stats.items() if k not in timing}
+    assert counts == {k: v for k, v in onestep.stats.items() if k not in timing}
+    assert counts["steps"] > 100 and counts["t_reached"] == 1.0
+    # normal: one call per output time after t0, plus the first one-step call
+    assert made[0].calls == 100 + 1 < made[1].calls
+    assert made[1].calls >= counts["steps"] + 100
+
+
+def test_a_failure_gives_the_same_partial_in_both_modes(problem):
+    parts = {}
+    for mode in ("normal", "onestep"):
+        with pytest.raises(SolverFailure) as info:
+            solve_ida(problem, 1.0, IDAOptions(max_steps=150, output_mode=mode), dt_out=0.001)
+        parts[mode] = info.value
+    normal, onestep = parts["normal"], parts["onestep"]
+    assert normal.reason == onestep.reason and normal.t_reached == onestep.t_reached
+    assert np.array_equal(normal.partial.R, onestep.partial.R) and normal.partial.t.size > 10
+    assert normal.stats["residual_evals"] == onestep.stats["residual_evals"]
+
+
+def test_bad_output_mode():
+    with pytest.raises(ValueError, match="^output_mode = 'fast' is not known; admissible: "
+                                         "normal, onestep$"):
+        IDAOptions(output_mode="fast")

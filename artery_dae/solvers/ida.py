@@ -1,26 +1,38 @@
 """SUNDIALS IDA (variable-order, variable-step BDF) through scikit-sundae, as a stepper.
 
 scikit-sundae 1.2 exposes only the residual and Jacobian counts of IDA.  The
-other statistics are measured here: the stepper advances IDA one internal
-step at a time (``step(t_end, "onestep")``, so the steps come from IDA's
-returns, and the driver's limits are checked between them), and the
-residual wrapper watches the times IDA evaluates at: a step attempt starts
-when the residual is evaluated at a new time.  With a user Jacobian every
-residual call during stepping is one Newton iteration (SUNDIALS' Newton
-solver evaluates F once per iteration, starting at the predictor), and a
-step attempt that is followed by an attempt at an earlier time without
-having been accepted has failed.  A failed attempt whose last Newton
-sequence (since the last Jacobian evaluation) used ``max_nonlin_iters``
-residual calls is counted as a convergence failure, any other as an
-error-test failure.  This split is inferred, not read from IDA; an attempt
-that converged in exactly ``max_nonlin_iters`` iterations and then failed
-the error test is miscounted as a convergence failure.  With
-``jacobian="finite-difference"`` SUNDIALS' own difference-quotient calls are
-indistinguishable from Newton iterations: those counts are then None, and
-the Jacobian count is scikit-sundae's.
+other statistics, and the limits, are read from the residual callback: a
+step attempt starts when the residual is evaluated at a new time.  A new
+attempt at a later time than the previous one means the previous one was
+accepted (a step is counted, and the driver checks its limits there: it
+stops IDA by raising from the callback); at an earlier time, the previous
+attempt failed.  An attempt whose step() call returns was accepted.  With a
+user Jacobian every residual call during stepping is one Newton iteration
+(SUNDIALS' Newton solver evaluates F once per iteration, starting at the
+predictor).  A failed attempt whose last Newton sequence (since the last
+Jacobian evaluation) used ``max_nonlin_iters`` residual calls is counted as
+a convergence failure, any other as an error-test failure.  This split is
+inferred, not read from IDA; an attempt that converged in exactly
+``max_nonlin_iters`` iterations and then failed the error test is miscounted
+as a convergence failure.  With ``jacobian="finite-difference"`` SUNDIALS'
+own difference-quotient calls are indistinguishable from Newton iterations:
+those counts are then None, and the Jacobian count is scikit-sundae's.
 
-The outputs are IDA's own interpolant inside its last step (no extra
-steps), so the output times never change the integration.
+Output modes (``IDAOptions.output_mode``):
+
+- "normal" (default): one ``step(t_out, "normal")`` per output time, IDA
+  stepping internally up to it (the first call is one internal step toward
+  t_end, so that IDA picks its first step size as in one-step mode).
+- "onestep": one ``step(t_end, "onestep")`` per internal step plus one
+  interpolating call per output time: the step times come from IDA's returns
+  and y, y' are checked at every step, not only at the outputs.  On the
+  default run 4 760 step() calls against 1 001 and about 14 % more solve
+  time (``validation/driver_speed.py``), with bit-identical outputs and
+  counts (tested): the reference the inference of the normal mode is
+  checked against.
+
+Either way the outputs are IDA's own interpolant inside its last step (no
+extra steps), so the output times never change the integration.
 """
 
 from __future__ import annotations
@@ -40,6 +52,7 @@ from .stepper import Counters, StepFailure, Stepper
 
 LINEAR_SOLVERS = ("auto", "band", "sparse", "dense")
 JACOBIANS = ("analytic", "finite-difference")
+OUTPUT_MODES = ("normal", "onestep")
 #: "auto" uses the band solver while scikit-sundae's full N x N Jacobian
 #: template (which it hands to a band ``jacfn``) stays below this size.
 BAND_TEMPLATE_MAX_BYTES = 256 * 2**20
@@ -68,6 +81,11 @@ class IDAOptions:
     jacobian : {"analytic", "finite-difference"}
         "finite-difference" lets SUNDIALS build the Jacobian by difference
         quotients (scikit-sundae's default; for comparisons only).
+    output_mode : {"normal", "onestep"}
+        How IDA is called (see :mod:`artery_dae.solvers.ida`): "normal" once
+        per output time (default, faster), "onestep" once per internal step
+        (steps read from IDA, y and y' checked at every step; a cross-check
+        of the normal mode, whose outputs and counts it reproduces exactly).
     """
 
     rtol: float = 1e-6
@@ -77,6 +95,7 @@ class IDAOptions:
     max_wall_s: float | None = None
     linear_solver: str = "auto"
     jacobian: str = "analytic"
+    output_mode: str = "normal"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 1e-14, 1e-2))
@@ -87,7 +106,8 @@ class IDAOptions:
             object.__setattr__(
                 self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
             )
-        for name, known in (("linear_solver", LINEAR_SOLVERS), ("jacobian", JACOBIANS)):
+        for name, known in (("linear_solver", LINEAR_SOLVERS), ("jacobian", JACOBIANS),
+                            ("output_mode", OUTPUT_MODES)):
             value = getattr(self, name)
             if not isinstance(value, str) or value not in known:
                 raise ValueError(
@@ -247,6 +267,20 @@ class IDAStepper(Stepper):
         self._last = r
 
     def _advance_impl(self, t_out: float):
+        if self.options.output_mode == "normal":
+            if self._last is None:
+                # IDA sizes its first step from the distance to tout: one step
+                # toward t_end first, as in one-step mode, gives the same steps.
+                self._one_step()
+            if t_out == self.t == self._last.t:
+                return self._last.y, self._last.yp
+            r = self._call(t_out, "normal")
+            self.attempts.on_return(self.attempts.t_attempt)
+            if r.t == self.t_end:
+                # IDA lands within round-off of tstop and reports tstop, as one-step
+                # mode does.
+                self.t = self.t_end
+            return r.y, r.yp
         while self.t < t_out:
             self._one_step()
         if t_out == self.t:
