@@ -13,7 +13,7 @@ Prints markdown tables (as in ``docs/model.md``, section "Wall laws") and
 writes ``validation/out/wall_laws.csv`` (runs) and
 ``validation/out/wall_laws_modes.csv`` (modes sweep).
 
-Run: ``python validation/wall_laws.py [--c 5 50 1000] [--n 200] [--t-end 10]``.
+Run: ``python -m validation.wall_laws [--c 5 50 1000] [--n 200] [--t-end 10]``.
 """
 
 from __future__ import annotations
