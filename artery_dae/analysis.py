@@ -52,6 +52,8 @@ def summary(sol: Solution) -> dict[str, Any]:
         "gamma": sol.physics.gamma,
         "n": sol.grid.n,
         "layout": sol.grid.layout,
+        "wall": sol.physics.wall,
+        "outflow": sol.scenario.outflow,
         "t_end": float(sol.t[-1]),
         "R_mid_final": float(sol.R_mid[-1]),
         "Q_left_final": float(Q_left[-1]),

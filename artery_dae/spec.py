@@ -8,10 +8,10 @@ built, so that a sweep holding a bad case still runs and reports it;
 
 Fields by group (the paper's names where it has them):
 
-- physics: c, gamma, p_ref, c1, c3, L, R_u, L_u, Re, allow_inadmissible_c
-  (:class:`~artery_dae.params.PhysicalParameters`);
+- physics: c, gamma, p_ref, c1, c3, L, R_u, L_u, Re, allow_inadmissible_c,
+  wall (:class:`~artery_dae.params.PhysicalParameters`);
 - grid: n, layout (:class:`~artery_dae.params.GridParameters`);
-- scenario: scenario, eps, St, end, dp, Re_initial
+- scenario: scenario, eps, St, end, dp, Re_initial, outflow, r_out, p_out
   (:class:`~artery_dae.scenarios.Scenario`);
 - solver: method, rtol, atol, max_order (IDA), dt (trapezoid), max_steps,
   max_wall_s (both);
@@ -27,11 +27,12 @@ from typing import Any
 
 import numpy as np
 
-from .ends import ENDS
+from .ends import ENDS, OUTFLOWS
 from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters, shown
 from .run import Run
 from .scenarios import SCENARIOS, Scenario
 from .solvers import METHODS
+from .walls import WALL_LAWS
 
 #: The fields each method reads: a field of the other method must keep its default.
 METHOD_FIELDS = {"ida": ("rtol", "atol", "max_order"), "trapezoid": ("dt",)}
@@ -69,6 +70,9 @@ class RunSpec:
                               "(default: inviscid, as in the paper)", float)
     allow_inadmissible_c: bool = _field(
         False, "physics", "accept any c > 0 outside the paper's admissible range 5..1000", bool)
+    wall: str = _field("exponential", "physics", "wall law: the paper's exponential strain "
+                       "energy, or its linearisation about the unstrained state", str,
+                       tuple(WALL_LAWS))
     # grid
     n: int = _field(200, "grid", "number of cells (even, >= 4)", int)
     layout: str = _field(LAYOUT_NAMES[0], "grid", "grid layout: velocity at the midpoints "
@@ -84,6 +88,13 @@ class RunSpec:
                        float)
     Re_initial: float = _field(1.0, "scenario",
                                "Reynolds number of the initial steady flow", float)
+    outflow: str = _field("pressure", "scenario", "condition at x = L: the paper's "
+                          "prescribed pressure, or a resistance p = p_out + r_out Q", str,
+                          OUTFLOWS)
+    r_out: float | None = _field(None, "scenario", "outflow resistance, >= 0 (outflow "
+                                 "resistance)", float)
+    p_out: float | None = _field(None, "scenario", "pressure beyond the outflow resistance "
+                                 "(default p_ref)", float)
     # solver
     method: str = _field("ida", "solver", "time integrator: SUNDIALS IDA (adaptive BDF) or "
                          "the fixed-step trapezoidal rule", str, tuple(METHODS))
@@ -143,7 +154,8 @@ class RunSpec:
     def scenario_parameters(self) -> Scenario:
         """The scenario (validated)."""
         return Scenario(kind=self.scenario, eps=self.eps, St=self.St, end=self.end, dp=self.dp,
-                        Re_initial=self.Re_initial)
+                        Re_initial=self.Re_initial, outflow=self.outflow, r_out=self.r_out,
+                        p_out=self.p_out)
 
     def options(self):
         """The method's options object (IDAOptions or TrapezoidOptions), validated.

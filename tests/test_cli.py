@@ -287,3 +287,26 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     err = proc.stderr.read().decode()
     proc.wait()
     assert "Traceback" not in err and "BrokenPipe" not in err
+
+
+@pytest.mark.parametrize(("argv", "key", "value"), [
+    (["--wall", "linear"], "wall", "linear"),
+    (["--outflow", "resistance", "--r-out", "5", "--p-out", "9.5"], "outflow", "resistance"),
+])
+def test_the_wall_law_and_the_outflow_from_the_command_line(tmp_path, capsys, argv, key, value):
+    out = tmp_path / "o"
+    assert main(["run", *argv, "--n", "8", "--t-end", "0.05", "--no-plots", "--json",
+                 "--out", str(out)]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary[key] == value
+    sol = Solution.load(out / "solution.npz")
+    assert (sol.physics.wall, sol.scenario.outflow) == (
+        ("linear", "pressure") if key == "wall" else ("exponential", "resistance"))
+    if key == "outflow":
+        assert sol.scenario.r_out == 5.0 and sol.p[0, -1] != 10.0
+
+
+def test_a_resistance_without_its_value_is_one_line(tmp_path, capsys):
+    line = _one_error_line(main(["run", "--outflow", "resistance", "--out", str(tmp_path)]),
+                           capsys)
+    assert "r_out = None is not set" in line
