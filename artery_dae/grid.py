@@ -178,10 +178,3 @@ class Layout:
         if self.velocity_at_midpoints:
             out["u_midpoints"] = u
         return out
-
-
-def make_layout(name: str, n: int, L: float) -> Layout:
-    """The layout called ``name`` ("staggered" or "paper") on n cells of a tube of length L."""
-    from .layouts import LAYOUT_CLASSES
-
-    return LAYOUT_CLASSES[name][0](n, L)

@@ -18,12 +18,16 @@ LAPACK band storage, SUNDIALS' band or sparse matrices, or a dense array.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.sparse as sp
 
-from .ends import Ends
 from .grid import Layout
-from .params import GridParameters, PhysicalParameters
+
+if TYPE_CHECKING:
+    from .ends import Ends
+    from .params import GridParameters, PhysicalParameters
 
 #: Which unknown's row holds which equation.
 ROW_OF = {"M": "u", "C": "R", "X": "S", "P": "p"}
@@ -294,10 +298,3 @@ class SemiDiscreteDAE:
     def sparsity(self) -> sp.csc_matrix:
         """The structural pattern, ones at every entry (for SUNDIALS' sparse solver)."""
         return self.to_csc(np.ones(self.nnz))
-
-
-def make_model(physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> SemiDiscreteDAE:
-    """The semi-discrete model in the layout that ``grid.layout`` names, with ``ends``."""
-    from .layouts import LAYOUT_CLASSES
-
-    return LAYOUT_CLASSES[grid.layout][1](physics, grid, ends)

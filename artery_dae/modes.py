@@ -29,7 +29,7 @@ import scipy.sparse.linalg as spla
 from scipy import fft
 
 from .ends import EndPressures
-from .model import make_model
+from .layouts import make_model
 from .params import (
     GridParameters,
     PhysicalParameters,
@@ -38,6 +38,7 @@ from .params import (
     check_range,
 )
 from .problem import steady_state
+from .reference import uniform_inflation
 
 #: A mode whose R part is below this fraction of its largest component leaves R at rest.
 R_AT_REST = 1e-8
@@ -215,13 +216,11 @@ def continuum_dispersion(
     array, shape (k.size, 3), complex: the roots for each k, sorted by
     imaginary part (the wave pair is s[:, 0] = conj(s[:, 2]) when it oscillates).
     """
-    from .reference import _uniform_inflation
-
     physics = PhysicalParameters() if physics is None else physics
     k = np.atleast_1d(np.asarray(k, dtype=float))
     if not np.all(np.isfinite(k) & (k > 0)):
         raise ValueError(f"k = {k!r} is out of range; admissible: finite wavenumbers > 0")
-    R0 = _uniform_inflation(physics)
+    R0 = uniform_inflation(physics)
     Ru, g = physics.R_u, physics.gamma
     w = physics.wall_law.tensions_and_derivatives(1.0, R0 / Ru)
     T1, T2 = float(w.T1e), float(w.T2e)

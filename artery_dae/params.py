@@ -18,6 +18,7 @@ from .checks import (  # noqa: F401  (re-exported: imported from here by the who
     check_range,
     shown,
 )
+from .layouts import LAYOUTS
 from .walls import (  # noqa: F401  (C_ADMISSIBLE_*, GAMMA_MIN_POSITIVE: re-exported)
     C_ADMISSIBLE_MAX,
     C_ADMISSIBLE_MIN,
@@ -26,8 +27,6 @@ from .walls import (  # noqa: F401  (C_ADMISSIBLE_*, GAMMA_MIN_POSITIVE: re-expo
     make_wall,
 )
 
-#: Grid layouts, the default first (their models live in :mod:`artery_dae.layouts`).
-LAYOUT_NAMES = ("staggered", "paper")
 #: Largest number of cells: beyond it memory, not the model, is the limit.
 N_MAX = 1_000_000
 
@@ -151,9 +150,9 @@ class GridParameters:
                 "(x = L/2 must be a grid node)"
             )
         object.__setattr__(self, "n", n)
-        if self.layout not in LAYOUT_NAMES:
+        if not isinstance(self.layout, str) or self.layout not in LAYOUTS:
             raise ValueError(
-                f"layout = {self.layout!r} is not known; admissible: {', '.join(LAYOUT_NAMES)}"
+                f"layout = {self.layout!r} is not known; admissible: {', '.join(LAYOUTS)}"
             )
 
     def to_dict(self) -> dict[str, Any]:

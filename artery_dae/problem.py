@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .ends import EndPressures, Ends, PrescribedPressure
-from .model import SemiDiscreteDAE, make_model
+from .layouts import make_model
+from .model import SemiDiscreteDAE
 from .newton import newton
 from .params import GridParameters, PhysicalParameters, check_instance
 from .scenarios import Scenario

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.integrate import solve_bvp
+from scipy.optimize import brentq
 
 from artery_dae.params import PhysicalParameters
 
@@ -67,7 +68,7 @@ def static_membrane(physics: PhysicalParameters, Q: float = 0.0, tol: float = 1e
     x = np.linspace(0.0, ph.L, 401)
     # Start from the uniform inflation R* with T2e(1, R*) / R* = p_ref (a
     # plateau) joined to the clamped ends over a short layer.
-    Rs = _uniform_inflation(ph)
+    Rs = uniform_inflation(ph)
     layer = 1.0 - np.exp(-x / 0.05) - np.exp(-(ph.L - x) / 0.05)
     R = 1.0 + (Rs - 1.0) * np.clip(layer, 0.0, 1.0)
     z0 = np.vstack([R, np.gradient(R, x), x * ph.L_u / ph.L, np.full_like(x, ph.L_u / ph.L)])
@@ -77,10 +78,8 @@ def static_membrane(physics: PhysicalParameters, Q: float = 0.0, tol: float = 1e
     return res
 
 
-def _uniform_inflation(ph: PhysicalParameters) -> float:
+def uniform_inflation(ph: PhysicalParameters) -> float:
     """Radius of a long tube at lambda1 = 1 under p_ref: T2e(1, R/R_u) / R = p_ref."""
-    from scipy.optimize import brentq
-
     wall = ph.wall_law
 
     def f(R):

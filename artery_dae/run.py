@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .grid import make_layout
+from .layouts import make_layout
 from .params import GridParameters, PhysicalParameters, check_instance
 from .problem import T0, Problem, build_problem
 from .scenarios import Scenario

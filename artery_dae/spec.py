@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 
 from .ends import ENDS, OUTFLOWS
-from .params import LAYOUT_NAMES, GridParameters, PhysicalParameters, shown
+from .layouts import LAYOUTS
+from .params import GridParameters, PhysicalParameters, shown
 from .run import Run
 from .scenarios import SCENARIOS, Scenario
 from .solvers import METHODS
@@ -75,8 +76,8 @@ class RunSpec:
                        tuple(WALL_LAWS))
     # grid
     n: int = _field(200, "grid", "number of cells (even, >= 4)", int)
-    layout: str = _field(LAYOUT_NAMES[0], "grid", "grid layout: velocity at the midpoints "
-                         "(staggered) or at the nodes (the paper's)", str, LAYOUT_NAMES)
+    layout: str = _field(next(iter(LAYOUTS)), "grid", "grid layout: velocity at the midpoints "
+                         "(staggered) or at the nodes (the paper's)", str, tuple(LAYOUTS))
     # scenario
     scenario: str = _field("relaxation", "scenario",
                            "end pressures: (3.6) relaxation or (3.7) forced", str, SCENARIOS)

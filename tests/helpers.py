@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from artery_dae.ends import EndPressures
+from artery_dae.layouts import make_model as _make_model
 from artery_dae.model import SemiDiscreteDAE
-from artery_dae.model import make_model as _make_model
 from artery_dae.params import GridParameters, PhysicalParameters
 
 

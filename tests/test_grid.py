@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, simulate
-from artery_dae.grid import make_layout
-from artery_dae.layouts import PaperLayout, StaggeredLayout
+from artery_dae.layouts import PaperLayout, StaggeredLayout, make_layout
 
 
 def test_index_layout_is_node_interleaved():

@@ -5,7 +5,7 @@ import pytest
 
 from artery_dae import GridParameters, PhysicalParameters
 from artery_dae.modes import static_state
-from artery_dae.reference import _uniform_inflation, static_membrane
+from artery_dae.reference import static_membrane, uniform_inflation
 from artery_dae.walls import ExponentialWall, LinearWall
 
 
@@ -34,7 +34,7 @@ def test_uniform_inflation_closed_form(c, R_u):
     (2 c c1)). brentq stops within 2e-12 of the root."""
     ph = PhysicalParameters(c=c, R_u=R_u, wall="linear")
     closed = R_u / (1.0 - ph.p_ref * R_u / (2.0 * c * ph.c1))
-    assert _uniform_inflation(ph) == pytest.approx(closed, rel=0, abs=1e-11)
+    assert uniform_inflation(ph) == pytest.approx(closed, rel=0, abs=1e-11)
 
 
 def _middle(c: float, layout: str, n: int, L: float = 20.0):

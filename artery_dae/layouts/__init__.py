@@ -1,22 +1,62 @@
-"""The two grid layouts of the semi-discrete model (``docs/layouts.md``).
+"""The grid layouts of the semi-discrete model (``docs/layouts.md``), and their registry.
 
 ``"staggered"`` (the default): the velocity at the midpoints and T2 at the
 nodes; every mode the grid carries is damped like the continuum's.
 ``"paper"``: the paper's layout, u at the nodes; it has almost undamped
 two-cell modes that hold IDA's step near 5e-5.
+
+:data:`LAYOUTS` is the one registry of layouts (the names
+``GridParameters(layout=...)`` accepts); :func:`register_layout` adds one
+(a study variant of ``validation/``, say). This package imports nothing that
+imports it back: the grid, the model base class and the wall laws.
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+from ..grid import Layout
+from ..model import SemiDiscreteDAE
 from .paper import PaperDAE, PaperLayout
 from .staggered import StaggeredDAE, StaggeredLayout
 
-#: name -> (index layout, model class)
-LAYOUT_CLASSES = {
+if TYPE_CHECKING:
+    from ..ends import Ends
+    from ..params import GridParameters, PhysicalParameters
+
+#: name -> (index layout class, model class); the default first.
+LAYOUTS: dict[str, tuple[type[Layout], type[SemiDiscreteDAE]]] = {
     "staggered": (StaggeredLayout, StaggeredDAE),
     "paper": (PaperLayout, PaperDAE),
 }
-LAYOUTS = tuple(LAYOUT_CLASSES)
 
-__all__ = ["LAYOUTS", "LAYOUT_CLASSES", "PaperDAE", "PaperLayout", "StaggeredDAE",
-           "StaggeredLayout"]
+
+def register_layout(name: str, model_class: type[SemiDiscreteDAE]) -> None:
+    """Add a layout under ``name`` (its index layout is ``model_class.layout_class``).
+
+    Raises
+    ------
+    ValueError
+        ``name`` is taken, or ``model_class`` is not a SemiDiscreteDAE subclass.
+    """
+    if not (isinstance(model_class, type) and issubclass(model_class, SemiDiscreteDAE)):
+        raise ValueError(f"model_class = {model_class!r:.80} is not a SemiDiscreteDAE "
+                         "subclass; admissible: a subclass of artery_dae.model.SemiDiscreteDAE")
+    if name in LAYOUTS:
+        raise ValueError(f"name = {name!r} is taken; admissible: a name not in "
+                         f"{', '.join(LAYOUTS)}")
+    LAYOUTS[name] = (model_class.layout_class, model_class)
+
+
+def make_layout(name: str, n: int, L: float) -> Layout:
+    """The index layout called ``name`` on n cells of a tube of length L (no end unknowns)."""
+    return LAYOUTS[name][0](n, L)
+
+
+def make_model(physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> SemiDiscreteDAE:
+    """The semi-discrete model in the layout that ``grid.layout`` names, with ``ends``."""
+    return LAYOUTS[grid.layout][1](physics, grid, ends)
+
+
+__all__ = ["LAYOUTS", "PaperDAE", "PaperLayout", "StaggeredDAE", "StaggeredLayout",
+           "make_layout", "make_model", "register_layout"]
