@@ -5,6 +5,7 @@ import pytest
 from helpers import fd_jacobians, make_model, random_state
 
 from artery_dae.ends import EndPressures
+from artery_dae.params import GridParameters, PhysicalParameters
 from artery_dae.walls import WALL_LAWS
 
 SCENARIO_PRESSURES = {
@@ -92,18 +93,28 @@ def test_residual_is_affine_in_the_derivatives():
 
 
 @pytest.mark.parametrize("wall", WALLS)
-@pytest.mark.parametrize("t2", ["nodes", "midpoints"])
+@pytest.mark.parametrize("variant", ["u-mid", "T2-nodes"])
 @pytest.mark.parametrize("gamma", [0.0, 2.0])
-def test_jacobians_of_the_staggered_layout_study_variants(wall, t2, gamma):
-    """The T2 placements of validation/spectrum.py ("nodes", "midpoints"): exact Jacobians."""
-    from artery_dae.layouts import StaggeredDAE
-    from artery_dae.params import GridParameters, PhysicalParameters
+def test_jacobians_of_the_staggered_layout_study_variants(wall, variant, gamma):
+    """The T2 placements of validation/layout_variants.py: exact Jacobians, other residuals."""
+    # Imported here: ``python -m pytest`` puts the repository root, and with it
+    # ``validation``, on sys.path; a bare ``pytest`` does not, and then only
+    # these tests fail.
+    from validation.layout_variants import VARIANTS
 
-    variant = type("Variant", (StaggeredDAE,), {"_t2": t2})
-    model = variant(PhysicalParameters(gamma=gamma, wall=wall), GridParameters(n=10),
-                    SCENARIO_PRESSURES["forced-right"])
+    physics = PhysicalParameters(gamma=gamma, wall=wall)
+    args = (GridParameters(n=10), SCENARIO_PRESSURES["forced-right"])
+    model = VARIANTS[variant](physics, *args)
     y, yp = random_state(model, np.random.default_rng(9))
     J_y, J_yp = model.jacobian_values(0.1, y, yp)
     FD_y, FD_yp = fd_jacobians(model, 0.1, y, yp)
     assert np.abs(model.to_dense(J_y) - FD_y).max() <= 1e-6 * np.abs(FD_y).max()
     assert np.abs(model.to_dense(J_yp) - FD_yp).max() <= 1e-6 * max(1.0, np.abs(FD_yp).max())
+    # The hook is in use: the variant's residual differs from the production
+    # layout's, except for "u-mid" on an elastic wall (T2 has no viscous part to move).
+    production = VARIANTS["staggered"](physics, *args)
+    change = np.abs(model.residual(0.1, y, yp) - production.residual(0.1, y, yp)).max()
+    if variant == "u-mid" and gamma == 0.0:
+        assert change == 0.0
+    else:
+        assert change > 1e-3

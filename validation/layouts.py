@@ -40,7 +40,8 @@ from artery_dae import (  # noqa: E402
 )
 from artery_dae.analysis import two_cell_content  # noqa: E402
 from artery_dae.modes import linear_modes, lowest_oscillatory_mode  # noqa: E402
-from validation.spectrum import VARIANTS, describe, spectrum
+from validation.layout_variants import VARIANTS
+from validation.spectrum import describe, spectrum
 
 OUT = Path(__file__).parent / "out"
 LAYOUTS = ("paper", "staggered")

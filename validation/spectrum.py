@@ -12,7 +12,7 @@ energy fraction (upper half of the wavenumbers).
 Layouts: "paper", "staggered" (the library's default), and for the layout
 study the two halves of the staggered change on their own: "u-mid" (velocity
 at the midpoints, T2 averaged as in the paper) and "T2-nodes" (the whole of
-T2 at the nodes, elastic part included).
+T2 at the nodes, elastic part included), from ``validation/layout_variants.py``.
 
 The continuum curve is :func:`artery_dae.modes.continuum_dispersion` at
 k = m pi / L (infinite uniform tube; the clamped ends shift the lowest modes
@@ -42,23 +42,12 @@ from scipy import fft  # noqa: E402
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.ends import EndPressures  # noqa: E402
-from artery_dae.layouts import PaperDAE, StaggeredDAE  # noqa: E402
+from artery_dae.layouts import PaperDAE  # noqa: E402
 from artery_dae.modes import continuum_dispersion  # noqa: E402
 from artery_dae.newton import newton  # noqa: E402
+from validation.layout_variants import VARIANTS  # noqa: E402
 
 OUT = Path(__file__).parent / "out"
-
-
-class _VelocityAtMidpointsOnly(StaggeredDAE):
-    _t2 = "midpoints"
-
-
-class _WholeT2AtNodes(StaggeredDAE):
-    _t2 = "nodes"
-
-
-VARIANTS = {"paper": PaperDAE, "staggered": StaggeredDAE, "u-mid": _VelocityAtMidpointsOnly,
-            "T2-nodes": _WholeT2AtNodes}
 
 
 def static_state(cls, physics: PhysicalParameters, n: int):

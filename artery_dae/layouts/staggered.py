@@ -37,7 +37,7 @@ import numpy as np
 
 from ..grid import Layout
 from ..model import SemiDiscreteDAE
-from .tensions import tension_derivatives
+from .tensions import TensionDerivatives, midpoint_chain, tension_derivatives
 
 #: Position of each field inside node i's block [R_i S_i p_i v_i] (v_0 comes first, alone).
 _OFFSET = {"R": -3, "S": -2, "p": -1}
@@ -78,15 +78,15 @@ class StaggeredDAE(SemiDiscreteDAE):
 
     Notes
     -----
-    ``_t2`` says where T2 is evaluated: "nodes" (this layout), "viscous"
-    (its elastic part averaged from the midpoints as in the paper, its
-    viscous part at the nodes) or "midpoints" (all of it averaged, as in the
-    paper).  The other two exist only for the layout study
-    (``validation/layouts.py``), which measures what each choice does.
+    Where the hoop tension T2 of (X) and (P) (3.5) is evaluated is one hook,
+    :meth:`hoop_tension` (the residual) and :meth:`hoop_tension_terms` (its
+    Jacobian terms).  This layout evaluates the elastic part of T2 as the
+    mean of the two midpoint values and the viscous part at the node.  A
+    subclass overriding both places T2 differently; the layout study does so
+    (``validation/layout_variants.py``).
     """
 
     layout_class = StaggeredLayout
-    _t2 = "viscous"
 
     def _setup(self) -> None:
         n = self.n
@@ -141,24 +141,14 @@ class StaggeredDAE(SemiDiscreteDAE):
         A = (R[2:] - R[:-2]) * h2
         q = A * A + 1.0
         sq = np.sqrt(q)
-        if self._t2 == "nodes":
-            # Nodes: T2 from lambda2 = R_i / R_u and the mean of the two
-            # midpoint lambda1 (mirroring T1, which sees the mean of the nodal
-            # lambda2): the cross couplings stay transposes of each other.
-            _, T2 = wall.tensions(0.5 * (l1[1:] + l1[:-1]), Rc * (1.0 / ph.R_u))
-        else:
-            T2 = 0.5 * (T2m[1:] + T2m[:-1])
         if wall.viscous:
             dRt = Rt[1:] - Rt[:-1]
             l1t = (dR * dRt / (s * dx) - (s * dx) * (St[1:] - St[:-1]) / dS) / dS
             l2t = (Rt[1:] + Rt[:-1]) * (0.5 / ph.R_u)
             T1 += wall.viscous_T1(l1t, l2t)
-            if self._t2 == "midpoints":
-                T2v = wall.viscous_T2(l1t, l2t)
-                T2 += 0.5 * (T2v[1:] + T2v[:-1])
-            else:
-                # At the nodes: lambda2_t = R_t / R_u, lambda1_t the midpoint mean.
-                T2 += wall.viscous_T2(0.5 * (l1t[1:] + l1t[:-1]), Rt[1:-1] * (1.0 / ph.R_u))
+            T2 = self.hoop_tension(l1, T2m, Rc, Rt[1:-1], l1t, l2t)
+        else:
+            T2 = self.hoop_tension(l1, T2m, Rc, Rt[1:-1])
 
         T1n = 0.5 * (T1[1:] + T1[:-1])
         Rxx = (dR[1:] - dR[:-1]) * (1.0 / (dx * dx))
@@ -177,6 +167,112 @@ class StaggeredDAE(SemiDiscreteDAE):
         out[3::4] = (T2 / Rc - Rxx * T1n / q) / sq - p[1:-1]
         return out
 
+    # ------------------------------------------------------------ T2 hook
+    def hoop_tension(
+        self,
+        lambda1: np.ndarray,
+        T2e: np.ndarray,
+        R: np.ndarray,
+        R_t: np.ndarray,
+        lambda1_t: np.ndarray | None = None,
+        lambda2_t: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """The hoop tension T2 (2.3) at the inner nodes, for (X) and (P) (3.5) in the residual.
+
+        The hook through which a subclass places T2 differently (with
+        :meth:`hoop_tension_terms`, its Jacobian).  This layout: the elastic
+        part is the mean of the two midpoint values, the viscous part
+        gamma (lambda2_t + lambda1_t / 2) is evaluated at the node with
+        lambda2_t = R_t / R_u and lambda1_t the mean of the two midpoint
+        rates (``docs/layouts.md``).
+
+        Parameters
+        ----------
+        lambda1 : array, shape (n,)
+            Axial stretch (2.1) at the midpoints x_(j+1/2), j = 0..n-1.
+        T2e : array, shape (n,)
+            Elastic hoop tension (2.2) at the midpoints, at lambda1 and
+            lambda2 = Rbar / R_u (Rbar the mean of the two nodal radii).
+        R, R_t : arrays, shape (n-1,)
+            Radius and its time derivative (1/time) at the inner nodes
+            x_1..x_(n-1).
+        lambda1_t, lambda2_t : arrays, shape (n,), or None
+            Strain rates (1/time) at the midpoints; None for an elastic wall
+            (gamma = 0), whose T2 has no viscous part.
+
+        Returns
+        -------
+        array, shape (n-1,)
+            T2 at the inner nodes (a tension, in the units of the wall law's
+            c); not a view of an input.
+        """
+        T2 = 0.5 * (T2e[1:] + T2e[:-1])
+        if lambda1_t is not None:
+            T2 += self.wall.viscous_T2(0.5 * (lambda1_t[1:] + lambda1_t[:-1]),
+                                       R_t * (1.0 / self.physics.R_u))
+        return T2
+
+    def hoop_tension_terms(
+        self,
+        terms: list,
+        mid: TensionDerivatives,
+        R: np.ndarray,
+        R_t: np.ndarray,
+        sensitivity: dict[str, np.ndarray],
+    ) -> np.ndarray:
+        """T2 (2.3) at the inner nodes for the Jacobian, and its terms of dF/dy, dF/dy'.
+
+        The Jacobian half of the hook :meth:`hoop_tension`: a subclass that
+        overrides one overrides both, with the same placement of T2.
+
+        Parameters
+        ----------
+        terms : list
+            The Jacobian terms so far, tuples (kind, eq, "inner", field,
+            offset, values) as ``SemiDiscreteDAE._jacobian_terms`` returns
+            them.  Appended to: for each equation of ``sensitivity``, the
+            derivatives of sensitivity[eq] * T2 with respect to the unknowns
+            (R and S at the nodes i-1, i, i+1, through the midpoint
+            quantities: :func:`~artery_dae.layouts.tensions.midpoint_chain`),
+            in y (kind "y") and, for a viscous wall, in y' (kind "yp").  The
+            number and places of the terms must not depend on the state:
+            they fix the sparsity pattern.
+        mid : TensionDerivatives
+            The tensions (2.3), lambda1, lambda1_t and their derivatives with
+            respect to a = R_x, b = S_x, r = Rbar and their rates at the n
+            midpoints.
+        R, R_t : arrays, shape (n-1,)
+            Radius and its time derivative (1/time) at the inner nodes.
+        sensitivity : dict of arrays, shape (n-1,)
+            dF_eq / dT2 at the inner nodes for the equations "X" and "P" (3.5).
+
+        Returns
+        -------
+        array, shape (n-1,)
+            T2 at the inner nodes: the value :meth:`hoop_tension` gives,
+            computed from the Jacobian's midpoint quantities ``mid``.
+        """
+        wall = self.wall
+        viscous = wall.viscous
+        R_u = self.physics.R_u
+        dx = self.dx
+        T2 = 0.5 * (mid.T2e[1:] + mid.T2e[:-1])
+        if viscous:
+            T2 += wall.viscous_T2(0.5 * (mid.l1t[1:] + mid.l1t[:-1]), R_t / R_u)
+        for eq, g2 in sensitivity.items():
+            # Elastic part: the mean of the two midpoint values.
+            half = 0.5 * g2
+            midpoint_chain(terms, eq, "y", half, half, mid.dT2e, dx)
+            if viscous:
+                # Viscous part at the node: lambda1_t the mean of the two
+                # midpoint rates (d l1t / d at = dl1_da, d l1t / d bt = dl1_db),
+                # lambda2_t = R_t / R_u.
+                k21 = wall.dT2v_dlambda1t * half
+                midpoint_chain(terms, eq, "y", k21, k21, mid.dl1t, dx)
+                midpoint_chain(terms, eq, "yp", k21, k21, mid.dl1, dx)
+                terms.append(("yp", eq, "inner", "R", 0, wall.dT2v_dlambda2t * g2 / R_u))
+        return T2
+
     # --------------------------------------------------------------- Jacobian
     def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
         ph = self.physics
@@ -190,8 +286,8 @@ class StaggeredDAE(SemiDiscreteDAE):
         n = self.n
         Rc = R[1:-1]
 
-        # Midpoints: T1, and T2 for the averaged variant, with their
-        # derivatives with respect to a = R_x, b = S_x, r = mean R and rates.
+        # Midpoints: T1 and T2 with their derivatives with respect to
+        # a = R_x, b = S_x, r = mean R and their rates.
         a = np.diff(R) / dx
         b = np.diff(S) / dx
         s = np.sqrt(1.0 + a * a)
@@ -202,71 +298,21 @@ class StaggeredDAE(SemiDiscreteDAE):
         A = (R[2:] - R[:-2]) * h2
         q = 1.0 + A * A
         sq = np.sqrt(q)
-        if self._t2 == "nodes":
-            # T2 at the nodes from lambda2 = R_i / R_u and the midpoint mean of lambda1.
-            l1_node = 0.5 * (l1[1:] + l1[:-1])
-            wn = wall.tensions_and_derivatives(l1_node, Rc / ph.R_u)
-            T2 = wn.T2e.copy()
-        else:
-            T2 = 0.5 * (mid.T2e[1:] + mid.T2e[:-1])
-        if viscous:
-            if self._t2 == "midpoints":
-                T2v = mid.T2 - mid.T2e
-                T2 += 0.5 * (T2v[1:] + T2v[:-1])
-            else:
-                T2 += wall.viscous_T2(0.5 * (mid.l1t[1:] + mid.l1t[:-1]), Rt[1:-1] / ph.R_u)
         T1 = mid.T1
         T1n = 0.5 * (T1[1:] + T1[:-1])
         dT1dx = np.diff(T1) / dx
         Rxx = (R[2:] - 2.0 * Rc + R[:-2]) / (dx * dx)
         terms = []
 
-        def midpoint_chain(eq, kind, gL, gR, d):
-            # Node equation -> a tension at its two midpoints -> nodes i-1, i, i+1.
-            hL = {k: gL * d[k][:-1] for k in ("a", "b", "r")}
-            hR = {k: gR * d[k][1:] for k in ("a", "b", "r")}
-            terms.extend([
-                (kind, eq, "inner", "R", -1, -hL["a"] / dx + 0.5 * hL["r"]),
-                (kind, eq, "inner", "R", 0, (hL["a"] - hR["a"]) / dx + 0.5 * (hL["r"] + hR["r"])),
-                (kind, eq, "inner", "R", 1, hR["a"] / dx + 0.5 * hR["r"]),
-                (kind, eq, "inner", "S", -1, -hL["b"] / dx),
-                (kind, eq, "inner", "S", 0, (hL["b"] - hR["b"]) / dx),
-                (kind, eq, "inner", "S", 1, hR["b"] / dx),
-            ])
-
-        def nodal_t2_chain(eq, g2):
-            # Node equation -> T2 (elastic part at the node or averaged, viscous
-            # part at the node) -> lambda1 at midpoints i-1/2, i+1/2 and R_i.
-            half = 0.5 * g2
-            if self._t2 == "nodes":
-                midpoint_chain(eq, "y", half * wn.dT2e_dlambda1, half * wn.dT2e_dlambda1,
-                               mid.dl1)
-                terms.append(("y", eq, "inner", "R", 0, g2 * wn.dT2e_dlambda2 / ph.R_u))
-            else:
-                midpoint_chain(eq, "y", half, half, mid.dT2e)
-            if viscous:
-                # T2v at the node: lambda1_t the mean of the two midpoint rates.
-                k21 = wall.dT2v_dlambda1t * half
-                midpoint_chain(eq, "y", k21, k21, mid.dl1t)
-                # d l1t / d at = dl1_da and d l1t / d bt = dl1_db.
-                midpoint_chain(eq, "yp", k21, k21, mid.dl1)
-                terms.append(("yp", eq, "inner", "R", 0, wall.dT2v_dlambda2t * g2 / ph.R_u))
-
-        def tension_chain(eq, gL, gR, g2):
-            # gL, gR: sensitivities of the equation to T1 at midpoints i-1/2, i+1/2; g2 to T2.
-            kinds = [("y", "dT1", "dT2")] + ([("yp", "dT1t", "dT2t")] if viscous else [])
-            for kind, k1, k2 in kinds:
-                midpoint_chain(eq, kind, gL, gR, getattr(mid, k1))
-                if self._t2 == "midpoints":
-                    midpoint_chain(eq, kind, 0.5 * g2, 0.5 * g2, getattr(mid, k2))
-            if self._t2 != "midpoints":
-                nodal_t2_chain(eq, g2)
-
-        # (X): sensitivities to T1 at the two midpoints and to T2.
-        tension_chain("X", 0.5 * A - Rc / dx, 0.5 * A + Rc / dx, -A)
-        # (P)
+        # (X) and (P) through T1 at the two midpoints of node i: the
+        # sensitivities to T1 at i-1/2 and i+1/2 ...
         gP1 = -0.5 * Rxx / (q * sq)
-        tension_chain("P", gP1, gP1, 1.0 / (Rc * sq))
+        kinds = [("y", "dT1")] + ([("yp", "dT1t")] if viscous else [])
+        for eq, gL, gR in (("X", 0.5 * A - Rc / dx, 0.5 * A + Rc / dx), ("P", gP1, gP1)):
+            for kind, key in kinds:
+                midpoint_chain(terms, eq, kind, gL, gR, getattr(mid, key), dx)
+        # ... and through T2 at the node, with the sensitivities dX/dT2, dP/dT2.
+        T2 = self.hoop_tension_terms(terms, mid, Rc, Rt[1:-1], {"X": -A, "P": 1.0 / (Rc * sq)})
 
         dX_dA = T1n - T2 + 4.0 * inv_Re * ub[1:-1]
         dP_dRxx = -T1n / (q * sq)

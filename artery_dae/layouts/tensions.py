@@ -9,7 +9,8 @@ rates (2.1)
     lambda1_t = a a_t / (b s) - s b_t / b^2,  lambda2_t = r_t / R_u.
 
 The Jacobian code of each layout then carries these derivatives on to the
-node unknowns.  The wall law (:mod:`artery_dae.walls`) gives the tensions and
+node unknowns (:func:`midpoint_chain` for an equation at the inner nodes).
+The wall law (:mod:`artery_dae.walls`) gives the tensions and
 their derivatives with respect to the stretches and the rates; nothing here
 knows its constants.
 """
@@ -30,6 +31,8 @@ class TensionDerivatives:
         Viscoelastic tensions (2.3).
     T2e : array
         Elastic part of T2 (2.2).
+    l1 : array
+        lambda1 (2.1), the stretch the tensions were evaluated at.
     dT1, dT2 : dict of arrays
         Derivatives of T1, T2 with respect to the state, keyed "a" (R_x),
         "b" (S_x), "r" (mean R).
@@ -45,7 +48,8 @@ class TensionDerivatives:
         (Those of lambda1_t with respect to the rates a_t, b_t are ``dl1``'s.)
     """
 
-    __slots__ = ("T1", "T2", "T2e", "dT1", "dT2", "dT2e", "dT1t", "dT2t", "l1t", "dl1", "dl1t")
+    __slots__ = ("T1", "T2", "T2e", "l1", "dT1", "dT2", "dT2e", "dT1t", "dT2t", "l1t", "dl1",
+                 "dl1t")
 
 
 def tension_derivatives(
@@ -90,6 +94,7 @@ def tension_derivatives(
     out.dT2 = {"a": w.dT2e_dlambda1 * dl1_da, "b": w.dT2e_dlambda1 * dl1_db,
                "r": w.dT2e_dlambda2 / R_u}
     out.T2e = w.T2e
+    out.l1 = l1
     out.dT2e = dict(out.dT2)
     out.dT1t = out.dT2t = None
     zero = np.zeros_like(a)
@@ -113,3 +118,51 @@ def tension_derivatives(
         out.dT1t = {"a": k11 * dl1_da, "b": k11 * dl1_db, "r": np.full_like(a, k12 / R_u)}
         out.dT2t = {"a": k21 * dl1_da, "b": k21 * dl1_db, "r": np.full_like(a, k22 / R_u)}
     return out
+
+
+def midpoint_chain(
+    terms: list,
+    eq: str,
+    kind: str,
+    gL: np.ndarray | float,
+    gR: np.ndarray | float,
+    d: dict[str, np.ndarray],
+    dx: float,
+) -> None:
+    """Append the Jacobian terms of an equation at the inner nodes through a midpoint quantity.
+
+    The equation ``eq`` at inner node i depends on a quantity Q evaluated at
+    the n midpoints (a tension of (2.3), a stretch, a strain rate), at
+    i - 1/2 with sensitivity gL and at i + 1/2 with sensitivity gR.  Q
+    depends on a = R_x = (R_(j+1) - R_j) / dx, b = S_x and r = (R_j +
+    R_(j+1)) / 2 at its midpoint (or on their rates), so the node equation
+    depends on R and S at the nodes i - 1, i, i + 1.
+
+    Parameters
+    ----------
+    terms : list
+        The Jacobian terms (``SemiDiscreteDAE._jacobian_terms``' format);
+        six terms are appended: R and S at offsets -1, 0, 1.
+    eq : str
+        The equation, "X" or "P" (3.5).
+    kind : str
+        "y" for dF/dy (Q's derivatives with respect to the state), "yp" for
+        dF/dy' (with respect to the rates).
+    gL, gR : arrays over the inner nodes (or floats)
+        dF_eq / dQ at the midpoints i - 1/2 and i + 1/2.
+    d : dict of arrays over the midpoints
+        dQ / da, dQ / db, dQ / dr under the keys "a", "b", "r" (or the
+        derivatives with respect to a_t, b_t, r_t for ``kind = "yp"``).
+    dx : float
+        Grid spacing.
+    """
+    hL = {k: gL * d[k][:-1] for k in ("a", "b", "r")}
+    hR = {k: gR * d[k][1:] for k in ("a", "b", "r")}
+    terms.extend([
+        (kind, eq, "inner", "R", -1, -hL["a"] / dx + 0.5 * hL["r"]),
+        (kind, eq, "inner", "R", 0, (hL["a"] - hR["a"]) / dx + 0.5 * (hL["r"] + hR["r"])),
+        (kind, eq, "inner", "R", 1, hR["a"] / dx + 0.5 * hR["r"]),
+        (kind, eq, "inner", "S", -1, -hL["b"] / dx),
+        (kind, eq, "inner", "S", 0, (hL["b"] - hR["b"]) / dx),
+        (kind, eq, "inner", "S", 1, hR["b"] / dx),
+    ])
