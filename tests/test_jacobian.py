@@ -7,6 +7,7 @@ from helpers import fd_jacobians, make_model, random_state
 from artery_dae.ends import EndPressures
 from artery_dae.params import GridParameters, PhysicalParameters
 from artery_dae.walls import WALL_LAWS
+from validation.layout_variants import VARIANTS
 
 SCENARIO_PRESSURES = {
     "relaxation": EndPressures(10.0, 10.0),
@@ -97,11 +98,6 @@ def test_residual_is_affine_in_the_derivatives():
 @pytest.mark.parametrize("gamma", [0.0, 2.0])
 def test_jacobians_of_the_staggered_layout_study_variants(wall, variant, gamma):
     """The T2 placements of validation/layout_variants.py: exact Jacobians, other residuals."""
-    # Imported here: ``python -m pytest`` puts the repository root, and with it
-    # ``validation``, on sys.path; a bare ``pytest`` does not, and then only
-    # these tests fail.
-    from validation.layout_variants import VARIANTS
-
     physics = PhysicalParameters(gamma=gamma, wall=wall)
     args = (GridParameters(n=10), SCENARIO_PRESSURES["forced-right"])
     model = VARIANTS[variant](physics, *args)
