@@ -284,7 +284,8 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     proc = subprocess.Popen([sys.executable, "-m", "artery_dae", "modes", "--n", "16"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     proc.stdout.close()
-    err = proc.stderr.read().decode()
+    with proc.stderr:
+        err = proc.stderr.read().decode()
     proc.wait()
     assert "Traceback" not in err and "BrokenPipe" not in err
 
