@@ -125,6 +125,8 @@ def test_one_parameter_outside_is_a_value_error_naming_it(case):
     raise AssertionError(f"{name} = {values[name]!r} was accepted")
 
 
+# Coarse trapezoid steps are part of the parameter space here: their warning is expected.
+@pytest.mark.filterwarnings("ignore::artery_dae.solvers.trapezoid.StepWarning")
 @settings(max_examples=EXAMPLES, deadline=None)
 @given(method=METHODS, kind=KINDS, allow=st.booleans(), **ANY)
 def test_any_mix_returns_finite_or_raises_the_documented_exceptions(method, kind, allow,
