@@ -75,6 +75,19 @@ class EndCondition:
         """The end pressure at time t, from the condition's own unknowns z."""
         raise NotImplementedError
 
+    def pressure_rate(self, t: float, z: np.ndarray, zp: np.ndarray) -> float:
+        """dp/dt of the end pressure at time t, from the condition's unknowns z and their
+        rates zp.
+
+        The rate of the owned unknown "p" when the condition owns the end pressure; else a
+        central difference of :meth:`pressure` in t (step 1e-6 (1 + |t|), error of order
+        1e-12 times the third derivative: subclasses with a closed form override it).
+        """
+        if self.owns_pressure:
+            return float(zp[self.unknowns.index("p")])
+        h = 1e-6 * (1.0 + abs(t))
+        return (self.pressure(t + h, z) - self.pressure(t - h, z)) / (2.0 * h)
+
     def residual(self, t: float, z: np.ndarray, zp: np.ndarray, Q: float) -> np.ndarray:
         """The condition's equations at time t, given the flow rate Q = R^2 u at its end."""
         return np.empty(0)
@@ -121,6 +134,14 @@ class PrescribedPressure(EndCondition):
         if self.eps == 0.0:
             return self.p
         return self.p + self.eps * math.sin(2.0 * math.pi * self.St * t)
+
+    def pressure_rate(self, t: float, z: np.ndarray | None = None,
+                      zp: np.ndarray | None = None) -> float:
+        """dp/dt = 2 pi St eps cos(2 pi St t) (0 in the relaxation, eps = 0)."""
+        if self.eps == 0.0:
+            return 0.0
+        omega = 2.0 * math.pi * self.St
+        return self.eps * omega * math.cos(omega * t)
 
     def to_dict(self) -> dict:
         return {"kind": self.kind, "p": self.p, "eps": self.eps, "St": self.St}

@@ -144,6 +144,25 @@ class SemiDiscreteDAE:
         return self.layout.unpack(Y, clamp.R_end, clamp.S_ends(self.physics.L_u),
                                   (p[:, 0], p[:, 1]))
 
+    def node_rates(self, t: np.ndarray, Y: np.ndarray, YP: np.ndarray) -> dict[str, np.ndarray]:
+        """Time derivatives of the node fields of states Y with rates YP (shapes (m, size))
+        at times t: d/dt of what :meth:`node_fields` returns.
+
+        The fields are linear in y (the nodal velocity too), so their rates are the same
+        map applied to y'; at the ends R and S are clamped (rate 0) and the end pressure's
+        rate comes from its condition (:meth:`EndCondition.pressure_rate`).
+
+        Returns a dict with "u", "R", "S", "p" (and "u_midpoints") of shape (m, n+1)
+        ((m, n) for "u_midpoints"), in field units per unit time.
+        """
+        Y, YP = np.asarray(Y), np.asarray(YP)
+        slots = self.layout.end_slots
+        sides = (self._ends.left, self._ends.right)
+        p_t = np.array([[e.pressure_rate(tk, yk[s], ypk[s]) for e, s in zip(sides, slots,
+                                                                            strict=True)]
+                        for tk, yk, ypk in zip(t, Y, YP, strict=True)]).reshape(len(t), 2)
+        return self.layout.unpack(YP, 0.0, (0.0, 0.0), (p_t[:, 0], p_t[:, 1]))
+
     def flat_state(self) -> np.ndarray:
         """Undeformed tube at rest: R = 1, S = x (L_u / L), u = p = 0."""
         lay = self.layout

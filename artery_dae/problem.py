@@ -132,6 +132,55 @@ def consistent_start(
     return split(result.z)
 
 
+#: Largest time step of the central difference in :func:`start_rates`.
+START_RATE_STEP = 1e-4
+#: Largest relative change of a differential component over that step.
+START_RATE_CHANGE = 1e-3
+
+
+def start_rates(
+    model: SemiDiscreteDAE, t0: float, y0: np.ndarray, yp0: np.ndarray
+) -> np.ndarray:
+    """y' at a consistent start with the algebraic components' rates filled in.
+
+    :func:`consistent_start` solves for the differential components' y' and leaves the
+    algebraic ones (p, and S when gamma = 0) at 0, which neither solver needs. Their true
+    rate is the derivative along the solution of y_a = g(t, y_d), the algebraic part of
+    the consistent state given the differential one, computed here by a central
+    difference: consistent starts at t0 -+ h from y_d -+ h y_d'. The step h is
+    :data:`START_RATE_STEP`, or less so that no differential component changes by more
+    than :data:`START_RATE_CHANGE` (|y| + 1) (stiff walls, gamma -> 0). Error: O(h^2) from
+    the difference plus the Newton tolerance of the consistent start (1e-11 p_ref in the
+    residual) over h.
+
+    Parameters
+    ----------
+    model : SemiDiscreteDAE
+    t0 : float
+        The start time.
+    y0, yp0 : arrays, shape (size,)
+        A consistent start (:func:`consistent_start`).
+
+    Returns
+    -------
+    array, shape (size,)
+        ``yp0`` with the algebraic components replaced by their rates; ``yp0`` itself
+        when no consistent state is found at t0 -+ h (the rates are not needed to run,
+        and a run is not stopped for them).
+    """
+    diff = model.differential
+    speed = np.max(np.abs(yp0[diff]) / (np.abs(y0[diff]) + 1.0), initial=0.0)
+    h = START_RATE_STEP if speed * START_RATE_STEP <= START_RATE_CHANGE else \
+        START_RATE_CHANGE / speed
+    step = np.where(diff, h * yp0, 0.0)
+    try:
+        y_plus, _ = consistent_start(model, t0 + h, y0 + step)
+        y_minus, _ = consistent_start(model, t0 - h, y0 - step)
+    except InitialStateError:
+        return yp0
+    return np.where(diff, yp0, (y_plus - y_minus) / (2.0 * h))
+
+
 def build_problem(
     physics: PhysicalParameters | None = None,
     grid: GridParameters | None = None,

@@ -19,6 +19,8 @@ FIELD_NAMES = ("u", "R", "S", "p")
 #: The suffix of a saved solution; :meth:`Solution.save` and :meth:`Solution.load` add it
 #: to a path that lacks it.
 SUFFIX = ".npz"
+#: The saved name of a field's rate: ``rate_R`` for ``rates["R"]``.
+RATE_PREFIX = "rate_"
 
 
 def package_version() -> str:
@@ -64,6 +66,13 @@ class Solution:
         In the staggered layout, the velocity unknowns at the midpoints
         (``u`` is then their second-order interpolation onto the nodes);
         None in the paper's layout, whose unknowns are ``u`` itself.
+    rates : dict of arrays, or None
+        The time derivatives of the fields at the output times, keyed as the fields
+        ("u", "R", "S", "p", and "u_midpoints" in the staggered layout), of the fields'
+        shapes, in field units per unit time: the solver's y' (IDA's, or that of the
+        trapezoid's interpolant), with rate 0 for the clamped R and S at the ends and the
+        end condition's rate for the end pressures. None for a solution saved without
+        them, or from a stepper that gives no y'.
 
     Two solutions are equal (``==``) when their arrays are equal element by
     element (NaN equal to NaN) and so are their parameters, method, options,
@@ -85,6 +94,7 @@ class Solution:
     success: bool = True
     message: str = "final time reached"
     u_midpoints: np.ndarray | None = None
+    rates: dict[str, np.ndarray] | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Solution):
@@ -95,6 +105,8 @@ class Solution:
                 return False
             if a is not None and not np.array_equal(a, b, equal_nan=True):
                 return False
+        if not _rates_equal(self.rates, other.rates):
+            return False
         plain = ("physics", "grid", "scenario", "method", "success", "message")
         if any(getattr(self, k) != getattr(other, k) for k in plain):
             return False
@@ -146,7 +158,8 @@ class Solution:
         }
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write one .npz with arrays t, x, u, R, S, p (u_midpoints) and a JSON string ``meta``.
+        """Write one .npz with arrays t, x, u, R, S, p (u_midpoints; the rates as rate_u,
+        rate_R, ...) and a JSON string ``meta``.
 
         ``.npz`` is added to a path that does not end with it (as numpy does, and as
         :meth:`load` does too, so ``load(p)`` reads what ``save(p)`` wrote).
@@ -158,6 +171,7 @@ class Solution:
         """
         target = solution_path(path)
         extra = {} if self.u_midpoints is None else {"u_midpoints": self.u_midpoints}
+        extra.update({RATE_PREFIX + k: v for k, v in (self.rates or {}).items()})
         with open(target, "wb") as fh:
             np.savez_compressed(
                 fh,
@@ -190,6 +204,9 @@ class Solution:
                 for name in ("u_midpoints", "u_mid"):
                     if name in data:
                         arrays["u_midpoints"] = np.asarray(data[name], dtype=float)
+                # The fields' rates (files written before they existed have none).
+                rates = {k[len(RATE_PREFIX):]: np.asarray(data[k], dtype=float)
+                         for k in data.files if k.startswith(RATE_PREFIX)}
                 meta = json.loads(str(data["meta"]))
             sol = cls(
                 **arrays,
@@ -202,6 +219,7 @@ class Solution:
                 stats=dict(meta["stats"]),
                 success=bool(meta["success"]),
                 message=str(meta["message"]),
+                rates=rates or None,
             )
         except (ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile,
                 EOFError) as exc:
@@ -218,12 +236,24 @@ class Solution:
         bad = [name for name in FIELD_NAMES if getattr(self, name).shape != (m, nodes)]
         if self.u_midpoints is not None and self.u_midpoints.shape != (m, self.grid.n):
             bad.append("u_midpoints")
+        for name, rate in (self.rates or {}).items():
+            field_ = getattr(self, name, None) if name in (*FIELD_NAMES, "u_midpoints") else None
+            if field_ is None or rate.shape != field_.shape:
+                bad.append(RATE_PREFIX + name)
         if self.t.ndim != 1 or self.x.shape != (nodes,) or bad:
             shapes = ", ".join(f"{k} {getattr(self, k).shape}" for k in ("t", "x", *FIELD_NAMES))
             raise ValueError(
                 f"path = {os.fspath(path)!r} holds arrays of inconsistent shapes ({shapes}); "
                 f"admissible: t (m,), x (n + 1,), fields (m, n + 1) with n = {self.grid.n}"
             )
+
+
+def _rates_equal(a: dict | None, b: dict | None) -> bool:
+    """Whether two ``rates`` are equal: both None, or the same keys and equal arrays."""
+    if a is None or b is None:
+        return a is b
+    return a.keys() == b.keys() and all(
+        np.array_equal(a[k], b[k], equal_nan=True) for k in a)
 
 
 def _plain(value: Any) -> Any:

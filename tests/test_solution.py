@@ -17,7 +17,9 @@ def test_save_and_load_round_trip(sol, tmp_path):
     path = tmp_path / "run.npz"
     sol.save(path)
     with np.load(path, allow_pickle=False) as data:
-        assert sorted(data.files) == sorted(["t", "x", "u", "R", "S", "p", "u_midpoints", "meta"])
+        rates = ["rate_u", "rate_R", "rate_S", "rate_p", "rate_u_midpoints"]
+        assert sorted(data.files) == sorted(["t", "x", "u", "R", "S", "p", "u_midpoints", "meta",
+                                             *rates])
         meta = json.loads(str(data["meta"]))
     assert meta["physics"]["c"] == 20.0 and meta["scenario"]["dp"] == 2.0
     assert meta["method"] == "ida" and meta["stats"]["steps"] == sol.stats["steps"]
@@ -25,6 +27,8 @@ def test_save_and_load_round_trip(sol, tmp_path):
     back = Solution.load(path)
     for name in ("t", "x", "u", "R", "S", "p", "u_midpoints"):
         np.testing.assert_array_equal(getattr(back, name), getattr(sol, name))
+        if name in back.rates:
+            np.testing.assert_array_equal(back.rates[name], sol.rates[name])
     assert back.u_midpoints.shape == (sol.t.size, 16) and back.grid.layout == "staggered"
     assert back.physics == sol.physics and back.grid == sol.grid
     assert back.scenario == sol.scenario and back.stats == sol.stats
@@ -167,3 +171,23 @@ def test_files_with_the_old_name_of_the_midpoint_velocity_load(sol, tmp_path):
              u_mid=sol.u_midpoints, meta=np.array(json.dumps(sol.meta())))
     back = Solution.load(path)
     np.testing.assert_array_equal(back.u_midpoints, sol.u_midpoints)
+    assert back.rates is None  # written before the rates were stored
+
+
+def test_the_rates_are_saved_compared_and_checked(sol, tmp_path):
+    import dataclasses
+
+    back = Solution.load(sol.save(tmp_path / "run"))
+    assert back == sol and sorted(back.rates) == ["R", "S", "p", "u", "u_midpoints"]
+    changed = {k: v.copy() for k, v in back.rates.items()}
+    changed["p"][2, 3] += 1e-12
+    assert (dataclasses.replace(back, rates=changed) == sol) is False
+    assert (dataclasses.replace(back, rates=None) == sol) is False
+    without = dataclasses.replace(sol, rates=None)
+    assert Solution.load(without.save(tmp_path / "none")) == without
+    short = {**back.rates, "R": back.rates["R"][:-1]}
+    with np.load(tmp_path / "run.npz", allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    np.savez(tmp_path / "bad.npz", **{**arrays, "rate_R": short["R"]})
+    with pytest.raises(ValueError, match="inconsistent shapes"):
+        Solution.load(tmp_path / "bad.npz")

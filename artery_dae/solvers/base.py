@@ -172,12 +172,18 @@ def make_solution(
     stats: dict,
     success: bool = True,
     message: str = "final time reached",
+    *,
+    YP: np.ndarray | None = None,
 ) -> Solution:
-    """Node fields from state vectors Y of shape (len(t), model.size)."""
-    # The end conditions give the boundary values (clamp, end pressures).
-    f = problem.model.node_fields(np.asarray(t, dtype=float), Y)
+    """Node fields from state vectors Y of shape (len(t), model.size), and their time
+    derivatives (``Solution.rates``) from the rates YP of the same shape, if given."""
+    # The end conditions give the boundary values (clamp, end pressures) and their rates.
+    t = np.asarray(t, dtype=float)
+    f = problem.model.node_fields(t, Y)
+    rates = None if YP is None else problem.model.node_rates(t, Y, YP)
     return Solution(
-        t=np.asarray(t, dtype=float), x=problem.model.layout.x.copy(), **f,
+        t=t, x=problem.model.layout.x.copy(), **f,
         physics=problem.physics, grid=problem.grid, scenario=problem.scenario,
         method=method, options=options, stats=stats, success=success, message=message,
+        rates=rates,
     )

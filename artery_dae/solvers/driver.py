@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from ..params import check_int, check_range
-from ..problem import Problem
+from ..problem import Problem, start_rates
 from ..solution import RunInterrupted, Solution, SolverFailure
 from .base import (
     ProgressCallback,
@@ -181,6 +181,9 @@ def drive(
     limits = Limits.from_options(options, clock)
     stepper = stepper_type(problem, t_end, options)
     Y = output_buffer(t_out.size, problem.model.size)
+    # y' at the outputs, for the fields' rates (Solution.rates); None once a stepper
+    # gives no y'.
+    YP: np.ndarray | None = np.empty_like(Y)
     watch = _Watch(limits, progress, t_end)
     stepper.on_step = watch.on_step
     k = 0
@@ -197,6 +200,10 @@ def drive(
                     t_reached = float(t_out[k - 1]) if k else stepper.t0
                     raise StepFailure(f"non-finite {bad} at t = {t_out[k]:.6g}")
                 Y[k] = y
+                if yp is None:
+                    YP = None
+                elif YP is not None:
+                    YP[k] = yp
                 k += 1
         except StepFailure as exc:
             failure = str(exc)
@@ -208,8 +215,12 @@ def drive(
     stats = {"steps": stepper.steps, **stepper.counters.as_dict(), "cpu_s": watch.cpu(),
              "wall_s": watch.wall(), "t_reached": t_reached}
     record = stepper.record()
+    if YP is not None and k and t_out[0] <= problem.t0:
+        # The start's y' has no rates for the algebraic components: complete it.
+        YP[0] = start_rates(problem.model, problem.t0, problem.y0, YP[0])
+    YP = None if YP is None else YP[:k]
     if failure is None:
-        return make_solution(problem, t_out, Y, stepper.method, record, stats)
+        return make_solution(problem, t_out, Y, stepper.method, record, stats, YP=YP)
     partial = make_solution(problem, t_out[:k], Y[:k], stepper.method, record, stats, False,
-                            failure)
+                            failure, YP=YP)
     raise (RunInterrupted if interrupted else SolverFailure)(failure, partial, t_reached, stats)

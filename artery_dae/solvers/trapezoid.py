@@ -246,6 +246,18 @@ def _hermite(t, t0, t1, y0, y1, yp0, yp1, diff):
     return np.where(diff, cubic, (1 - s) * y0 + s * y1)
 
 
+def _hermite_rate(t, t0, t1, y0, y1, yp0, yp1, diff):
+    """d/dt of :func:`_hermite`: the cubic's derivative, the linear part's slope."""
+    h = t1 - t0
+    s = (t - t0) / h
+    d00 = 6.0 * s * (s - 1.0) / h
+    d10 = (1.0 - s) * (1.0 - 3.0 * s)
+    d01 = -d00
+    d11 = s * (3.0 * s - 2.0)
+    cubic = d00 * y0 + d10 * yp0 + d01 * y1 + d11 * yp1
+    return np.where(diff, cubic, (y1 - y0) / h)
+
+
 def step_count(span: float, options: TrapezoidOptions) -> int:
     """The number of equal steps of ``options.dt`` or less that cover ``span``.
 
@@ -308,11 +320,15 @@ class TrapezoidStepper(Stepper):
         while t_out > self.t + tol:
             self._begin_step()
             self._step_impl()
-        if abs(t_out - self.t) <= tol:
-            return self.y, None
+        # y' is that of the interpolant: the rule's own y' for the differential components
+        # at a step, the slope of the step for the algebraic ones (whose y' the rule does
+        # not have).
         t, y, yp = self._previous
         diff = self.problem.model.differential
-        return _hermite(t_out, t, self.t, y, self.y, yp, self.yp, diff), None
+        if abs(t_out - self.t) <= tol:
+            return self.y, np.where(diff, self.yp, (self.y - y) / (self.t - t))
+        args = (t_out, t, self.t, y, self.y, yp, self.yp, diff)
+        return _hermite(*args), _hermite_rate(*args)
 
     def _step_impl(self) -> None:
         j = self.steps + 1
