@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from . import interpolation
 from .params import GridParameters, PhysicalParameters
 from .scenarios import Scenario
 
@@ -72,7 +73,7 @@ class Solution:
         shapes, in field units per unit time: the solver's y' (IDA's, or that of the
         trapezoid's interpolant), with rate 0 for the clamped R and S at the ends and the
         end condition's rate for the end pressures. None for a solution saved without
-        them, or from a stepper that gives no y'.
+        them, or from a stepper that gives no y'. :meth:`at` interpolates with them.
 
     Two solutions are equal (``==``) when their arrays are equal element by
     element (NaN equal to NaN) and so are their parameters, method, options,
@@ -230,6 +231,31 @@ class Solution:
             ) from None
         sol._check_shapes(path)
         return sol
+
+    def at(self, t: float | np.ndarray, kind: str = "hermite") -> dict[str, np.ndarray]:
+        """The fields at times ``t`` between the output times, by cubic Hermite
+        interpolation on the stored values and rates (:mod:`artery_dae.interpolation`).
+
+        Parameters
+        ----------
+        t : float or array
+            Times within [t[0], t[-1]] (nondimensional).
+        kind : {"hermite", "linear"}
+            "linear" needs no rates and is the less accurate (O(dt_out^2), against
+            O(dt_out^4)).
+
+        Returns
+        -------
+        dict
+            "t" and "u", "R", "S", "p" of shape ``t.shape + (n+1,)`` (and "u_midpoints",
+            ``t.shape + (n,)``, in the staggered layout); nondimensional.
+
+        Raises
+        ------
+        ValueError
+            A time outside [t[0], t[-1]], an unknown kind, or "hermite" without rates.
+        """
+        return interpolation.fields_at(self, t, kind)
 
     def _check_shapes(self, path: str | os.PathLike) -> None:
         m, nodes = self.t.size, self.grid.n + 1
