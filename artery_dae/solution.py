@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from . import interpolation
+from . import export, interpolation
 from .params import GridParameters, PhysicalParameters
 from .scenarios import Scenario
 
@@ -256,6 +256,34 @@ class Solution:
             A time outside [t[0], t[-1]], an unknown kind, or "hermite" without rates.
         """
         return interpolation.fields_at(self, t, kind)
+
+    def to_xarray(self):
+        """The solution as an xarray Dataset: dims t, x (and x_mid), fields with long
+        names and units, parameters, options, statistics and versions as attributes
+        (:mod:`artery_dae.export`; needs ``pip install 'artery_dae[export]'``)."""
+        return export.to_xarray(self)
+
+    def to_netcdf(self, path: str | os.PathLike, engine: str = "scipy") -> Path:
+        """Write :meth:`to_xarray` to a netCDF file (netCDF3 through scipy by default);
+        :meth:`load_netcdf` reads it back, equal (``==``) to this solution."""
+        return export.to_netcdf(self, path, engine)
+
+    @classmethod
+    def from_xarray(cls, ds) -> Solution:
+        """The Solution a Dataset made by :meth:`to_xarray` holds (ValueError if it was
+        not made so)."""
+        return cls(**export.solution_fields(ds))
+
+    @classmethod
+    def load_netcdf(cls, path: str | os.PathLike) -> Solution:
+        """Read a file written by :meth:`to_netcdf`."""
+        return cls.from_xarray(export.open_netcdf(path))
+
+    def to_dataframe(self, points=None, fields=FIELD_NAMES, x_method: str = "nearest"):
+        """A pandas DataFrame of time series at positions ``points`` (default L/2): index
+        t, columns ``R(x=1)``, ...; values at the nearest nodes, or interpolated in x
+        (``x_method="linear"``). See :func:`artery_dae.export.to_dataframe`."""
+        return export.to_dataframe(self, points, fields, x_method)
 
     def _check_shapes(self, path: str | os.PathLike) -> None:
         m, nodes = self.t.size, self.grid.n + 1
