@@ -148,6 +148,11 @@ class Solution:
     def save(self, path: str | os.PathLike) -> Path:
         """Write one .npz with arrays t, x, u, R, S, p (u_midpoints) and a JSON string ``meta``.
 
+        The archive is not compressed (``np.savez``): float64 fields barely compress
+        (8.05 MB raw, 5.90 MB deflated on the default run) and deflating costs
+        0.39 s against 0.011 s, as long as the solve itself. :meth:`load` reads
+        compressed archives too (files written before this choice).
+
         ``.npz`` is added to a path that does not end with it (as numpy does, and as
         :meth:`load` does too, so ``load(p)`` reads what ``save(p)`` wrote).
 
@@ -159,7 +164,7 @@ class Solution:
         target = solution_path(path)
         extra = {} if self.u_midpoints is None else {"u_midpoints": self.u_midpoints}
         with open(target, "wb") as fh:
-            np.savez_compressed(
+            np.savez(
                 fh,
                 t=self.t, x=self.x, u=self.u, R=self.R, S=self.S, p=self.p, **extra,
                 meta=np.array(json.dumps(self.meta())),

@@ -1,4 +1,5 @@
 import json
+import zipfile
 
 import numpy as np
 import pytest
@@ -167,3 +168,18 @@ def test_files_with_the_old_name_of_the_midpoint_velocity_load(sol, tmp_path):
              u_mid=sol.u_midpoints, meta=np.array(json.dumps(sol.meta())))
     back = Solution.load(path)
     np.testing.assert_array_equal(back.u_midpoints, sol.u_midpoints)
+
+
+def test_save_writes_an_uncompressed_archive_and_load_reads_compressed_ones(sol, tmp_path):
+    """Deflating float fields costs as much as the solve and saves a quarter of the size
+    (Solution.save); files written compressed, as before that choice, still load."""
+    path = sol.save(tmp_path / "plain")
+    with zipfile.ZipFile(path) as archive:
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_STORED}
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    old = tmp_path / "compressed.npz"
+    np.savez_compressed(old, **arrays)
+    with zipfile.ZipFile(old) as archive:
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_DEFLATED}
+    assert Solution.load(old) == sol
