@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .modes import natural_frequency_estimate
+from .dispersion import natural_frequency_estimate
 from .solution import Solution
 
 
@@ -176,7 +176,7 @@ def natural_oscillation(sol: Solution, **kwargs) -> Oscillation:
     :func:`damped_oscillation_fit` on R(L/2, t) of a relaxation run; keyword
     arguments are passed on. A record too short to fit is refused with the
     run length it would need, from the linear estimate of St*
-    (:func:`artery_dae.modes.natural_frequency_estimate`).
+    (:func:`artery_dae.dispersion.natural_frequency_estimate`).
     """
     kwargs.setdefault("St_hint", natural_frequency_estimate(sol.physics))
     return damped_oscillation_fit(sol.t, sol.R_mid, **kwargs)

@@ -24,9 +24,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from . import analysis, plots
+from . import analysis
 from .config import FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
-from .modes import linear_modes, lowest_oscillatory_mode
 from .params import shown
 from .problem import InitialStateError
 from .run import Run
@@ -122,6 +121,10 @@ def _spec(args: argparse.Namespace, groups: tuple[str, ...] = GROUPS) -> RunSpec
 
 
 def _modes(args: argparse.Namespace) -> int:
+    # Imported for this subcommand only (start-up time: the eigensolver loads
+    # scipy.sparse.linalg); allowed in tests/test_imports.py's START_UP_IMPORTS.
+    from .modes import linear_modes, lowest_oscillatory_mode
+
     spec = _spec(args, ("physics", "grid"))
     physics = spec.physics()
     found = linear_modes(physics, spec.grid(), k=args.k)
@@ -211,6 +214,10 @@ def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dic
     files = {"solution": str(out / f"{stem}.npz")}
     sol.save(files["solution"])
     if with_plots and sol.t.size > 1:
+        # Imported only when plotting (start-up time: matplotlib takes about 0.3 s);
+        # allowed in tests/test_imports.py's START_UP_IMPORTS.
+        from . import plots
+
         files["R_mid_png"] = str(out / "R_mid.png")
         files["R_spacetime_png"] = str(out / "R_spacetime.png")
         plots.plot_R_mid(sol, files["R_mid_png"])

@@ -21,11 +21,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 
 from .grid import Layout
 
 if TYPE_CHECKING:
+    import scipy.sparse as sp
+
     from .ends import Ends
     from .params import GridParameters, PhysicalParameters
 
@@ -286,6 +287,10 @@ class SemiDiscreteDAE:
 
     def to_csc(self, values: np.ndarray) -> sp.csc_matrix:
         """The matrix as scipy CSC on the fixed pattern (canonical, explicit zeros kept)."""
+        # scipy.sparse (about 0.1 s to import) only for the sparse solver and the modes:
+        # the banded runs and ``artery-dae --help`` never load it.
+        import scipy.sparse as sp
+
         return sp.csc_matrix((values, self.rows.copy(), self.indptr.copy()),
                              shape=(self.size, self.size))
 

@@ -20,8 +20,6 @@ against the strain energy).
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_bvp
-from scipy.optimize import brentq
 
 from artery_dae.params import PhysicalParameters
 
@@ -47,6 +45,10 @@ def static_membrane(physics: PhysicalParameters, Q: float = 0.0, tol: float = 1e
     RuntimeError
         If solve_bvp does not converge.
     """
+    # scipy.integrate is imported here, not at the top: the run's start-up (the CLI, the
+    # trapezoid's step check via uniform_inflation) must not pay for it.
+    from scipy.integrate import solve_bvp
+
     ph = physics
     wall = ph.wall_law
 
@@ -80,6 +82,10 @@ def static_membrane(physics: PhysicalParameters, Q: float = 0.0, tol: float = 1e
 
 def uniform_inflation(ph: PhysicalParameters) -> float:
     """Radius of a long tube at lambda1 = 1 under p_ref: T2e(1, R/R_u) / R = p_ref."""
+    # Imported here for the start-up time of ``artery-dae --help`` and ``import artery_dae``
+    # (scipy.optimize takes about 0.1 s); a run loads it anyway (scikit-sundae, the summary).
+    from scipy.optimize import brentq
+
     wall = ph.wall_law
 
     def f(R):

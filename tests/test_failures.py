@@ -7,9 +7,9 @@ import types
 
 import numpy as np
 import pytest
+import sksundae
 
 import artery_dae.solvers.base as base
-import artery_dae.solvers.ida as ida_module
 from artery_dae import (
     GridParameters,
     IDAOptions,
@@ -121,8 +121,8 @@ def test_non_finite_state_from_ida_is_reported_not_stored(problem, monkeypatch, 
     """Normal mode: the driver finds the NaN in the output at t = 0.06 and reports the last
     good output, 0.05, as reached; one-step mode: the stepper finds it at the first step
     past 0.05."""
-    real_ida = ida_module.sun.ida.IDA
-    monkeypatch.setattr(ida_module.sun.ida, "IDA",
+    real_ida = sksundae.ida.IDA
+    monkeypatch.setattr(sksundae.ida, "IDA",
                         lambda *a, **k: _PoisonedIDA(real_ida(*a, **k), 0.05, field))
     with pytest.raises(SolverFailure, match=f": non-finite {field} at t") as info:
         solve_ida(problem, 0.2, IDAOptions(output_mode=output_mode), dt_out=0.01)
@@ -143,8 +143,8 @@ def test_an_error_raised_inside_scikit_sundae_is_a_solver_failure(problem, monke
                 raise RuntimeError("IDASetStopTime - something SUNDIALS did not like")
             return r
 
-    real_ida = ida_module.sun.ida.IDA
-    monkeypatch.setattr(ida_module.sun.ida, "IDA",
+    real_ida = sksundae.ida.IDA
+    monkeypatch.setattr(sksundae.ida, "IDA",
                         lambda *a, **k: Failing(real_ida(*a, **k), 0.05, "y"))
     with pytest.raises(SolverFailure, match="IDA: IDASetStopTime") as info:
         solve_ida(problem, 0.2, dt_out=0.01)

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+import sksundae
 
 from artery_dae import (
     GridParameters,
@@ -228,13 +229,12 @@ def test_normal_mode_reproduces_one_step_mode_bit_for_bit(monkeypatch, physics, 
     mode are those one-step mode reads from IDA's returns, and the outputs are identical,
     with far fewer step() calls."""
     from artery_dae import Scenario
-    from artery_dae.solvers import ida as ida_module
 
     pb = build_problem(PhysicalParameters(**{"gamma": 2.0, **physics}),
                        GridParameters(**{"n": 16, **grid}), Scenario(**scenario))
     made = []
-    real_ida = ida_module.sun.ida.IDA
-    monkeypatch.setattr(ida_module.sun.ida, "IDA",
+    real_ida = sksundae.ida.IDA
+    monkeypatch.setattr(sksundae.ida, "IDA",
                         lambda *a, **k: made.append(_CountingIDA(real_ida(*a, **k))) or made[-1])
     sols = {mode: solve_ida(pb, 1.0, IDAOptions(output_mode=mode), dt_out=0.01)
             for mode in ("normal", "onestep")}

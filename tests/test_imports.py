@@ -8,6 +8,9 @@ under ``if TYPE_CHECKING:`` are for annotations only and are left out.
 from __future__ import annotations
 
 import ast
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import artery_dae
@@ -110,7 +113,60 @@ def test_the_cycle_finder_finds_a_cycle():
     assert _cycle({"a": {"b"}, "b": set()}) is None
 
 
+#: The only package imports allowed inside a function: the CLI loads the figures (matplotlib)
+#: and the eigensolver (scipy.sparse.linalg) only in the code path that needs them, for the
+#: start-up time of ``artery-dae run --no-plots`` and ``artery-dae --help``
+#: (validation/startup.py). They still count as edges of the graph checked for cycles.
+START_UP_IMPORTS = {
+    ("artery_dae.cli", "artery_dae.plots"),
+    ("artery_dae.cli", "artery_dae.modes"),
+}
+
+
 def test_no_package_import_is_hidden_inside_a_function():
-    late = [(_module_name(p), t) for p in sorted(PACKAGE.rglob("*.py"))
-            for t, nested in _imports(p) if nested]
-    assert late == []
+    late = {(_module_name(p), t) for p in sorted(PACKAGE.rglob("*.py"))
+            for t, nested in _imports(p) if nested}
+    assert late - START_UP_IMPORTS == set()
+    # Each exception is still in use (a stale one would allow a new late import unseen).
+    assert late == START_UP_IMPORTS
+
+
+def test_the_late_imports_are_edges_of_the_graph():
+    graph = _graph()
+    assert all(target in graph[module] for module, target in START_UP_IMPORTS)
+
+
+LOADED_SCRIPT = """
+import json, sys
+import artery_dae.cli
+loaded = {"import": sorted(m for m in HEAVY if m in sys.modules)}
+if len(sys.argv) > 1:
+    assert artery_dae.cli.main(sys.argv[1:]) == 0
+    loaded["run"] = sorted(m for m in HEAVY if m in sys.modules)
+print(json.dumps(loaded))
+"""
+HEAVY = ("matplotlib", "artery_dae.modes", "artery_dae.plots", "scipy.sparse", "sksundae",
+         "scipy.optimize", "scipy.integrate")
+
+
+def _loaded(*argv: str) -> dict[str, list[str]]:
+    script = f"HEAVY = {HEAVY!r}\n{LOADED_SCRIPT}"
+    proc = subprocess.run([sys.executable, "-c", script, *argv], capture_output=True,
+                          text=True, check=True)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_the_cli_loads_no_heavy_module_it_does_not_need(tmp_path):
+    """Start-up time: ``artery-dae --help`` needs none of these; a run with --no-plots loads
+    scikit-sundae (and with it scipy.sparse and scipy.optimize) but no figure and no
+    eigensolver; the trapezoid loads none of scikit-sundae's."""
+    ida = _loaded("run", "--no-plots", "--n", "8", "--t-end", "0.05", "--out",
+                  str(tmp_path / "ida"))
+    assert ida["import"] == []
+    assert ida["run"] == ["scipy.optimize", "scipy.sparse", "sksundae"]
+    trapezoid = _loaded("run", "--no-plots", "--n", "8", "--t-end", "0.05", "--method",
+                        "trapezoid", "--dt", "0.01", "--out", str(tmp_path / "trapezoid"))
+    assert "sksundae" not in trapezoid["run"] and "matplotlib" not in trapezoid["run"]
+    plotted = _loaded("run", "--n", "8", "--t-end", "0.05", "--out", str(tmp_path / "plots"))
+    assert {"matplotlib", "artery_dae.plots"} <= set(plotted["run"])
+    assert "artery_dae.modes" not in plotted["run"]

@@ -79,7 +79,7 @@ def test_continuum_dispersion_relation():
     """The infinite-tube relation: near the clamped tube's lowest mode, undamped without
     wall viscosity, and damped like 3 gamma k^2 / 16 at short wavelengths (the hoop
     viscosity gamma, less the quarter that the relaxing axial strain takes back)."""
-    from artery_dae.modes import continuum_dispersion
+    from artery_dae.dispersion import continuum_dispersion
 
     ph = PhysicalParameters(c=50.0, gamma=2.0)
     low = lowest_oscillatory_mode(linear_modes(ph, GridParameters(n=100)))

@@ -7,7 +7,7 @@ import pytest
 
 from artery_dae import GridParameters, PhysicalParameters, Scenario, Solution, simulate
 from artery_dae.analysis import forced_amplitudes, natural_oscillation, spectral_peak, summary
-from artery_dae.modes import natural_frequency_estimate
+from artery_dae.dispersion import natural_frequency_estimate
 
 
 def _solution(t, R_mid, p_mid=None, scenario=None):

@@ -14,7 +14,7 @@ study the two halves of the staggered change on their own: "u-mid" (velocity
 at the midpoints, T2 averaged as in the paper) and "T2-nodes" (the whole of
 T2 at the nodes, elastic part included), from ``validation/layout_variants.py``.
 
-The continuum curve is :func:`artery_dae.modes.continuum_dispersion` at
+The continuum curve is :func:`artery_dae.dispersion.continuum_dispersion` at
 k = m pi / L (infinite uniform tube; the clamped ends shift the lowest modes
 by a few per cent).
 
@@ -41,9 +41,9 @@ import numpy as np  # noqa: E402
 from scipy import fft  # noqa: E402
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
+from artery_dae.dispersion import continuum_dispersion  # noqa: E402
 from artery_dae.ends import EndPressures  # noqa: E402
 from artery_dae.layouts import PaperDAE  # noqa: E402
-from artery_dae.modes import continuum_dispersion  # noqa: E402
 from artery_dae.newton import newton  # noqa: E402
 from validation.layout_variants import VARIANTS  # noqa: E402
 

@@ -41,7 +41,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import sksundae as sun
 
 from ..params import check_int, check_range
 from ..problem import Problem
@@ -175,6 +174,14 @@ class IDAStepper(Stepper):
     options_type = IDAOptions
 
     def __init__(self, problem: Problem, t_end: float, options: IDAOptions) -> None:
+        # Imported when an IDA stepper is made, not with the package: scikit-sundae loads
+        # scipy.optimize and scipy.sparse (about 0.25 s), which ``artery-dae --help``, the
+        # trapezoid and ``import artery_dae`` do not need. Here, before the driver starts
+        # its clocks, so that the import is not counted as time stepping (cpu_s, wall_s,
+        # max_wall_s).
+        import sksundae
+
+        self._sundae = sksundae
         super().__init__(problem, t_end, options)
         self.linsolver = _linear_solver(options, problem.model)
         self.analytic = options.jacobian == "analytic"
@@ -233,7 +240,7 @@ class IDAStepper(Stepper):
             # scikit-sundae warns that its own coloured finite-difference Jacobian
             # is unused when a sparsity pattern comes with a jacfn: that is intended.
             warnings.filterwarnings("ignore", "Custom sparse Jacobian", UserWarning)
-            self.solver = sun.ida.IDA(resfn, **kwargs)
+            self.solver = self._sundae.ida.IDA(resfn, **kwargs)
         self.solver.init_step(self.t0, self.problem.y0, self.problem.yp0)
         attempts.stepping = True
 

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..modes import natural_frequency_estimate
+from ..dispersion import natural_frequency_estimate
 from ..newton import BandedLU, SingularMatrixError
 from ..params import check_int, check_range
 from ..problem import Problem
@@ -56,7 +56,7 @@ def check_step_against_period(problem: Problem, dt: float) -> str | None:
     """A warning text when dt exceeds 1/10 of the shortest physical period, else None.
 
     The periods that can be estimated without a solve: the natural
-    oscillation 1 / St* (:func:`artery_dae.modes.natural_frequency_estimate`,
+    oscillation 1 / St* (:func:`artery_dae.dispersion.natural_frequency_estimate`,
     within 0.5 % for c = 5..1000) and, in a forced run, the forcing period
     1 / St. A longer step runs (the rule is A-stable) but cannot represent
     the oscillation: at dt = 0.25 against 1 / St* = 0.163 it is aliased.
