@@ -31,6 +31,95 @@ def end_flow_rates(sol: Solution) -> tuple[np.ndarray, np.ndarray]:
     return Q[:, 0], Q[:, -1]
 
 
+#: Warn when the transmural pressure falls below this fraction of p_ref anywhere: the
+#: hoop tension T2 = p R (eq. 3.5.2, straight wall) is then a tenth of its reference value
+#: and the membrane near slack; at p <= 0 a membrane cannot carry the load (the tube would
+#: buckle or collapse, which the model does not describe). The paper's runs and the
+#: non-resonant ones stay within p_ref -+ 1.1 (default run: 9.32 to 10.99), so only a
+#: swing of nine times the forcing amplitude reaches it (resonance: 0.04 at c = 50,
+#: St = St*, eps = 1, t = 10).
+P_MIN_FRACTION = 0.1
+#: Warn above the paper's largest stretches, the small-deformation regime it reports:
+#: lambda2 = 1.13 (ours reach 1.096 over the paper's runs, c = 5..1000), and lambda1 =
+#: 1.02 plus a quarter of that strain (1.025) as margin, because our resonant run at
+#: c = 5 reaches the paper's 1.02 itself (1.0201, docs/paper.md).
+LAMBDA1_MAX = 1.025
+LAMBDA2_MAX = 1.13
+
+
+def regime_warnings(sol: Solution) -> list[str]:
+    """Where the run leaves the regime the model and the paper describe, one line each.
+
+    The transmural pressure near zero (min p over x and t below
+    :data:`P_MIN_FRACTION` p_ref), and stretches beyond the paper's largest
+    (max lambda1 above :data:`LAMBDA1_MAX`, max lambda2 above
+    :data:`LAMBDA2_MAX`). An empty list when the run stays inside.
+
+    Parameters
+    ----------
+    sol : Solution
+        Any run, complete or partial (empty: no warning).
+
+    Returns
+    -------
+    list of str
+        The warnings, each naming the value, where and when it occurred, and the
+        threshold.
+    """
+    if sol.t.size == 0:
+        return []
+    out = []
+    p_ref = sol.physics.p_ref
+    k, i = np.unravel_index(int(np.argmin(sol.p)), sol.p.shape)
+    if sol.p[k, i] < P_MIN_FRACTION * p_ref:
+        out.append(
+            f"the transmural pressure falls to p = {sol.p[k, i]:.4g} at x = {sol.x[i]:g}, "
+            f"t = {sol.t[k]:g}, below {P_MIN_FRACTION:g} p_ref = {P_MIN_FRACTION * p_ref:g}: "
+            "the membrane goes slack (at p <= 0 the tube would collapse), which the model "
+            "does not describe"
+        )
+    lambdas = stretches(sol)
+    for name, lam, limit in (("lambda1", lambdas[0], LAMBDA1_MAX),
+                             ("lambda2", lambdas[1], LAMBDA2_MAX)):
+        k, i = np.unravel_index(int(np.argmax(lam)), lam.shape)
+        if lam[k, i] > limit:
+            x = 0.5 * (sol.x[i] + sol.x[i + 1])
+            out.append(
+                f"max {name} = {lam[k, i]:.4g} at x = {x:.4g}, t = {sol.t[k]:g} is above "
+                f"{limit:g}, the paper's small-deformation regime"
+            )
+    return out
+
+
+def settled_profile(sol: Solution) -> tuple[np.ndarray, str]:
+    """R(x) about which the run ends up moving, and how it was taken.
+
+    The time mean of R over the last whole periods: for a forced run those of
+    the forcing in the second half of the run (as :func:`forced_amplitudes`),
+    at least the last one; for a relaxation run the last natural period
+    (1/St*, :func:`artery_dae.dispersion.natural_frequency_estimate`), which
+    averages out what is left of the oscillation. Over the whole run when it
+    is shorter than one period.
+
+    Returns
+    -------
+    (array of shape (n + 1,), str)
+        The profile and a short description ("mean over t in [a, b]").
+    """
+    if sol.t.size == 0:
+        raise ValueError("the solution holds no output time; admissible: a run with outputs")
+    span = float(sol.t[-1] - sol.t[0])
+    if sol.scenario.kind == "forced":
+        period = 1.0 / sol.scenario.St
+        periods = max(1, int(np.floor(0.5 * span / period)))
+    else:
+        period = 1.0 / natural_frequency_estimate(sol.physics)
+        periods = 1
+    window = periods * period if np.isfinite(period) and periods * period <= span else span
+    sel = sol.t >= sol.t[-1] - window - 1e-12
+    return sol.R[sel].mean(axis=0), f"mean over t in [{sol.t[sel][0]:.4g}, {sol.t[-1]:.4g}]"
+
+
 def summary(sol: Solution) -> dict[str, Any]:
     """The run summary printed by ``artery-dae run --json``.
 
@@ -40,7 +129,8 @@ def summary(sol: Solution) -> dict[str, Any]:
     St_star, decay_rate (and their errors) and R_inf from
     :func:`natural_oscillation`, for forced runs amp_R_mid and amp_p_mid from
     :func:`forced_amplitudes` (None, with ``oscillation_note``, when the run
-    is too short to measure them).
+    is too short to measure them); ``warnings``, the list of
+    :func:`regime_warnings`.
     """
     lambda1, lambda2 = stretches(sol)
     Q_left, Q_right = end_flow_rates(sol)
@@ -63,6 +153,7 @@ def summary(sol: Solution) -> dict[str, Any]:
         "steps": int(sol.stats.get("steps", 0)),
         "cpu_s": float(sol.stats.get("cpu_s", float("nan"))),
         "wall_s": float(sol.stats.get("wall_s", float("nan"))),
+        "warnings": regime_warnings(sol),
     }
     # The oscillation measures need a long enough run: None (with the reason)
     # rather than a failed summary when they cannot be measured.

@@ -87,8 +87,8 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         help="simulate one case and write data and figures",
         description="Simulate one case (defaults: the paper's relaxation run, c = 50, "
         "gamma = 2, n = 200, t_end = 10, IDA at rtol 1e-6) and write solution.npz, "
-        "R_mid.png, R_spacetime.png, summary.json, run.json (options, versions, timings) "
-        "and config.toml (reruns the case with --config) into --out. --method trapezoid "
+        "R_mid.png, p_mid.png, R_spacetime.png, summary.json, run.json (options, versions, "
+        "timings) and config.toml (reruns the case with --config) into --out. --method trapezoid "
         "runs the paper's fixed-step trapezoidal rule instead. Exit status: 0 done, "
         "1 solver failure (partial_solution.npz saved), 2 bad input, 130 Ctrl-C "
         "(partial_solution.npz saved).",
@@ -218,10 +218,7 @@ def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dic
         # allowed in tests/test_imports.py's START_UP_IMPORTS.
         from . import plots
 
-        files["R_mid_png"] = str(out / "R_mid.png")
-        files["R_spacetime_png"] = str(out / "R_spacetime.png")
-        plots.plot_R_mid(sol, files["R_mid_png"])
-        plots.plot_spacetime(sol, files["R_spacetime_png"])
+        files.update(plots.write_figures(sol, out))
     return files
 
 
@@ -329,6 +326,8 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
                        t_reached=failure.t_reached,
                        t_last_output=float(sol.t[-1]) if sol.t.size else None,
                        steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
+    for line in summary.get("warnings", []):
+        warn(line)
     files.update(summary=str(out / "summary.json"), run=str(out / "run.json"),
                  config=str(out / "config.toml"))
     summary["files"] = files

@@ -226,9 +226,23 @@ def test_json_run_writes_data_and_figures(tmp_path):
     assert summary["R_mid_final"] == sol.R_mid[-1]
     assert summary["Q_left_final"] == sol.flow_rate[-1, 0]
     assert sol.t.size == 31 and sol.R.shape == (31, 17)
-    for name in ("R_mid.png", "R_spacetime.png", "summary.json"):
+    for name in ("R_mid.png", "p_mid.png", "R_spacetime.png", "summary.json"):
         assert (out / name).stat().st_size > 0
     assert json.loads((out / "summary.json").read_text())["steps"] == summary["steps"]
+    assert summary["warnings"] == [] and "p_mid_png" in summary["files"]
+
+
+def test_a_resonant_forced_run_is_warned_about(tmp_path, capsys):
+    """At St = St* the transmural pressure at mid-tube swings towards zero: one warning
+    line on stderr, and the same text in summary.json."""
+    out = tmp_path / "o"
+    assert main(["run", "--scenario", "forced", "--St", "6.14", "--eps", "1.5", "--n", "50",
+                 "--t-end", "2", "--out", str(out), "--no-plots"]) == 0
+    _, err = capsys.readouterr()
+    warnings = json.loads((out / "summary.json").read_text())["warnings"]
+    assert len(warnings) == 1 and warnings[0].startswith("the transmural pressure falls to p = ")
+    assert "below 0.1 p_ref = 1" in warnings[0]
+    assert err.splitlines() == [f"artery-dae: warning: {warnings[0]}"]
 
 
 def test_text_summary(tmp_path, capsys):

@@ -1,3 +1,4 @@
+import dataclasses
 import subprocess
 import sys
 
@@ -6,8 +7,19 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from artery_dae import GridParameters, PhysicalParameters, simulate
-from artery_dae.plots import plot_R_mid, plot_spacetime
+from artery_dae import GridParameters, PhysicalParameters, Scenario, TrapezoidOptions, simulate
+from artery_dae.analysis import regime_warnings, settled_profile
+from artery_dae.plots import (
+    RUN_FIGURES,
+    plot_p_mid,
+    plot_R_mid,
+    plot_spacetime,
+    pressure_curves,
+    run_title,
+    write_figures,
+)
+
+PLOTS = [plot_R_mid, plot_p_mid, plot_spacetime]
 
 
 @pytest.fixture(scope="module")
@@ -15,7 +27,15 @@ def sol():
     return simulate(PhysicalParameters(), GridParameters(n=16), t_end=0.2, dt_out=0.01)
 
 
-@pytest.mark.parametrize("plot", [plot_R_mid, plot_spacetime])
+@pytest.fixture(scope="module")
+def forced():
+    """A resonant forced run by the trapezoid, on the paper's layout, forced at x = 0."""
+    return simulate(PhysicalParameters(c=50.0), GridParameters(n=16, layout="paper"),
+                    Scenario("forced", eps=1.0, St=6.14, end="left"), t_end=1.0,
+                    method="trapezoid", options=TrapezoidOptions(dt=2e-3), dt_out=0.01)
+
+
+@pytest.mark.parametrize("plot", PLOTS)
 def test_figures_are_written(sol, plot, tmp_path):
     path = tmp_path / "fig.png"
     plot(sol, path)
@@ -23,6 +43,94 @@ def test_figures_are_written(sol, plot, tmp_path):
     assert img.shape[0] > 300 and img.shape[1] > 600
     assert np.std(img[..., :3]) > 0.01  # not a blank canvas
     assert isinstance(plot(sol, None), Figure)
+
+
+def test_write_figures_writes_the_run_figures(sol, tmp_path):
+    files = write_figures(sol, tmp_path)
+    assert set(files) == set(RUN_FIGURES) == {"R_mid_png", "p_mid_png", "R_spacetime_png"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "R_mid.png", "R_spacetime.png", "p_mid.png"]
+    assert all(mpimg.imread(path).shape[1] > 600 for path in files.values())
+    assert write_figures(dataclasses.replace(sol, t=sol.t[:1], R=sol.R[:1]), tmp_path) == {}
+    with pytest.raises(ValueError, match="is not a folder"):
+        write_figures(sol, tmp_path / "missing")
+
+
+@pytest.mark.parametrize("plot", PLOTS)
+def test_titles_name_the_scenario_its_parameters_and_the_method(sol, forced, plot):
+    relaxation = plot(sol).axes[0]
+    assert relaxation.get_title() == run_title(sol) == (
+        "relaxation, dp = 1\nc = 50, gamma = 2, n = 16, staggered layout; IDA, rtol = 1e-06")
+    assert "nondimensional" in relaxation.get_xlabel()
+    assert "nondimensional" in relaxation.get_ylabel()
+    assert plot(forced).axes[0].get_title() == (
+        "forced at x = 0, St = 6.14, eps = 1, dp = 1\n"
+        "c = 50, gamma = 2, n = 16, paper layout; trapezoid, dt = 0.002")
+
+
+def test_the_pressure_figure_shows_mid_tube_and_the_forced_end(sol, forced):
+    assert list(pressure_curves(sol)) == ["p(x = 1, t)"]  # both ends held at p_ref
+    curves = pressure_curves(forced)
+    assert list(curves) == ["p(x = 1, t)", "p(x = 0, t)"]
+    np.testing.assert_allclose(curves["p(x = 0, t)"],
+                               10.0 + np.sin(2 * np.pi * 6.14 * forced.t), atol=1e-12)
+    labels = [line.get_label() for line in plot_p_mid(forced).axes[0].get_lines()]
+    assert labels[:3] == ["p(x = 1, t)", "p(x = 0, t)", "p_ref = 10"]
+
+
+def _mesh(fig: Figure):
+    (mesh,) = fig.axes[0].collections
+    return mesh
+
+
+@pytest.mark.parametrize("run", ["sol", "forced"])
+def test_the_spacetime_figure_spans_the_whole_run(run, request):
+    s = request.getfixturevalue(run)
+    fig = plot_spacetime(s)
+    assert fig.axes[0].get_ylim() == (s.t[0], s.t[-1])
+    dev = np.asarray(_mesh(fig).get_array()).reshape(s.t.size, s.x.size)
+    np.testing.assert_allclose(dev, s.R - settled_profile(s)[0])
+    assert "mean over t in" in fig.axes[1].get_ylabel()
+
+
+def test_a_forced_run_shows_its_oscillation_to_the_end(forced):
+    """Against the mean of the last forcing periods (not R at t_end) the steady forced
+    oscillation is not one flat colour: the last period deviates as much as the first."""
+    dev = np.asarray(_mesh(plot_spacetime(forced)).get_array()).reshape(forced.R.shape)
+    last = forced.t >= forced.t[-1] - 1 / 6.14
+    first = forced.t <= 1 / 6.14
+    assert np.abs(dev[last]).max() > 0.5 * np.abs(dev[first]).max() > 0
+
+
+def test_settled_profile_is_the_mean_over_the_last_periods(forced, sol):
+    ref, how = settled_profile(forced)
+    # t_end = 1: floor(0.5 * 6.14) = 3 forcing periods
+    sel = forced.t >= 1.0 - 3 / 6.14 - 1e-12
+    np.testing.assert_allclose(ref, forced.R[sel].mean(axis=0))
+    assert how == f"mean over t in [{forced.t[sel][0]:.4g}, 1]"
+    # relaxation: the last natural period (1/6.12), or the whole run if shorter
+    ref, how = settled_profile(sol)
+    assert how == "mean over t in [0.04, 0.2]"
+    short = dataclasses.replace(sol, t=sol.t[:5], R=sol.R[:5])
+    np.testing.assert_allclose(settled_profile(short)[0], sol.R[:5].mean(axis=0))
+    with pytest.raises(ValueError, match="no output time"):
+        settled_profile(dataclasses.replace(sol, t=sol.t[:0], R=sol.R[:0]))
+
+
+def test_regime_warnings_name_pressure_and_stretches(sol):
+    assert regime_warnings(sol) == []
+    low = dataclasses.replace(sol, p=sol.p - 9.5)
+    (line,) = regime_warnings(low)
+    assert line.startswith("the transmural pressure falls to p = ") and "0.1 p_ref = 1" in line
+    # lambda2 = R / R_u: a radius 15 % up is beyond the paper's largest, 1.13
+    wide = dataclasses.replace(sol, R=1.15 * sol.R)
+    (line,) = regime_warnings(wide)
+    assert line.startswith("max lambda2 = ") and "above 1.13" in line
+    # lambda1 = sqrt(1 + R_x^2) / S_x: an axial coordinate compressed by 5 %
+    short = dataclasses.replace(sol, S=0.95 * sol.S)
+    (line,) = regime_warnings(short)
+    assert line.startswith("max lambda1 = ") and "above 1.025" in line
+    assert regime_warnings(dataclasses.replace(sol, t=sol.t[:0], p=sol.p[:0])) == []
 
 
 BACKEND_SCRIPT = """
