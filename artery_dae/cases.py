@@ -22,6 +22,7 @@ from .analysis import summary
 from .problem import InitialStateError
 from .solution import RunInterrupted, Solution, SolverFailure
 from .spec import RunSpec
+from .threads import single_threaded
 
 #: A sweep's case: the run specification.
 Case = RunSpec
@@ -85,6 +86,10 @@ def run_case(case: Case) -> dict[str, Any]:
         and ``reason``; a SolverFailure adds ``t_reached``, any unexpected
         exception its ``traceback``.
 
+    The case runs with one thread for every BLAS library and OpenMP runtime
+    (:func:`artery_dae.threads.single_threaded`): process-wide, so a thread
+    pool running several cases shares the setting.
+
     Raises
     ------
     RunInterrupted
@@ -93,7 +98,9 @@ def run_case(case: Case) -> dict[str, Any]:
     """
     record: dict[str, Any] = {"case": case.to_dict(), "label": case.label()}
     try:
-        result = summary(simulate_case(case))
+        # A sweep runs one case per core: one thread per BLAS library and OpenMP runtime.
+        with single_threaded():
+            result = summary(simulate_case(case))
     except RunInterrupted:
         raise  # Ctrl-C is not a result of the case: the sweep stops (see run_sweep)
     except SolverFailure as exc:

@@ -32,6 +32,7 @@ from .run import Run
 from .solution import RunInterrupted, Solution, SolverFailure, package_version
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info
+from .threads import passive_openmp
 
 PROG = "artery-dae"
 _METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
@@ -422,6 +423,8 @@ def _check_method_options(args: argparse.Namespace) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``artery-dae`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    # Before scikit-sundae loads libgomp: its threads then sleep, not spin, while they wait.
+    passive_openmp()
     try:
         args = _parse(argv)
         if args.command == "run":

@@ -41,7 +41,7 @@ from typing import Any
 from .spec import field_info
 
 #: The distributions whose versions every run records.
-DEPENDENCIES = ("artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib")
+DEPENDENCIES = ("artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib", "threadpoolctl")
 #: Parser destinations that are not run options (never read from a file).
 NOT_OPTIONS = ("help", "config", "command")
 

@@ -23,6 +23,7 @@ from .model import SemiDiscreteDAE
 from .newton import newton
 from .params import GridParameters, PhysicalParameters, check_instance
 from .scenarios import Scenario
+from .threads import one_blas_thread
 
 #: Start time of every run.
 T0 = 0.0
@@ -148,15 +149,21 @@ def build_problem(
         An argument of the wrong type, or a forcing amplitude eps >= p_ref.
     InitialStateError
         The steady initial state or the consistent start was not found.
+
+    Notes
+    -----
+    Runs with one BLAS thread (:func:`artery_dae.threads.one_blas_thread`).
     """
     physics = check_instance("physics", physics, PhysicalParameters) or PhysicalParameters()
     grid = check_instance("grid", grid, GridParameters) or GridParameters()
     scenario = check_instance("scenario", scenario, Scenario) or Scenario()
     run_ends = scenario.pressures(physics)
     initial_physics = physics.replace(Re=scenario.Re_initial)
-    _, y_steady = steady_state(
-        initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
-    )
-    model = make_model(physics, grid, run_ends)
-    y0, yp0 = consistent_start(model, T0, model.embed(y_steady))
+    # Banded LU of bandwidth ~10: more BLAS threads than one only wait (artery_dae.threads).
+    with one_blas_thread():
+        _, y_steady = steady_state(
+            initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
+        )
+        model = make_model(physics, grid, run_ends)
+        y0, yp0 = consistent_start(model, T0, model.embed(y_steady))
     return Problem(physics, grid, scenario, model, T0, y0, yp0)

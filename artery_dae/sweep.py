@@ -63,6 +63,7 @@ from typing import Any
 
 from .cases import Case, _lost, case_key, grid_cases, run_case, simulate_case
 from .checkpoint import Checkpoint
+from .threads import passive_openmp
 
 #: ``progress(done, total)``: called after each finished case.
 SweepProgress = Callable[[int, int], None]
@@ -255,7 +256,7 @@ def run_sweep(
     own = executor is None and bool(todo)
     if own:
         executor = ProcessPoolExecutor(
-            max_workers=min(len(todo), os.cpu_count() or 1), initializer=_ignore_sigint
+            max_workers=min(len(todo), os.cpu_count() or 1), initializer=_init_worker
         )
     futures: dict[Future, int] = {}
     try:
@@ -309,9 +310,12 @@ def _keep_finished(
             log.append(records[i])
 
 
-def _ignore_sigint() -> None:
-    """Initializer of the default pool's workers: Ctrl-C reaches the parent only."""
+def _init_worker() -> None:
+    """Initializer of the default pool's workers: Ctrl-C reaches the parent only, and
+    OpenMP threads sleep rather than spin while they wait (if the worker has not loaded
+    the OpenMP runtime yet: a forked worker inherits its parent's)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    passive_openmp()
 
 
 def _stop_workers(executor: Executor) -> None:

@@ -201,7 +201,7 @@ def test_dump_toml_refuses_what_toml_cannot_hold():
 def test_versions_name_the_dependencies():
     found = versions()
     for name in ("python", "artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib",
-                 "platform"):
+                 "threadpoolctl", "platform"):
         assert found[name] and found[name] != "not installed", name
 
 
