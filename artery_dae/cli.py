@@ -24,15 +24,16 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from . import analysis, plots
+from . import analysis
 from .config import FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
-from .modes import linear_modes, lowest_oscillatory_mode
 from .params import shown
 from .problem import InitialStateError
+from .provenance import package_version
 from .run import Run
-from .solution import RunInterrupted, Solution, SolverFailure, package_version
+from .solution import RunInterrupted, Solution, SolverFailure
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info
+from .threads import passive_openmp
 
 PROG = "artery-dae"
 _METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
@@ -88,8 +89,8 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         help="simulate one case and write data and figures",
         description="Simulate one case (defaults: the paper's relaxation run, c = 50, "
         "gamma = 2, n = 200, t_end = 10, IDA at rtol 1e-6) and write solution.npz, "
-        "R_mid.png, R_spacetime.png, summary.json, run.json (options, versions, timings) "
-        "and config.toml (reruns the case with --config) into --out. --method trapezoid "
+        "R_mid.png, p_mid.png, R_spacetime.png, summary.json, run.json (options, versions, "
+        "timings) and config.toml (reruns the case with --config) into --out. --method trapezoid "
         "runs the paper's fixed-step trapezoidal rule instead. Exit status: 0 done, "
         "1 solver failure (partial_solution.npz saved), 2 bad input, 130 Ctrl-C "
         "(partial_solution.npz saved).",
@@ -122,6 +123,10 @@ def _spec(args: argparse.Namespace, groups: tuple[str, ...] = GROUPS) -> RunSpec
 
 
 def _modes(args: argparse.Namespace) -> int:
+    # Imported for this subcommand only (start-up time: the eigensolver loads
+    # scipy.sparse.linalg); allowed in tests/test_imports.py's START_UP_IMPORTS.
+    from .modes import linear_modes, lowest_oscillatory_mode
+
     spec = _spec(args, ("physics", "grid"))
     physics = spec.physics()
     found = linear_modes(physics, spec.grid(), k=args.k)
@@ -211,10 +216,11 @@ def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dic
     files = {"solution": str(out / f"{stem}.npz")}
     sol.save(files["solution"])
     if with_plots and sol.t.size > 1:
-        files["R_mid_png"] = str(out / "R_mid.png")
-        files["R_spacetime_png"] = str(out / "R_spacetime.png")
-        plots.plot_R_mid(sol, files["R_mid_png"])
-        plots.plot_spacetime(sol, files["R_spacetime_png"])
+        # Imported only when plotting (start-up time: matplotlib takes about 0.3 s);
+        # allowed in tests/test_imports.py's START_UP_IMPORTS.
+        from . import plots
+
+        files.update(plots.write_figures(sol, out))
     return files
 
 
@@ -322,6 +328,8 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
                        t_reached=failure.t_reached,
                        t_last_output=float(sol.t[-1]) if sol.t.size else None,
                        steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
+    for line in summary.get("warnings", []):
+        warn(line)
     files.update(summary=str(out / "summary.json"), run=str(out / "run.json"),
                  config=str(out / "config.toml"))
     summary["files"] = files
@@ -416,6 +424,8 @@ def _check_method_options(args: argparse.Namespace) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``artery-dae`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    # Before scikit-sundae loads libgomp: its threads then sleep, not spin, while they wait.
+    passive_openmp()
     try:
         args = _parse(argv)
         if args.command == "run":

@@ -28,20 +28,16 @@ import argparse
 import datetime
 import math
 import os
-import platform
 import re
-import sys
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from .provenance import versions as provenance_versions
 from .spec import field_info
 
-#: The distributions whose versions every run records.
-DEPENDENCIES = ("artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib")
 #: Parser destinations that are not run options (never read from a file).
 NOT_OPTIONS = ("help", "config", "command")
 
@@ -291,12 +287,4 @@ def _toml_string(text: str) -> str:
 
 def versions() -> dict[str, str]:
     """Python, the package and its dependencies, and the platform, for run.json."""
-    found = {"python": platform.python_version()}
-    for name in DEPENDENCIES:
-        try:
-            found[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            found[name] = "not installed"
-    found["platform"] = platform.platform()
-    found["executable"] = sys.executable
-    return found
+    return provenance_versions()

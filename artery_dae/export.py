@@ -27,10 +27,7 @@ from __future__ import annotations
 
 import json
 import os
-import platform
-import sys
 from collections.abc import Iterable
-from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -38,6 +35,7 @@ import numpy as np
 
 from .checks import shown
 from .params import GridParameters, PhysicalParameters
+from .provenance import versions as provenance_versions
 from .scenarios import Scenario
 
 if TYPE_CHECKING:
@@ -51,7 +49,8 @@ INSTALL_HINT = "pip install 'artery_dae[export]'"
 #: The fields of a Solution, as in :data:`artery_dae.solution.FIELD_NAMES`.
 FIELDS = ("u", "R", "S", "p")
 #: The packages whose versions a Dataset records (those of run.json, and the exporters).
-VERSIONED = ("artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib", "xarray", "pandas")
+#: The exporters' distributions, recorded with the others in an exported Dataset.
+EXPORTERS = ("xarray", "pandas")
 #: The attribute holding the exact metadata as JSON.
 META_ATTR = "artery_dae_meta"
 #: Metadata flattened into attributes: the dicts, prefixed with their key.
@@ -89,22 +88,9 @@ def _import(name: str, what: str):
 
 
 def versions() -> dict[str, str]:
-    """Python, the package and its dependencies (the exporters included), the platform.
-
-    The same names and values as :func:`artery_dae.config.versions` (which this module
-    cannot import: config imports the run, which imports the Solution, which imports
-    this module), plus xarray and pandas.
-    """
-    found = {"python": platform.python_version()}
-    for name in VERSIONED:
-        try:
-            found[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            found[name] = "not installed"
-    found["platform"] = platform.platform()
-    found["executable"] = sys.executable
-    return found
-
+    """Python, the package and its dependencies, the platform, and the exporters (xarray,
+    pandas): :func:`artery_dae.provenance.versions` with those two added."""
+    return provenance_versions(EXPORTERS)
 
 def _attribute(value: Any) -> Any:
     """A netCDF-writable attribute value: booleans as 0/1; None is left out by the caller."""

@@ -6,7 +6,6 @@ import json
 import os
 import zipfile
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +13,7 @@ import numpy as np
 
 from . import export, interpolation
 from .params import GridParameters, PhysicalParameters
+from .provenance import package_version
 from .scenarios import Scenario
 
 FIELD_NAMES = ("u", "R", "S", "p")
@@ -22,13 +22,6 @@ FIELD_NAMES = ("u", "R", "S", "p")
 SUFFIX = ".npz"
 #: The saved name of a field's rate: ``rate_R`` for ``rates["R"]``.
 RATE_PREFIX = "rate_"
-
-
-def package_version() -> str:
-    try:
-        return metadata.version("artery_dae")
-    except metadata.PackageNotFoundError:  # running from a source tree
-        return "unknown"
 
 
 def solution_path(path: str | os.PathLike) -> Path:
@@ -162,6 +155,11 @@ class Solution:
         """Write one .npz with arrays t, x, u, R, S, p (u_midpoints; the rates as rate_u,
         rate_R, ...) and a JSON string ``meta``.
 
+        The archive is not compressed (``np.savez``): float64 fields barely compress
+        (8.05 MB raw, 5.90 MB deflated on the default run) and deflating costs
+        0.39 s against 0.011 s, as long as the solve itself. :meth:`load` reads
+        compressed archives too (files written before this choice).
+
         ``.npz`` is added to a path that does not end with it (as numpy does, and as
         :meth:`load` does too, so ``load(p)`` reads what ``save(p)`` wrote).
 
@@ -174,7 +172,7 @@ class Solution:
         extra = {} if self.u_midpoints is None else {"u_midpoints": self.u_midpoints}
         extra.update({RATE_PREFIX + k: v for k, v in (self.rates or {}).items()})
         with open(target, "wb") as fh:
-            np.savez_compressed(
+            np.savez(
                 fh,
                 t=self.t, x=self.x, u=self.u, R=self.R, S=self.S, p=self.p, **extra,
                 meta=np.array(json.dumps(self.meta())),

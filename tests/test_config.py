@@ -201,7 +201,7 @@ def test_dump_toml_refuses_what_toml_cannot_hold():
 def test_versions_name_the_dependencies():
     found = versions()
     for name in ("python", "artery_dae", "numpy", "scipy", "scikit-sundae", "matplotlib",
-                 "platform"):
+                 "threadpoolctl", "platform"):
         assert found[name] and found[name] != "not installed", name
 
 
@@ -290,3 +290,13 @@ def test_an_option_of_the_other_method_in_a_file_is_a_warning(tmp_path, capsys):
                    "--method ida, which --method trapezoid does not use; it is ignored\n")
     written = tomllib.loads((out / "config.toml").read_text())
     assert "rtol" not in written and "atol" not in written and written["dt"] == 0.01
+
+
+def test_one_list_of_versions_for_run_json_and_exports():
+    from artery_dae import provenance
+
+    found = provenance.versions(("xarray",))
+    assert set(provenance.DEPENDENCIES) <= set(found) and "xarray" in found
+    assert {k: v for k, v in found.items() if k != "xarray"} == versions()
+    assert provenance.versions(("no-such-distribution",))["no-such-distribution"] == \
+        "not installed"

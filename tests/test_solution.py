@@ -1,4 +1,5 @@
 import json
+import zipfile
 
 import numpy as np
 import pytest
@@ -191,3 +192,18 @@ def test_the_rates_are_saved_compared_and_checked(sol, tmp_path):
     np.savez(tmp_path / "bad.npz", **{**arrays, "rate_R": short["R"]})
     with pytest.raises(ValueError, match="inconsistent shapes"):
         Solution.load(tmp_path / "bad.npz")
+
+
+def test_save_writes_an_uncompressed_archive_and_load_reads_compressed_ones(sol, tmp_path):
+    """Deflating float fields costs as much as the solve and saves a quarter of the size
+    (Solution.save); files written compressed, as before that choice, still load."""
+    path = sol.save(tmp_path / "plain")
+    with zipfile.ZipFile(path) as archive:
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_STORED}
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    old = tmp_path / "compressed.npz"
+    np.savez_compressed(old, **arrays)
+    with zipfile.ZipFile(old) as archive:
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_DEFLATED}
+    assert Solution.load(old) == sol
