@@ -156,8 +156,8 @@ class Solution:
         rate_R, ...) and a JSON string ``meta``.
 
         The archive is not compressed (``np.savez``): float64 fields barely compress
-        (8.05 MB raw, 5.90 MB deflated on the default run) and deflating costs
-        0.39 s against 0.011 s, as long as the solve itself. :meth:`load` reads
+        (on the default run, fields and rates: 16.1 MB raw, 13.3 MB deflated) and
+        deflating costs 0.82 s against 0.011 s, twice the solve. :meth:`load` reads
         compressed archives too (files written before this choice).
 
         ``.npz`` is added to a path that does not end with it (as numpy does, and as
