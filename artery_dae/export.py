@@ -34,9 +34,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .checks import shown
-from .params import GridParameters, PhysicalParameters
+from .metadata import solution_metadata
+from .params import GridParameters
 from .provenance import versions as provenance_versions
-from .scenarios import Scenario
 
 if TYPE_CHECKING:
     import pandas
@@ -210,18 +210,7 @@ def solution_fields(ds: xarray.Dataset) -> dict[str, Any]:
     if arrays["x"].shape != (grid.n + 1,):
         raise ValueError(f"ds has {arrays['x'].size} nodes for n = {grid.n}; {admissible}")
     rates = {k[:-2]: arrays.pop(k) for k in list(arrays) if k.endswith("_t") and k != "t"}
-    return dict(
-        **arrays,
-        physics=PhysicalParameters(**meta["physics"]),
-        grid=grid,
-        scenario=Scenario(**meta["scenario"]),
-        method=str(meta["method"]),
-        options=dict(meta["options"]),
-        stats=dict(meta["stats"]),
-        success=bool(meta["success"]),
-        message=str(meta["message"]),
-        rates=rates or None,
-    )
+    return dict(**arrays, **{**solution_metadata(meta), "grid": grid}, rates=rates or None)
 
 
 def to_dataframe(

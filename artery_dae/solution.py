@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import export, interpolation
+from .metadata import solution_metadata
 from .params import GridParameters, PhysicalParameters
 from .provenance import package_version
 from .scenarios import Scenario
@@ -207,19 +208,7 @@ class Solution:
                 rates = {k[len(RATE_PREFIX):]: np.asarray(data[k], dtype=float)
                          for k in data.files if k.startswith(RATE_PREFIX)}
                 meta = json.loads(str(data["meta"]))
-            sol = cls(
-                **arrays,
-                physics=PhysicalParameters(**meta["physics"]),
-                # Files written before the layouts existed are the paper's layout.
-                grid=GridParameters(**{"layout": "paper", **meta["grid"]}),
-                scenario=Scenario(**meta["scenario"]),
-                method=str(meta["method"]),
-                options=dict(meta["options"]),
-                stats=dict(meta["stats"]),
-                success=bool(meta["success"]),
-                message=str(meta["message"]),
-                rates=rates or None,
-            )
+            sol = cls(**arrays, **solution_metadata(meta), rates=rates or None)
         except (ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile,
                 EOFError) as exc:
             raise ValueError(

@@ -207,3 +207,15 @@ def test_save_writes_an_uncompressed_archive_and_load_reads_compressed_ones(sol,
     with zipfile.ZipFile(old) as archive:
         assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_DEFLATED}
     assert Solution.load(old) == sol
+
+
+def test_solution_metadata_reads_what_meta_wrote(sol):
+    from artery_dae.metadata import solution_metadata
+
+    back = solution_metadata(json.loads(json.dumps(sol.meta())))
+    assert back["physics"] == sol.physics and back["grid"] == sol.grid
+    assert back["scenario"] == sol.scenario and back["stats"] == sol.stats
+    old = {**sol.meta(), "grid": {"n": 16}}  # before the layouts: the paper's
+    assert solution_metadata(old)["grid"].layout == "paper"
+    with pytest.raises(ValueError, match="^n = 7 is odd"):
+        solution_metadata({**sol.meta(), "grid": {"n": 7}})

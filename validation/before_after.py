@@ -16,20 +16,18 @@ than the absolute times.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
+from validation.reference_tree import ROOT, reference_tree, run_child
 
 CHILD = """
 import json, sys, time
 import numpy as np
+import sksundae  # up front in both trees: the package now imports it at the first IDA run
 import artery_dae as ad
 start = time.process_time()
 sol = ad.simulate(dt_out=0.01)
@@ -41,12 +39,7 @@ print(json.dumps({"cpu_s": sol.stats["cpu_s"], "total_s": total,
 
 
 def _time(source: Path, out: Path) -> dict:
-    proc = subprocess.run([sys.executable, "-c", CHILD, str(out)], capture_output=True,
-                          text=True, cwd=source, env={"PYTHONPATH": str(source)}, check=True)
-    record = json.loads(proc.stdout.strip().splitlines()[-1])
-    if not record["file"].startswith(str(source)):
-        raise RuntimeError(f"imported {record['file']}, not the package under {source}")
-    return record
+    return run_child(source, CHILD, [str(out)], env={})
 
 
 def main() -> None:
@@ -55,23 +48,16 @@ def main() -> None:
                         help="the earlier commit (default: the start of the seams work)")
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        old = Path(tmp) / "ref"
-        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(old), args.ref],
-                       cwd=ROOT, check=True)
-        try:
-            runs = {"before": [], "now": []}
-            for k in range(args.repeat):
-                for name, source in (("before", old), ("now", ROOT)):
-                    runs[name].append(_time(source, Path(tmp) / f"{name}{k}.npz"))
-            same = True
-            with np.load(Path(tmp) / "before0.npz") as a, np.load(Path(tmp) / "now0.npz") as b:
-                for field in ("R", "u", "S", "p"):
-                    same &= bool(np.array_equal(a[field], b[field]))
-                diff = max(float(np.abs(a[f] - b[f]).max()) for f in ("R", "u", "S", "p"))
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT,
-                           check=True)
+    with tempfile.TemporaryDirectory() as tmp, reference_tree(args.ref) as old:
+        runs = {"before": [], "now": []}
+        for k in range(args.repeat):
+            for name, source in (("before", old), ("now", ROOT)):
+                runs[name].append(_time(source, Path(tmp) / f"{name}{k}.npz"))
+        same = True
+        with np.load(Path(tmp) / "before0.npz") as a, np.load(Path(tmp) / "now0.npz") as b:
+            for field in ("R", "u", "S", "p"):
+                same &= bool(np.array_equal(a[field], b[field]))
+            diff = max(float(np.abs(a[f] - b[f]).max()) for f in ("R", "u", "S", "p"))
     med = {name: {key: statistics.median(r[key] for r in rs) for key in ("cpu_s", "total_s")}
            for name, rs in runs.items()}
     print(f"default run (simulate(dt_out=0.01)), CPU medians of {args.repeat}, interleaved")

@@ -37,7 +37,7 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from validation.reference_tree import ROOT, reference_tree, run_child
 
 #: The child: times the import of the CLI, runs it, and records which package it imported.
 CHILD = """
@@ -95,10 +95,7 @@ def _help(source: Path) -> float:
 
 
 def _which(source: Path) -> None:
-    proc = subprocess.run([sys.executable, "-c", "import artery_dae; print(artery_dae.__file__)"],
-                          cwd=source, env=_env(source), check=True, capture_output=True,
-                          text=True)
-    _check_source({"file": proc.stdout.strip()}, source)
+    run_child(source, "import json, artery_dae; print(json.dumps({'file': artery_dae.__file__}))")
 
 
 def main() -> None:
@@ -110,24 +107,17 @@ def main() -> None:
     trees = ("before", "now")
     runs = {(tree, name): [] for tree in trees for name in COMMANDS}
     helps: dict[str, list[float]] = {tree: [] for tree in trees}
-    with tempfile.TemporaryDirectory() as tmp:
-        old = Path(tmp) / "ref"
-        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(old), args.ref],
-                       cwd=ROOT, check=True)
-        try:
-            sources = {"before": old, "now": ROOT}
-            for source in sources.values():
-                _which(source)
-            for k in range(args.repeat):
-                for tree, source in sources.items():
-                    for j, (name, argv) in enumerate(COMMANDS.items()):
-                        folder = Path(tmp) / f"{tree}-{k}-{j}"
-                        folder.mkdir()
-                        runs[tree, name].append(_run(source, argv, folder))
-                    helps[tree].append(_help(source))
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT,
-                           check=True)
+    with tempfile.TemporaryDirectory() as tmp, reference_tree(args.ref) as old:
+        sources = {"before": old, "now": ROOT}
+        for source in sources.values():
+            _which(source)
+        for k in range(args.repeat):
+            for tree, source in sources.items():
+                for j, (name, argv) in enumerate(COMMANDS.items()):
+                    folder = Path(tmp) / f"{tree}-{k}-{j}"
+                    folder.mkdir()
+                    runs[tree, name].append(_run(source, argv, folder))
+                helps[tree].append(_help(source))
     columns = list(runs["now", "run --no-plots"][0])
     print(f"artery-dae, default run; medians of {args.repeat} (s), before = {args.ref}, "
           "interleaved")

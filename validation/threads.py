@@ -22,15 +22,11 @@ Run from the repository root: ``python -m validation.threads [--ref REV] [--repe
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
-import subprocess
-import sys
-import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from validation.reference_tree import ROOT, reference_tree, run_child
 
 CHILD = """
 import json, sys, time
@@ -55,13 +51,7 @@ COLUMNS = ("build_wall", "build_cpu", "ida_wall", "ida_cpu")
 
 def _child(source: Path, mode: str) -> dict:
     env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
-    proc = subprocess.run([sys.executable, "-c", CHILD, mode], capture_output=True,
-                          text=True, cwd=source, env={**env, "PYTHONPATH": str(source)},
-                          check=True)
-    record = json.loads(proc.stdout.strip().splitlines()[-1])
-    if not record["file"].startswith(str(source)):
-        raise RuntimeError(f"imported {record['file']}, not the package under {source}")
-    return record
+    return run_child(source, CHILD, [mode], env=env)
 
 
 def main() -> None:
@@ -69,20 +59,13 @@ def main() -> None:
     parser.add_argument("--ref", default="ad801bd")
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        old = Path(tmp) / "ref"
-        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(old), args.ref],
-                       cwd=ROOT, check=True)
+    with reference_tree(args.ref) as old:
         configs = {"before": (old, "default"), "now": (ROOT, "default"),
                    "now, passive OpenMP": (ROOT, "passive")}
-        try:
-            runs = {name: [] for name in configs}
-            for _ in range(args.repeat):
-                for name, (source, mode) in configs.items():
-                    runs[name].append(_child(source, mode))
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT,
-                           check=True)
+        runs = {name: [] for name in configs}
+        for _ in range(args.repeat):
+            for name, (source, mode) in configs.items():
+                runs[name].append(_child(source, mode))
     print(f"n = 3200: build_problem and sparse IDA to t = 0.02 "
           f"({runs['now'][0]['steps']} steps); medians of {args.repeat} (s), interleaved")
     print(f"{'':22s}" + "".join(f"{c:>12s}" for c in COLUMNS))
