@@ -160,8 +160,9 @@ def summary(sol: Solution) -> dict[str, Any]:
     if sol.scenario.kind == "relaxation":
         try:
             osc = natural_oscillation(sol)
-            out.update(St_star=osc.St_star, St_star_err=osc.St_star_err,
-                       decay_rate=osc.decay_rate, decay_rate_err=osc.decay_rate_err,
+            out.update(St_star=osc.St_star, St_star_fit_err=osc.St_star_fit_err,
+                       decay_rate=osc.decay_rate, decay_rate_fit_err=osc.decay_rate_fit_err,
+                       R_inf_fit_err=osc.R_inf_fit_err,
                        R_inf=osc.R_inf)
         except (ValueError, RuntimeError) as exc:
             out.update(St_star=None, decay_rate=None, oscillation_note=str(exc))
@@ -181,29 +182,36 @@ class Oscillation:
     ----------
     St_star : float
         Natural frequency, oscillations per unit time (the paper's St*), from
-        a least-squares fit of a damped sinusoid; ``St_star_err`` its
-        standard error.
+        a least-squares fit of a damped sinusoid; ``St_star_fit_err`` the
+        fit's standard error. It is a fit error only: it does not include the
+        discretisation and time-integration errors of the run, which are
+        typically 10 to 30 times larger (St* at n = 200: 6.138597 with a fit
+        error of 9e-6, against the grid-converged 6.138777). A convergence
+        study (``artery-dae converge --quantity St_star``) estimates those.
     decay_rate : float
-        alpha in A e^(-alpha t) cos(2 pi St* t + phi), 1/time; ``decay_rate_err``.
+        alpha in A e^(-alpha t) cos(2 pi St* t + phi), 1/time;
+        ``decay_rate_fit_err`` its fit standard error (a fit error only, as above).
     St_fft : float
         The spectral estimate (peak of the windowed, zero-padded FFT of
         dR(1, t)/dt) that starts the fit.
     amplitude : float
         A at the start of the fit window.
     R_inf : float
-        The constant of the fit: the steady value R(1, inf).
+        The constant of the fit: the steady value R(1, inf); ``R_inf_fit_err``
+        its fit standard error (a fit error only, as above).
     window : (float, float)
         The fitted time window.
     """
 
     St_star: float
-    St_star_err: float
+    St_star_fit_err: float
     decay_rate: float
-    decay_rate_err: float
+    decay_rate_fit_err: float
     St_fft: float
     amplitude: float
     R_inf: float
     window: tuple[float, float]
+    R_inf_fit_err: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -372,8 +380,9 @@ def damped_oscillation_fit(
         raise ValueError(_too_short(t, t_min, abs(popt[3]), St_hint))
     err = np.sqrt(np.diag(pcov))
     return Oscillation(
-        St_star=float(popt[3]), St_star_err=float(err[3]), decay_rate=float(popt[2]),
-        decay_rate_err=float(err[2]), St_fft=f0, amplitude=float(abs(popt[1])),
+        St_star=float(popt[3]), St_star_fit_err=float(err[3]), decay_rate=float(popt[2]),
+        decay_rate_fit_err=float(err[2]), St_fft=f0, amplitude=float(abs(popt[1])),
+        R_inf_fit_err=float(err[0]),
         R_inf=float(popt[0]), window=(float(t_min), float(t_max)),
     )
 

@@ -55,7 +55,7 @@ def test_transient_and_linear_modes_agree(c):
     mode = lowest_oscillatory_mode(linear_modes(ph, grid))
     assert osc.St_star == pytest.approx(mode.St, rel=1e-3)
     assert osc.decay_rate == pytest.approx(mode.decay_rate, rel=1e-2)
-    assert osc.St_star_err < 1e-3 * osc.St_star
+    assert osc.St_star_fit_err < 1e-3 * osc.St_star
 
 
 def test_bad_mode_arguments():

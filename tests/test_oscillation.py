@@ -111,3 +111,16 @@ def test_natural_frequency_estimate_is_within_half_a_percent():
     """Against the transients' St* of docs/paper.md (c = 5, 50, 1000; gamma = 2)."""
     for c, St in ((5.0, 2.310), (50.0, 6.137), (1000.0, 27.152)):
         assert natural_frequency_estimate(PhysicalParameters(c=c)) == pytest.approx(St, rel=5e-3)
+
+
+def test_the_summary_says_its_error_bars_are_fit_errors_only():
+    """St_star_fit_err is the fit's standard error; the run's own discretisation error is
+    far larger, which is why the field does not claim to be the error of St*."""
+    sol = simulate(PhysicalParameters(), GridParameters(n=50), t_end=3.0, dt_out=0.01)
+    s = summary(sol)
+    assert "St_star_err" not in s and "decay_rate_err" not in s
+    assert 0.0 < s["St_star_fit_err"] < 1e-3 and 0.0 < s["R_inf_fit_err"] < 1e-6
+    fine = summary(simulate(PhysicalParameters(), GridParameters(n=200), t_end=3.0,
+                            dt_out=0.01))
+    # The grid error of St* at n = 50 exceeds the fit error many times over.
+    assert abs(s["St_star"] - fine["St_star"]) > 10 * s["St_star_fit_err"]

@@ -92,8 +92,9 @@ def main() -> None:
     grid = GridParameters(n=n, layout=LAYOUT)
     St_lin = [lowest_oscillatory_mode(linear_modes(PhysicalParameters(c=c, gamma=2.0), grid)).St
               for c in c_fine]
-    rows2 = [{"c": r["case"]["c"], "St_star": o.St_star, "St_star_err": o.St_star_err,
-              "decay_rate": o.decay_rate, "decay_rate_err": o.decay_rate_err, "R_inf": o.R_inf,
+    rows2 = [{"c": r["case"]["c"], "St_star": o.St_star, "St_star_fit_err": o.St_star_fit_err,
+              "decay_rate": o.decay_rate, "decay_rate_fit_err": o.decay_rate_fit_err,
+              "R_inf": o.R_inf,
               "R_mid_final": r["result"]["R_mid_final"],
               "Q_left_final": r["result"]["Q_left_final"],
               "Q_right_final": r["result"]["Q_right_final"]}

@@ -38,8 +38,8 @@ def measure(c: float, wall: str, gamma: float, n: int, t_end: float) -> dict[str
     mode = lowest_oscillatory_mode(linear_modes(physics, grid))
     return {"c": c, "wall": wall, "gamma": gamma, "n": n, "t_end": t_end,
             "R_inf": s["R_inf"], "R_mid_final": s["R_mid_final"], "St_star": s["St_star"],
-            "St_star_err": s["St_star_err"], "decay_rate": s["decay_rate"],
-            "decay_rate_err": s["decay_rate_err"], "max_lambda2": s["max_lambda2"],
+            "St_star_fit_err": s["St_star_fit_err"], "decay_rate": s["decay_rate"],
+            "decay_rate_fit_err": s["decay_rate_fit_err"], "max_lambda2": s["max_lambda2"],
             "mode_St": mode.St, "mode_decay_rate": mode.decay_rate, "steps": s["steps"]}
 
 
@@ -83,8 +83,9 @@ def main() -> None:
               f"| {rel(lin['mode_St'], e['mode_St']):+.2e} "
               f"| {rel(lin['mode_decay_rate'], e['mode_decay_rate']):+.2e} |")
     print("Fit uncertainties (1 sigma, exponential / linear): "
-          + "; ".join(f"c = {e['c']:g}: St* {e['St_star_err']:.1e} / {lin['St_star_err']:.1e}, "
-                      f"decay {e['decay_rate_err']:.1e} / {lin['decay_rate_err']:.1e}"
+          + "; ".join(f"c = {e['c']:g}: St* {e['St_star_fit_err']:.1e} / "
+                      f"{lin['St_star_fit_err']:.1e}, "
+                      f"decay {e['decay_rate_fit_err']:.1e} / {lin['decay_rate_fit_err']:.1e}"
                       for e, lin in zip(rows[0::2], rows[1::2], strict=True)))
 
     sweep = []
