@@ -70,10 +70,22 @@ def _add_field(parser: argparse.ArgumentParser, info) -> None:
 
 
 def _add_spec_fields(parser: argparse.ArgumentParser, groups: tuple[str, ...]) -> None:
-    """The flags of the run specification's fields in ``groups``, as the spec defines them."""
+    """The flags of the run specification's fields in ``groups``, as the spec defines them,
+    under one heading per group in ``--help``."""
+    headings = {group: parser.add_argument_group(f"{group} options") for group in groups}
     for info in field_info().values():
         if info.group in groups:
-            _add_field(parser, info)
+            _add_field(headings[info.group], info)
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Defaults in the help, except where there is none to show (None, a flag's False):
+    those fields say in their own help what applies."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        if action.default in (None, False):
+            return action.help or ""
+        return super()._get_help_string(action)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -94,7 +106,7 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         "runs the paper's fixed-step trapezoidal rule instead. Exit status: 0 done, "
         "1 solver failure (partial_solution.npz saved), 2 bad input, 130 Ctrl-C "
         "(partial_solution.npz saved).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=_HelpFormatter,
     )
     _add_spec_fields(run, GROUPS)
     for name, (kind, default, help_text) in FOLDER_OPTIONS.items():
@@ -108,7 +120,7 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         description="Lowest modes of the semi-discrete model linearised about the static "
         "membrane under p_ref: frequency St and decay rate of each, and St_star, "
         "decay_rate of the lowest oscillatory mode seen at x = L/2.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=_HelpFormatter,
     )
     _add_spec_fields(modes, ("physics", "grid"))
     modes.add_argument("--k", type=int, default=24, help="number of eigenvalues computed")
