@@ -1,6 +1,6 @@
 """Time integrators on the same residual; each returns a Solution."""
 
-from .ida import IDAOptions, solve_ida
+from .ida import IDAOptions, ToleranceWarning, solve_ida
 from .trapezoid import TrapezoidOptions, solve_trapezoid
 
 #: method name -> (options class, solve function)
@@ -9,4 +9,5 @@ METHODS = {
     "trapezoid": (TrapezoidOptions, solve_trapezoid),
 }
 
-__all__ = ["METHODS", "IDAOptions", "TrapezoidOptions", "solve_ida", "solve_trapezoid"]
+__all__ = ["METHODS", "IDAOptions", "ToleranceWarning", "TrapezoidOptions", "solve_ida",
+           "solve_trapezoid"]

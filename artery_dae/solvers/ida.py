@@ -56,6 +56,9 @@ OUTPUT_MODES = ("normal", "onestep")
 #: template (which it hands to a band ``jacfn``) stays below this size.
 BAND_TEMPLATE_MAX_BYTES = 256 * 2**20
 MAX_NONLIN_ITERS = 4  # SUNDIALS' default, set explicitly so the statistics can rely on it
+#: "auto" algebraic atol: this many times the round-off of each algebraic unknown
+#: (:func:`algebraic_round_off`), where that exceeds ``atol``.
+ALGEBRAIC_ATOL_FACTOR = 100.0
 
 
 @dataclass(frozen=True)
@@ -80,6 +83,18 @@ class IDAOptions:
     jacobian : {"analytic", "finite-difference"}
         "finite-difference" lets SUNDIALS build the Jacobian by difference
         quotients (scikit-sundae's default; for comparisons only).
+    algebraic_atol : "auto", "same" or float
+        Absolute tolerance of the algebraic unknowns (p, and S when gamma = 0),
+        which scikit-sundae keeps in IDA's local error test (no
+        ``IDASetSuppressAlg``). "auto" (default): ``max(atol, 100 delta_i)``
+        for each algebraic unknown whose round-off delta_i at the start
+        (:func:`algebraic_round_off`) satisfies 100 delta_i >= rtol |y_i|,
+        ``atol`` for the others. At the default rtol 1e-6 no component
+        qualifies up to n ~ 10^4 (the run is that of a scalar atol); at rtol
+        1e-9 and below it keeps the round-off of p (from the cancellation in
+        the radial equilibrium, growing like n^2) out of the error test.
+        "same": ``atol`` (the behaviour before this option). A float: that
+        value for every algebraic unknown.
     output_mode : {"normal", "onestep"}
         How IDA is called (see :mod:`artery_dae.solvers.ida`): "normal" once
         per output time (default, faster), "onestep" once per internal step
@@ -95,6 +110,7 @@ class IDAOptions:
     linear_solver: str = "auto"
     jacobian: str = "analytic"
     output_mode: str = "normal"
+    algebraic_atol: str | float = "auto"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 1e-14, 1e-2))
@@ -105,6 +121,13 @@ class IDAOptions:
             object.__setattr__(
                 self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
             )
+        if isinstance(self.algebraic_atol, str):
+            if self.algebraic_atol not in ("auto", "same"):
+                raise ValueError(f"algebraic_atol = {self.algebraic_atol!r} is not known; "
+                                 "admissible: 'auto', 'same' or a float > 0")
+        else:
+            object.__setattr__(self, "algebraic_atol", check_range(
+                "algebraic_atol", self.algebraic_atol, 0.0, low_open=True))
         for name, known in (("linear_solver", LINEAR_SOLVERS), ("jacobian", JACOBIANS),
                             ("output_mode", OUTPUT_MODES)):
             value = getattr(self, name)
@@ -161,6 +184,112 @@ class _Attempts:
             self.stepper._accept(t)
 
 
+def algebraic_round_off(model, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
+    """Round-off of each algebraic unknown from the rounding of its own equation.
+
+    delta_i = eps sum_j |dF_i/dy_j y_j| / |dF_i/dy_i| for the algebraic rows i
+    (in ``model.algebraic_idx`` order): the componentwise condition of row i
+    (the size of the terms that cancel in it) over the coefficient of its own
+    unknown. For p in the radial equilibrium (P) the terms are O(p_ref) and
+    T1 R / dx^2, so delta grows like n^2 (about 1.7e-11 at n = 200 and
+    9.5e-10 at n = 1600 in the median on the default case).
+
+    Parameters
+    ----------
+    model : SemiDiscreteDAE
+    y, yp : ndarray
+        The state (the consistent start) and its rate.
+
+    Returns
+    -------
+    ndarray
+        delta_i >= 0, one per algebraic unknown (0 where the row has no
+        diagonal coefficient).
+    """
+    J_y, _ = model.jacobian_values(0.0, y, yp)
+    size = np.zeros(model.size)
+    np.add.at(size, model.rows, np.abs(J_y * y[model.cols]))
+    diag = np.zeros(model.size)
+    on = model.rows == model.cols
+    diag[model.rows[on]] = np.abs(J_y[on])
+    a = model.algebraic_idx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        delta = np.where(diag[a] > 0, np.finfo(float).eps * size[a] / diag[a], 0.0)
+    return delta
+
+
+def component_atol(options: IDAOptions, model, y: np.ndarray,
+                   yp: np.ndarray) -> float | np.ndarray:
+    """The atol handed to IDA: ``options.atol``, or a vector if an algebraic one differs.
+
+    A scalar whenever every component gets ``atol`` (so that the runs where the
+    algebraic atol is not raised are those of a scalar atol).
+    """
+    alg = options.algebraic_atol
+    a = model.algebraic_idx
+    if alg == "same" or a.size == 0:
+        return options.atol
+    if alg == "auto":
+        # Raised only where the round-off comes within ALGEBRAIC_ATOL_FACTOR of the
+        # component's relative tolerance: elsewhere (every component of the default
+        # run, rtol 1e-6) the error test is that of a scalar atol, bit for bit.
+        floor = ALGEBRAIC_ATOL_FACTOR * algebraic_round_off(model, y, yp)
+        near = floor >= options.rtol * np.abs(y[a])
+        values = np.where(near, np.maximum(options.atol, floor), options.atol)
+    else:
+        values = np.full(a.size, float(alg))
+    if np.all(values == options.atol):
+        return options.atol
+    atol = np.full(model.size, options.atol)
+    atol[a] = values
+    return atol
+
+
+class ToleranceWarning(UserWarning):
+    """The requested rtol is below IDA's round-off floor for this grid."""
+
+
+#: The floor fitted to ``validation/floor.py`` (t in [0, 0.05], default case):
+#: rtol_floor = K n^a eps, one (K, a) per treatment of the algebraic atol.
+#: Least squares in log-log over n = 20, 50, 200, 800, 1600, 3200 (the measured floors
+#: are within a factor 2 of the fit; the true cliff lies between a listed rtol and the next).
+FLOOR_FIT = {"same": (3.1e3, 0.93), "auto": (2.4e3, 0.71)}
+
+
+def tolerance_floor(problem: Problem, options: IDAOptions) -> float:
+    """The smallest rtol at which IDA's step count stays within 3 times that at 1e-9.
+
+    Estimated as K n^a eps with (K, a) from :data:`FLOOR_FIT` (fitted to the
+    table of ``validation/floor.py``): with ``algebraic_atol="same"`` the
+    round-off of p in the radial equilibrium, O(eps T1 / dx^2), sets it; with
+    "auto" (or a float) that of the remaining components.
+
+    Parameters
+    ----------
+    problem : Problem
+    options : IDAOptions
+
+    Returns
+    -------
+    float
+        The estimated floor of rtol (deterministic: depends on n and the
+        options only).
+    """
+    mode = "same" if options.algebraic_atol == "same" else "auto"
+    K, a = FLOOR_FIT[mode]
+    return float(K * problem.grid.n ** a * np.finfo(float).eps)
+
+
+def check_tolerance(problem: Problem, options: IDAOptions) -> str | None:
+    """A warning text when ``options.rtol`` is below :func:`tolerance_floor`, else None."""
+    floor = tolerance_floor(problem, options)
+    if options.rtol >= floor:
+        return None
+    return (f"rtol = {options.rtol:.3g} is below IDA's round-off floor of about {floor:.2g} "
+            f"at n = {problem.grid.n}: expect tens of times more steps for no gain in "
+            f"accuracy; use rtol >= {floor:.2g} (docs/performance.md, the round-off floor)")
+
+
 def _linear_solver(options: IDAOptions, model) -> str:
     if options.linear_solver != "auto":
         return options.linear_solver
@@ -168,7 +297,14 @@ def _linear_solver(options: IDAOptions, model) -> str:
 
 
 class IDAStepper(Stepper):
-    """IDA on one problem: steps (inside scikit-sundae) and IDA's interpolant at outputs."""
+    """IDA on one problem: steps (inside scikit-sundae) and IDA's interpolant at outputs.
+
+    Warns
+    -----
+    ToleranceWarning
+        rtol below the round-off floor for this n (:func:`check_tolerance`),
+        before any step.
+    """
 
     method = "ida"
     options_type = IDAOptions
@@ -183,6 +319,10 @@ class IDAStepper(Stepper):
 
         self._sundae = sksundae
         super().__init__(problem, t_end, options)
+        below = check_tolerance(problem, options)
+        if below is not None:
+            # 4: the caller of solve_ida (here < drive < solve_ida < caller).
+            warnings.warn(below, ToleranceWarning, stacklevel=4)
         self.linsolver = _linear_solver(options, problem.model)
         self.analytic = options.jacobian == "analytic"
         if not self.analytic:
@@ -211,7 +351,7 @@ class IDAStepper(Stepper):
         kwargs = dict(
             algebraic_idx=model.algebraic_idx,
             rtol=self.options.rtol,
-            atol=self.options.atol,
+            atol=component_atol(self.options, model, self.problem.y0, self.problem.yp0),
             max_order=self.options.max_order,
             max_num_steps=10**9,
             max_nonlin_iters=MAX_NONLIN_ITERS,
