@@ -55,6 +55,9 @@ def test_outputs_do_not_change_the_integration(problem):
     np.testing.assert_allclose(coarse.R[-1], fine.R[-1], rtol=0, atol=1e-13)
 
 
+# The reference at rtol 1e-12 is below the floor at n = 20 on purpose (it only has to be
+# far more accurate than the runs it judges): its ToleranceWarning is expected.
+@pytest.mark.filterwarnings("ignore::artery_dae.solvers.ida.ToleranceWarning")
 def test_error_shrinks_with_rtol(problem):
     """Down to rtol 1e-9, without failures (against IDA at rtol 1e-12)."""
     ref = solve_ida(problem, 0.5, IDAOptions(rtol=1e-12, atol=1e-14), dt_out=0.01)
