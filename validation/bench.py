@@ -8,7 +8,7 @@
    for the L2 error over the outputs every 0.1, sqrt(mean (R - R_ref)^2)):
    - this project's IDA (analytic banded Jacobian), rtol 1e-5 ... 1e-8;
    - scipy.integrate.solve_ivp BDF and Radau on the ODE form
-     (``ode_form.py``, with the exact dense ODE Jacobian: the ODE Jacobian is
+     (``artery_dae/studies/ode_form.py``, with the exact dense ODE Jacobian: the ODE Jacobian is
      not sparse, so a sparsity pattern cannot help);
    - the trapezoidal rule at dt = 1e-3 (its own error, and IDA's time at that
      error).
@@ -46,8 +46,8 @@ from artery_dae import (  # noqa: E402
     solve_ida,
     solve_trapezoid,
 )
+from artery_dae.studies.ode_form import OdeForm
 from validation import bench_ida
-from validation.ode_form import OdeForm
 from validation.work_precision import timed
 
 OUT = Path(__file__).parent / "out"

@@ -17,7 +17,7 @@ Methods:
   max_order 5 and with max_order 2;
 - the trapezoidal rule at dt = 8e-3 ... 1.25e-4 (halving);
 - scipy.integrate.solve_ivp, BDF and Radau, on the same semi-discrete model
-  written as an ODE (``ode_form.py``) with its exact dense Jacobian (the ODE
+  written as an ODE (``artery_dae/studies/ode_form.py``) with its exact dense Jacobian (the ODE
   Jacobian is not sparse, see there), rtol = 1e-3 ... 1e-7, atol = rtol / 100;
   staggered layout only (on the paper's layout a single run would take tens of
   minutes: its stiff undamped modes force ~17 000 steps per unit time).
@@ -68,7 +68,7 @@ from artery_dae import (  # noqa: E402
     solve_ida,
     solve_trapezoid,
 )
-from validation.ode_form import OdeForm
+from artery_dae.studies.ode_form import OdeForm
 
 OUT = Path(__file__).parent / "out"
 #: name -> (c, layout, t_end, rtol of the reference)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sl
 
-from artery_dae.problem import Problem
+from ..problem import Problem
 
 
 class OdeForm:
