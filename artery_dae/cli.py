@@ -1,4 +1,7 @@
-"""Command line: ``artery-dae run`` and ``artery-dae modes``.
+"""Command line: ``artery-dae run``, ``modes``, ``converge`` and ``compare``.
+
+``converge`` and ``compare`` take the case options of ``run`` (the same flags and
+``--config`` files) and run the studies of :mod:`artery_dae.studies`.
 
 Exit status: 0 success, 1 solver failure (the partial solution is saved as
 ``partial_solution.npz``) or no initial state, 2 bad input (one line on
@@ -13,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import csv
 import json
 import os
 import re
@@ -37,6 +41,10 @@ from .threads import passive_openmp
 
 PROG = "artery-dae"
 _METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
+#: The names of artery_dae.studies.quantities.QUANTITIES (not imported here: the studies
+#: load matplotlib and scipy.integrate; tests/test_cli.py checks that the two agree).
+QUANTITY_NAMES = ("R_mid", "p_mid", "R_final", "St_star", "decay_rate", "R_inf", "amp_R_mid",
+                  "amp_p_mid")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -113,7 +121,67 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     _add_spec_fields(modes, ("physics", "grid"))
     modes.add_argument("--k", type=int, default=24, help="number of eigenvalues computed")
     modes.add_argument("--json", action="store_true", help="print one JSON object")
+    converge = _study_parser(
+        sub, "converge", "observed orders of convergence under refinement of one case",
+        "Run one case (the flags and --config of run) on refined grids (--grids, at IDA rtol "
+        "--time-rtol), IDA tolerances (--rtols) or trapezoid steps (--dts), and report per "
+        "--quantity the successive differences (max over the common output times and "
+        "nodes), the observed orders, the Richardson extrapolation and the error estimate "
+        "of the finest level. Writes convergence.csv, convergence.json and convergence.png "
+        "into --out. Exit status: 0 done, 1 a run failed, 2 bad input.",
+        "artery-dae-converge")
+    converge.add_argument("--quantity", nargs="+", default=["R_mid"], choices=QUANTITY_NAMES,
+                          help="quantities to measure")
+    converge.add_argument("--grids", type=int, nargs="+", default=None,
+                          help="grids n, increasing (default 50 100 200 400 when no "
+                          "--rtols or --dts is given)")
+    converge.add_argument("--rtols", type=float, nargs="+", default=None,
+                          help="IDA tolerances, decreasing (atol = rtol / 100)")
+    converge.add_argument("--dts", type=float, nargs="+", default=None,
+                          help="trapezoid steps, decreasing")
+    converge.add_argument("--time-rtol", type=float, default=1e-9,
+                          help="IDA rtol of a grid study (atol = rtol / 100; the spec's "
+                          "--rtol if tighter): the time error must stay far below the space "
+                          "error")
+    compare = _study_parser(
+        sub, "compare", "work-precision: IDA against the trapezoidal rule",
+        "Run one case (the flags and --config of run) with IDA at each of --rtols and "
+        "--max-orders and the trapezoidal rule at each of --dts (and scipy's solve_ivp BDF "
+        "and Radau at --ivp-rtols), and measure the CPU time and the errors of R against a "
+        "reference run (IDA at --reference-rtol): at the final time, max over t at x = L/2, "
+        "L2 over the outputs. Each run is limited to --max-wall-s seconds (default 120). "
+        "Each point is appended to work_precision.csv as it is measured (the file is "
+        "started afresh); writes work_precision.json and work_precision.png into --out.",
+        "artery-dae-compare")
+    compare.add_argument("--rtols", type=float, nargs="+",
+                         default=[1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8], help="IDA tolerances")
+    compare.add_argument("--max-orders", type=int, nargs="+", default=[5, 2],
+                         help="IDA's largest BDF orders")
+    compare.add_argument("--dts", type=float, nargs="+", default=[4e-3, 2e-3, 1e-3, 5e-4,
+                                                                         2.5e-4],
+                         help="trapezoid steps")
+    compare.add_argument("--ivp-rtols", type=float, nargs="+", default=[],
+                         help="solve_ivp BDF and Radau tolerances on the ODE form (none by "
+                         "default: its dense Jacobian is slow at n = 200)")
+    compare.add_argument("--reference-rtol", type=float, default=1e-10,
+                         help="IDA tolerance of the reference run (atol = rtol / 100)")
+    parser.spec_commands = {"run": run, "converge": converge, "compare": compare}
     return parser, run
+
+
+def _study_parser(sub, name: str, help_text: str, description: str,
+                  out: str) -> argparse.ArgumentParser:
+    """A subcommand with the case options of ``run`` (spec fields, folder options, --config)."""
+    study = sub.add_parser(name, help=help_text, description=description,
+                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    _add_spec_fields(study, GROUPS)
+    for option, (kind, default, text) in FOLDER_OPTIONS.items():
+        _add_field(study, FieldInfo(option, kind, out if option == "out" else default,
+                                    "folder", text))
+    study.add_argument("--config", metavar="FILE.toml", default=None,
+                       help="read the case options from a TOML file (as for run); flags "
+                       "given here override it")
+    return study
 
 
 def _spec(args: argparse.Namespace, groups: tuple[str, ...] = GROUPS) -> RunSpec:
@@ -230,12 +298,19 @@ def _case(args: argparse.Namespace) -> Run:
     Raises ValueError for any bad value or inconsistent combination (a flag of the other
     method, output times, dt against t_end and max_steps, the size of the outputs).
     """
+    spec = _case_spec(args)
+    return spec.build()
+
+
+def _case_spec(args: argparse.Namespace) -> RunSpec:
+    """The run specification of the flags (and the config file), with the method options
+    checked (see :func:`_case`); not yet built."""
     _check_method_options(args)
     spec = _spec(args)
     if spec.dt_out is not None and spec.t_end is not None:
         # --dt-out is "at most t_end": a short run gets its end as the one output step.
         spec = spec.replace(dt_out=min(spec.dt_out, spec.t_end))
-    return spec.build()
+    return spec
 
 
 def _output_folder(path: str) -> Path:
@@ -360,6 +435,99 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return code
 
 
+def _write_rows(path: Path, rows: list[dict[str, Any]], fields: Sequence[str]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(fields), extrasaction="ignore")
+        w.writeheader()
+        w.writerows({k: "" if r.get(k) is None else r[k] for k in fields} for r in rows)
+
+
+def _fmt(value: Any) -> str:
+    return "-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _converge(args: argparse.Namespace) -> int:
+    # Imported for this subcommand only (start-up time: the studies load matplotlib and
+    # scipy.integrate); allowed in tests/test_imports.py's START_UP_IMPORTS.
+    from . import studies
+
+    spec = _case_spec(args)
+    refinements = {"grids": args.grids, "rtols": args.rtols, "dts": args.dts}
+    if all(v is None for v in refinements.values()):
+        refinements["grids"] = [50, 100, 200, 400]
+    out = _output_folder(args.out)
+    start = time.perf_counter()
+    with _stdout_to_stderr(), _warnings_as_lines():
+        try:
+            result = studies.convergence(spec, args.quantity, time_rtol=args.time_rtol,
+                                         **refinements)
+        except RuntimeError as exc:
+            print(f"{PROG}: error: {exc}", file=sys.stderr)
+            return 1
+    files = {"table": str(out / "convergence.csv"), "result": str(out / "convergence.json")}
+    _write_rows(out / "convergence.csv", result.rows(), studies.convergence_row_fields)
+    if not args.no_plots:
+        files["figure"] = str(out / "convergence.png")
+        studies.plot_convergence(result, files["figure"])
+    doc = {**result.to_dict(), "files": files, "wall_s": time.perf_counter() - start}
+    (out / "convergence.json").write_text(json.dumps(doc, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    print(f"{result.refine} refinement of {spec.label()} ({result.method}), "
+          f"{doc['wall_s']:.1f} s")
+    print("quantity     level        difference   order   error estimate")
+    for row in result.rows():
+        print(f"{row['quantity']:<12} {_fmt(row['level']):<12} {_fmt(row['difference']):<12} "
+              f"{_fmt(row['order']):<7} {_fmt(row['error_estimate'])}")
+    print(f"Wrote {', '.join(files.values())}")
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    # Imported for this subcommand only (start-up time); see _converge.
+    from . import studies
+
+    spec = _case_spec(args)
+    methods = studies.default_methods(ida_rtols=args.rtols, max_orders=args.max_orders,
+                                      dts=args.dts, ivp_rtols=args.ivp_rtols)
+    out = _output_folder(args.out)
+    table = out / "work_precision.csv"
+    table.unlink(missing_ok=True)  # a new study: the points are appended as measured
+    start = time.perf_counter()
+
+    def shown_point(p: dict[str, Any]) -> None:
+        print(f"{p['family']} {p['setting_name']} {p['setting']:g}: {p['status']}, cpu "
+              f"{_fmt(p['cpu_s'])} s, final error {_fmt(p['final_error'])}"
+              + (f" ({p['reason']})" if p["reason"] else ""), file=sys.stderr, flush=True)
+
+    with _stdout_to_stderr(), _warnings_as_lines():
+        result = studies.work_precision(
+            spec, methods, reference_rtol=args.reference_rtol, out=table,
+            max_wall_s=args.max_wall_s or studies.MAX_WALL_S, progress=shown_point)
+    files = {"table": str(table), "result": str(out / "work_precision.json")}
+    if not args.no_plots:
+        files["figure"] = str(out / "work_precision.png")
+        studies.plot_work_precision(result.points, files["figure"],
+                                    title=f"{spec.label()}; reference IDA rtol "
+                                    f"{args.reference_rtol:g}")
+    doc = {"spec": spec.to_dict(), **result.to_dict(), "files": files,
+           "wall_s": time.perf_counter() - start}
+    (out / "work_precision.json").write_text(json.dumps(doc, indent=2) + "\n")
+    ok = [p for p in result.points if p["status"] == "ok"]
+    if args.json:
+        print(json.dumps(doc))
+    else:
+        print(f"work-precision of {spec.label()} against IDA rtol {args.reference_rtol:g} "
+              f"({result.reference['cpu_s']:.2f} s CPU), {doc['wall_s']:.1f} s")
+        print("method         setting   status   cpu_s     final error  max_t R(L/2) err")
+        for p in result.points:
+            print(f"{p['family']:<14} {p['setting']:<9g} {p['status']:<8} "
+                  f"{_fmt(p['cpu_s']):<9} {_fmt(p['final_error']):<12} {_fmt(p['mid_error'])}")
+        print(f"Wrote {', '.join(files.values())}")
+    return 0 if ok else 1
+
+
 def _oscillation_line(summary: dict) -> str:
     if summary.get("St_star") is not None:
         return (f"natural frequency St* = {summary['St_star']:.5f}, decay rate = "
@@ -375,23 +543,25 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
     command line is parsed again, so that every flag given wins, even one equal to the
     built-in default.
 
+    The same for ``converge`` and ``compare``, which take the case options of ``run``.
     ``args.given`` is the set of run options given as flags, ``args.from_file`` those
     set by the config file (both empty for ``modes``).
     """
-    parser, run = _parsers()
+    parser, _ = _parsers()
     args = parser.parse_args(argv)
     args.given, args.from_file = set(), set()
-    if args.command != "run":
+    if args.command not in parser.spec_commands:
         return args
+    command = args.command
     options = run_options()
-    run.set_defaults(**dict.fromkeys(options, _UNSET))
+    parser.spec_commands[command].set_defaults(**dict.fromkeys(options, _UNSET))
     flagged = parser.parse_args(argv)
     given = {k for k, v in vars(flagged).items() if k in options and v is not _UNSET}
     from_file: dict[str, Any] = {}
     if args.config is not None:
         from_file = load_config(args.config, options)
-    parser, run = _parsers()
-    run.set_defaults(**from_file)
+    parser, _ = _parsers()
+    parser.spec_commands[command].set_defaults(**from_file)
     args = parser.parse_args(argv)
     args.given, args.from_file = given, set(from_file) - given
     return args
@@ -432,6 +602,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _run(args, argv)
         if args.command == "modes":
             return _modes(args)
+        if args.command == "converge":
+            return _converge(args)
+        if args.command == "compare":
+            return _compare(args)
     except (_UsageError, ValueError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2

@@ -120,6 +120,8 @@ def test_the_cycle_finder_finds_a_cycle():
 START_UP_IMPORTS = {
     ("artery_dae.cli", "artery_dae.plots"),
     ("artery_dae.cli", "artery_dae.modes"),
+    # ``converge`` and ``compare`` only: the studies load matplotlib and scipy.integrate.
+    ("artery_dae.cli", "artery_dae.studies"),
 }
 
 
