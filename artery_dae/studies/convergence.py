@@ -28,7 +28,15 @@ import numpy as np
 
 from ..solution import SolverFailure
 from ..spec import RunSpec
-from .quantities import SCALAR, Reading, check_quantities, difference, measure, on_common_points
+from .quantities import (
+    SCALAR,
+    Reading,
+    atol_of,
+    check_quantities,
+    difference,
+    measure,
+    on_common_points,
+)
 
 #: The refinements: name -> (what it refines, the step h of a level as a function of it).
 REFINEMENTS = ("grid", "rtol", "dt")
@@ -268,14 +276,14 @@ def _level_specs(spec: RunSpec, refine: str, levels: list, time_rtol: float
     if refine == "grid":
         if spec.method == "ida":
             rtol = min(spec.rtol, time_rtol)
-            base = spec.replace(rtol=rtol, atol=min(spec.atol, rtol * 1e-2))
+            base = spec.replace(rtol=rtol, atol=min(spec.atol, atol_of(rtol)))
             method = f"ida, rtol = {base.rtol:g}, atol = {base.atol:g}"
         else:
             base, method = spec, f"trapezoid, dt = {spec.dt:g}"
         return [base.replace(n=n) for n in levels], method
     if refine == "rtol":
         base = spec.replace(method="ida", dt=defaults.dt)
-        return [base.replace(rtol=r, atol=r * 1e-2) for r in levels], "ida, atol = rtol / 100"
+        return [base.replace(rtol=r, atol=atol_of(r)) for r in levels], "ida, atol = rtol / 100"
     base = spec.replace(method="trapezoid", rtol=defaults.rtol, atol=defaults.atol,
                         max_order=defaults.max_order)
     return [base.replace(dt=dt) for dt in levels], "trapezoid"

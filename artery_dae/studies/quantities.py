@@ -58,6 +58,12 @@ class Reading:
         return QUANTITIES[self.name]
 
 
+def atol_of(rtol: float) -> float:
+    """The studies' absolute tolerance rtol / 100, rounded to 12 digits (1e-11 for 1e-9,
+    not 1.0000000000000001e-11, so that labels and tables read as given)."""
+    return float(f"{rtol * 1e-2:.12g}")
+
+
 def check_quantities(names: Sequence[str] | str) -> tuple[str, ...]:
     """The names as a tuple, each checked.
 

@@ -40,6 +40,7 @@ from ..solution import Solution, SolverFailure
 from ..solvers.base import WallClock, check_clock
 from ..spec import RunSpec
 from .ode_form import OdeForm
+from .quantities import atol_of
 
 KINDS = ("ida", "trapezoid", "BDF", "Radau")
 #: The reference's default tolerance (atol = rtol / 100).
@@ -199,14 +200,14 @@ class WorkPrecisionResult:
 def reference_spec(spec: RunSpec, rtol: float = REFERENCE_RTOL) -> RunSpec:
     """IDA at ``rtol`` (atol = rtol / 100) on the spec's grid and output times, unlimited."""
     d = RunSpec()
-    return spec.replace(method="ida", rtol=rtol, atol=rtol * 1e-2, max_order=5, dt=d.dt,
+    return spec.replace(method="ida", rtol=rtol, atol=atol_of(rtol), max_order=5, dt=d.dt,
                         max_wall_s=None, max_steps=None)
 
 
 def _method_spec(spec: RunSpec, method: Method, max_wall_s: float) -> RunSpec:
     d = RunSpec()
     if method.kind == "ida":
-        return spec.replace(method="ida", rtol=method.setting, atol=method.setting * 1e-2,
+        return spec.replace(method="ida", rtol=method.setting, atol=atol_of(method.setting),
                             max_order=method.max_order, dt=d.dt, max_wall_s=max_wall_s)
     return spec.replace(method="trapezoid", dt=method.setting, rtol=d.rtol, atol=d.atol,
                         max_order=d.max_order, max_wall_s=max_wall_s)
@@ -242,7 +243,7 @@ def _run_ivp(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
     jac.t0 = f.t0
     wall0, cpu0 = time.perf_counter(), time.process_time()
     r = solve_ivp(f, (float(t_eval[0]), float(t_eval[-1])), ode.x0, method=method.kind,
-                  rtol=method.setting, atol=method.setting * 1e-2, jac=jac, t_eval=t_eval)
+                  rtol=method.setting, atol=atol_of(method.setting), jac=jac, t_eval=t_eval)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     if r.status != 0:
         raise RuntimeError(f"solve_ivp: {r.message}")
