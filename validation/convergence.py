@@ -12,9 +12,10 @@ ida
     temporal part ran): errors, steps, failures.
 spatial
     IDA (rtol 1e-9) on n = 50 ... 800 over a shorter transient (t in [0, 0.5]
-    by default): R(1, t) at t = 0.25 and at the final time, and the largest
-    difference of R(1, .) between successive grids; observed orders from
-    successive grids and the Richardson estimate of the grid-converged value.
+    by default), through :func:`artery_dae.studies.convergence` (also
+    ``artery-dae converge``): the largest difference of R(1, .) and of R(x, T)
+    between successive grids, observed orders and the Richardson error
+    estimate of the finest grid.
 
 Writes CSV tables and log-log PNGs into ``validation/out/`` and prints the
 observed orders. The full study takes about half an hour on 2 cores.
@@ -39,11 +40,13 @@ from artery_dae import (  # noqa: E402
     GridParameters,
     IDAOptions,
     PhysicalParameters,
+    RunSpec,
     SolverFailure,
     TrapezoidOptions,
     build_problem,
     solve_ida,
     solve_trapezoid,
+    studies,
 )
 
 DTS = (8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4)
@@ -163,41 +166,22 @@ def ida_sweep(problem, t_end: float, out: Path, richardson: dict | None,
 
 
 def spatial(physics, t_end: float, grids, out: Path, layout: str = "paper") -> None:
-    t_probe = 0.5 * t_end
-    sols = {}
-    for n in grids:
-        t0 = time.perf_counter()
-        pb = build_problem(physics, GridParameters(n=n, layout=layout))
-        sols[n] = solve_ida(pb, t_end, IDAOptions(rtol=1e-9, atol=1e-11), dt_out=0.005)
-        print(f"[spatial] n = {n}: {sols[n].stats['steps']} IDA steps, "
-              f"{time.perf_counter() - t0:.0f} s")
-    k_probe = int(np.argmin(np.abs(sols[grids[0]].t - t_probe)))
-    probe = np.array([sols[n].R_mid[k_probe] for n in grids])
-    final = np.array([sols[n].R_mid[-1] for n in grids])
-    succ = np.array([np.abs(sols[a].R_mid - sols[b].R_mid).max()
-                     for a, b in zip(grids[:-1], grids[1:], strict=True)])
-    rows = []
-    for name, values in (("R_mid_probe", probe), ("R_mid_final", final)):
-        d = np.abs(np.diff(values))
-        o = orders(d)
-        rich = values[-1] + (values[-1] - values[-2]) / 3.0
-        print(f"[spatial] {name} (t = {t_probe if name.endswith('probe') else t_end:g}): "
-              + " ".join(f"n={n}: {v:.10f}" for n, v in zip(grids, values, strict=True)))
-        print("[spatial]   observed orders: " + " ".join(f"{v:.3f}" for v in o)
-              + f"; Richardson estimate {rich:.10f}")
-        rows.append({"quantity": name, **{f"n{n}": v for n, v in zip(grids, values, strict=True)},
-                     **{f"order_{k}": v for k, v in enumerate(o)}, "richardson": rich})
-    o = orders(succ)
-    print("[spatial] max_t |R_n(1,t) - R_2n(1,t)|: " + " ".join(f"{v:.3e}" for v in succ)
-          + "; observed orders " + " ".join(f"{v:.3f}" for v in o))
-    rows.append({"quantity": "max_t_successive_diff",
-                 **{f"n{n}": v for n, v in zip(grids[:-1], succ, strict=True)},
-                 **{f"order_{k}": v for k, v in enumerate(o)}})
-    write_csv(out / "convergence_spatial.csv", rows)
-    loglog(out / "convergence_spatial.png", [physics.L / n for n in grids[:-1]],
-           {"max_t |R_n(1,t) - R_2n(1,t)|": succ,
-            f"|R_n(1,{t_probe:g}) - R_2n|": np.abs(np.diff(probe))},
-           "dx", f"spatial convergence, IDA rtol 1e-9, t in [0, {t_end:g}]", slope2_at=succ[-1])
+    """A thin caller of :func:`artery_dae.studies.convergence` (IDA rtol 1e-9 on each grid)."""
+    spec = RunSpec(c=physics.c, gamma=physics.gamma, n=grids[0], layout=layout, t_end=t_end,
+                   dt_out=0.005)
+    t0 = time.perf_counter()
+    result = studies.convergence(spec, ["R_mid", "R_final"], grids=list(grids),
+                                 time_rtol=1e-9)
+    for run in result.runs:
+        print(f"[spatial] {run['label']}: {run['steps']} IDA steps, {run['cpu_s']:.1f} s CPU")
+    for q in result.quantities.values():
+        print(f"[spatial] {q.name}: max |q_n - q_2n| " + " ".join(f"{v:.3e}" for v in
+                                                                 q.differences)
+              + "; observed orders " + " ".join(f"{v:.3f}" for v in q.orders)
+              + f"; error estimate of n = {grids[-1]}: {q.error_estimate:.2e}")
+    print(f"[spatial] {time.perf_counter() - t0:.0f} s")
+    write_csv(out / "convergence_spatial.csv", result.rows())
+    studies.plot_convergence(result, out / "convergence_spatial.png")
 
 
 def main() -> None:
