@@ -74,7 +74,7 @@ def steady_state(
     halvings = 0
     while s < 1.0:
         s_try = min(1.0, s + ds)
-        model.pressures = EndPressures(*(s_try * target))
+        model.ends = EndPressures(*(s_try * target))
         result = newton(
             lambda z: model.residual(0.0, z, zero),
             lambda z: model.to_banded(model.jacobian_values(0.0, z, zero)[0]),
@@ -89,12 +89,12 @@ def steady_state(
             halvings += 1
             ds *= 0.5
             if halvings > max_halvings:
-                model.pressures = pressures
+                model.ends = pressures
                 raise InitialStateError(
                     f"steady state not found at {s_try:.3g} of the end pressures "
                     f"({target[0]:g}, {target[1]:g}): {result.message}"
                 )
-    model.pressures = pressures
+    model.ends = pressures
     return model, y
 
 
@@ -206,7 +206,7 @@ def build_problem(
     physics = check_instance("physics", physics, PhysicalParameters) or PhysicalParameters()
     grid = check_instance("grid", grid, GridParameters) or GridParameters()
     scenario = check_instance("scenario", scenario, Scenario) or Scenario()
-    run_ends = scenario.pressures(physics)
+    run_ends = scenario.ends(physics)
     initial_physics = physics.replace(Re=scenario.Re_initial)
     # Banded LU of bandwidth ~10: more BLAS threads than one only wait (artery_dae.threads).
     with one_blas_thread():

@@ -85,7 +85,7 @@ class Run:
             step_count(float(t_out[-1]) - T0, self.options)
         size = make_layout(self.grid.layout, self.grid.n, self.physics.L).size
         check_output_size(t_out.size, size)
-        self.scenario.pressures(self.physics)  # eps < p_ref
+        self.scenario.ends(self.physics)  # eps < p_ref, the outflow fields
 
     @property
     def output_times(self) -> np.ndarray:

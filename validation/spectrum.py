@@ -57,7 +57,7 @@ def static_state(cls, physics: PhysicalParameters, n: int):
     zero = np.zeros(steady.size)
     y = steady.flat_state()
     for frac in (0.25, 0.5, 0.75, 1.0):
-        steady.pressures = EndPressures(frac * physics.p_ref, frac * physics.p_ref)
+        steady.ends = EndPressures(frac * physics.p_ref, frac * physics.p_ref)
         result = newton(lambda z: steady.residual(0.0, z, zero),
                         lambda z: steady.to_banded(steady.jacobian_values(0.0, z, zero)[0]),
                         y, (steady.lband, steady.uband), ftol=1e-11)
