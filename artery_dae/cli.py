@@ -177,6 +177,9 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                          "default: its dense Jacobian is slow at n = 200)")
     compare.add_argument("--reference-rtol", type=float, default=1e-10,
                          help="IDA tolerance of the reference run (atol = rtol / 100)")
+    compare.add_argument("--repeats", type=int, default=1,
+                         help="runs of each method; the CPU time is their median (the "
+                         "machine is shared and noisy)")
     parser.spec_commands = {"run": run, "converge": converge, "compare": compare}
     return parser, run
 
@@ -516,7 +519,8 @@ def _compare(args: argparse.Namespace) -> int:
     with _stdout_to_stderr(), _warnings_as_lines():
         result = studies.work_precision(
             spec, methods, reference_rtol=args.reference_rtol, out=table,
-            max_wall_s=args.max_wall_s or studies.MAX_WALL_S, progress=shown_point)
+            max_wall_s=args.max_wall_s or studies.MAX_WALL_S, progress=shown_point,
+            repeats=args.repeats)
     files = {"table": str(table), "result": str(out / "work_precision.json")}
     if not args.no_plots:
         files["figure"] = str(out / "work_precision.png")

@@ -1,6 +1,7 @@
 """The studies (artery_dae.studies): orders, Richardson, convergence, work-precision."""
 
 import json
+import sys
 from concurrent.futures import Executor, Future
 
 import numpy as np
@@ -203,3 +204,24 @@ def test_the_work_precision_chart_has_one_line_per_family():
     ax = fig.axes[0]
     assert [line.get_label() for line in ax.get_lines()] == ["IDA order 5", "trapezoid"]
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+
+
+def test_work_precision_times_are_medians_of_the_repeats(monkeypatch):
+    # The package's name work_precision is the function; the module is under sys.modules.
+    wp = sys.modules["artery_dae.studies.work_precision"]
+    real = wp._run_dae
+    cpu = iter([3.0, 1.0, 2.0])
+
+    def timed(spec, method, problem, max_wall_s, clock):
+        R, stats = real(spec, method, problem, max_wall_s, clock)
+        return R, {**stats, "cpu_s": next(cpu), "wall_s": 1.0}
+
+    monkeypatch.setattr(wp, "_run_dae", timed)
+    reference = TINY.replace(t_end=0.2, rtol=1e-9, atol=1e-11).build().solve()
+    reference.stats["cpu_s"] = 4.0
+    result = work_precision(TINY.replace(t_end=0.2), [Method("ida", 1e-4)],
+                            reference=reference, repeats=3)
+    (point,) = result.points
+    assert point["repeats"] == 3 and point["cpu_s"] == 2.0 and point["cpu_ratio"] == 0.5
+    with pytest.raises(ValueError, match="repeats = 0 is out of range"):
+        work_precision(TINY, [Method("ida", 1e-3)], repeats=0)

@@ -11,7 +11,9 @@ times (default: IDA at rtol 1e-10, atol 1e-12), the errors of R:
 - ``l2_error``: sqrt of the mean over the output times and nodes of (R - R_ref)^2;
 
 with the CPU time of the solve (``time.process_time``; the problem's set-up,
-shared by all runs, excluded). Each point is appended to the caller's file
+shared by all runs, excluded): the median of ``repeats`` runs, and its ratio to the
+CPU time of the reference run measured in the same study (``cpu_ratio``), the
+figure to compare across machines and loads. Each point is appended to the caller's file
 (CSV, or JSON lines for ``.jsonl``/``.json``) as soon as it is measured, flushed
 and synced, so a killed study keeps its points. Every run has a wall-clock
 limit: IDA's and the trapezoid's ``max_wall_s``; solve_ivp's right-hand side
@@ -48,7 +50,8 @@ REFERENCE_RTOL = 1e-10
 #: Default per-run wall-clock limit, seconds.
 MAX_WALL_S = 120.0
 POINT_FIELDS = ("family", "kind", "setting_name", "setting", "max_order", "status", "reason",
-                "cpu_s", "wall_s", "steps", "final_error", "mid_error", "l2_error", "case")
+                "cpu_s", "wall_s", "steps", "final_error", "mid_error", "l2_error", "case",
+                "repeats", "cpu_ratio")
 
 
 @dataclass(frozen=True)
@@ -149,7 +152,7 @@ def read_points(path: str | os.PathLike) -> list[dict[str, Any]]:
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     numeric = ("setting", "max_order", "cpu_s", "wall_s", "steps", "final_error", "mid_error",
-               "l2_error")
+               "l2_error", "repeats", "cpu_ratio")
     return [{k: (None if v == "" else float(v) if k in numeric else v) for k, v in r.items()}
             for r in rows]
 
@@ -260,6 +263,7 @@ def work_precision(
     max_wall_s: float = MAX_WALL_S,
     clock: WallClock | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
+    repeats: int = 1,
 ) -> WorkPrecisionResult:
     """Error against CPU time of each method on ``spec``'s case.
 
@@ -283,6 +287,9 @@ def work_precision(
         The wall clock of the limits (default ``time.perf_counter``): inject one in tests.
     progress : callable(point), optional
         Called with each point once it is written.
+    repeats : int
+        Runs of each method (>= 1): ``cpu_s`` and ``wall_s`` are their medians (the
+        machines are shared and noisy); a method that fails is not repeated.
 
     Returns
     -------
@@ -305,6 +312,8 @@ def work_precision(
             and max_wall_s > 0):
         raise ValueError(f"max_wall_s = {max_wall_s!r} is out of range; admissible: finite "
                          "numbers > 0")
+    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
+        raise ValueError(f"repeats = {repeats!r} is out of range; admissible: integers >= 1")
     for m in methods:
         if m.kind in ("ida", "trapezoid"):
             _method_spec(spec, m, max_wall_s).build()
@@ -330,12 +339,19 @@ def work_precision(
                 "family": m.family, "kind": m.kind, "setting_name": m.setting_name,
                 "setting": m.setting, "max_order": m.max_order if m.kind == "ida" else None,
                 "status": "ok", "reason": "", "cpu_s": None, "wall_s": None, "steps": None,
-                "final_error": None, "mid_error": None, "l2_error": None, "case": spec.label()}
+                "final_error": None, "mid_error": None, "l2_error": None, "case": spec.label(),
+                "repeats": 0, "cpu_ratio": None}
             runner = _run_dae if m.kind in ("ida", "trapezoid") else _run_ivp
             try:
                 R, stats = runner(spec, m, problem, max_wall_s, clock)
-                point.update(stats)
                 point.update(errors(R, reference.R, reference.mid))
+                runs = [stats] + [runner(spec, m, problem, max_wall_s, clock)[1]
+                                  for _ in range(repeats - 1)]
+                point.update(stats, repeats=len(runs),
+                             cpu_s=float(np.median([r["cpu_s"] for r in runs])),
+                             wall_s=float(np.median([r["wall_s"] for r in runs])))
+                if ref_info["cpu_s"] > 0:
+                    point["cpu_ratio"] = point["cpu_s"] / ref_info["cpu_s"]
             except (SolverFailure, WallLimit, RuntimeError, ValueError,
                     np.linalg.LinAlgError) as exc:
                 reason = exc.reason if isinstance(exc, SolverFailure) else str(exc)
