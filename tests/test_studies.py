@@ -14,10 +14,11 @@ from artery_dae.studies import (
     observed_orders,
     plot_work_precision,
     read_points,
+    reference_spec,
     richardson,
     work_precision,
 )
-from artery_dae.studies.work_precision import Deadline, WallLimit
+from artery_dae.studies.work_precision import Deadline, WallLimit, errors
 
 #: A tiny case whose grid sequence 20, 40, 80 is already asymptotic (orders within 0.2 of 2).
 TINY = RunSpec(c=20.0, gamma=3.0, n=20, t_end=0.5, dt_out=0.01)
@@ -213,8 +214,8 @@ def test_work_precision_times_are_medians_of_the_repeats(monkeypatch):
     cpu = iter([3.0, 1.0, 2.0])
 
     def timed(spec, method, problem, max_wall_s, clock):
-        R, stats = real(spec, method, problem, max_wall_s, clock)
-        return R, {**stats, "cpu_s": next(cpu), "wall_s": 1.0}
+        R, p_mid, stats = real(spec, method, problem, max_wall_s, clock)
+        return R, p_mid, {**stats, "cpu_s": next(cpu), "wall_s": 1.0}
 
     monkeypatch.setattr(wp, "_run_dae", timed)
     reference = TINY.replace(t_end=0.2, rtol=1e-9, atol=1e-11).build().solve()
@@ -225,3 +226,23 @@ def test_work_precision_times_are_medians_of_the_repeats(monkeypatch):
     assert point["repeats"] == 3 and point["cpu_s"] == 2.0 and point["cpu_ratio"] == 0.5
     with pytest.raises(ValueError, match="repeats = 0 is out of range"):
         work_precision(TINY, [Method("ida", 1e-3)], repeats=0)
+
+
+def test_the_work_precision_errors_of_R_and_p():
+    R_ref = np.ones((3, 5))
+    R = R_ref.copy()
+    R[1, 0], R[2, 2], R[0, 4] = 5e-3, 1.0 + 2e-3, 1.0 - 1e-3  # max, mid (L/2), final
+    e = errors(R, R_ref, mid=2, p_mid=np.array([0.0, 0.3, 0.1]), p_mid_ref=np.zeros(3))
+    assert e["max_error"] == pytest.approx(1 - 5e-3) and e["mid_error"] == pytest.approx(2e-3)
+    assert e["final_error"] == pytest.approx(2e-3) and e["mid_p_error"] == pytest.approx(0.3)
+    assert errors(R, R_ref, mid=2)["mid_p_error"] is None
+    with pytest.raises(ValueError, match=r"shape \(3, 4\)"):
+        errors(R[:, :4], R_ref, mid=2)
+
+
+def test_the_reference_spec_is_a_tight_unlimited_ida_run_of_the_same_case():
+
+    spec = TINY.replace(method="trapezoid", dt=1e-3, max_wall_s=5.0)
+    ref = reference_spec(spec, 1e-9)
+    assert (ref.method, ref.rtol, ref.atol, ref.max_order) == ("ida", 1e-9, 1e-11, 5)
+    assert ref.max_wall_s is None and (ref.n, ref.c, ref.t_end) == (spec.n, spec.c, spec.t_end)

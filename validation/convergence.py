@@ -7,9 +7,13 @@ temporal
     the same grid (n = 200, t in [0, 10]): max over t of |R(1,t) - R_ref| and
     |p(1,t) - p_ref|, max over x and t of |R - R_ref|, observed orders.
 ida
-    IDA at rtol 1e-3 ... 1e-9 against IDA at rtol 1e-11 (checked against the
-    Richardson extrapolation of the two finest trapezoid runs, when the
-    temporal part ran): errors, steps, failures.
+    IDA at rtol 1e-3 ... 1e-9 against IDA at rtol 1e-11 (and the two
+    references against each other, when the temporal part ran): errors, steps,
+    error-test and convergence failures.
+
+The temporal and ida parts are thin callers of
+:func:`artery_dae.studies.work_precision` (``artery-dae compare``) with a
+given reference.
 spatial
     IDA (rtol 1e-9) on n = 50 ... 800 over a shorter transient (t in [0, 0.5]
     by default), through :func:`artery_dae.studies.convergence` (also
@@ -36,18 +40,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from artery_dae import (  # noqa: E402
-    GridParameters,
-    IDAOptions,
-    PhysicalParameters,
-    RunSpec,
-    SolverFailure,
-    TrapezoidOptions,
-    build_problem,
-    solve_ida,
-    solve_trapezoid,
-    studies,
-)
+from artery_dae import PhysicalParameters, RunSpec, studies  # noqa: E402
 
 DTS = (8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4)
 RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
@@ -84,85 +77,72 @@ def loglog(path: Path, x, series: dict, xlabel: str, title: str, slope2_at=None)
     plt.close(fig)
 
 
-def temporal(problem, t_end: float, out: Path) -> dict:
+def _case(n: int, layout: str, t_end: float) -> RunSpec:
+    return RunSpec(n=n, layout=layout, t_end=t_end, dt_out=0.01)
+
+
+def _reference(spec: RunSpec, rtol: float, label: str):
     t0 = time.perf_counter()
-    ref = solve_ida(problem, t_end, IDAOptions(rtol=1e-10, atol=1e-12), dt_out=0.01)
-    print(f"[temporal] reference IDA rtol 1e-10: {ref.stats['steps']} steps, "
+    ref = studies.reference_spec(spec, rtol).build().solve()
+    print(f"[{label}] reference IDA rtol {rtol:g}: {ref.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.0f} s")
-    rows, sols = [], {}
-    for dt in DTS:
-        t0 = time.perf_counter()
-        sol = solve_trapezoid(problem, t_end, TrapezoidOptions(dt=dt), dt_out=0.01)
-        secs = time.perf_counter() - t0
-        sols[dt] = sol
-        rows.append({
-            "dt": dt, "err_R_mid": np.abs(sol.R_mid - ref.R_mid).max(),
-            "err_p_mid": np.abs(sol.p_mid - ref.p_mid).max(),
-            "err_R_all": np.abs(sol.R - ref.R).max(), "steps": sol.stats["steps"],
-            "nonlinear_iters": sol.stats["nonlinear_iters"], "wall_s": secs,
-        })
-        print(f"[temporal] dt {dt:g}: err R(1,.) {rows[-1]['err_R_mid']:.3e}, "
-              f"err p(1,.) {rows[-1]['err_p_mid']:.3e}, err R(x,t) {rows[-1]['err_R_all']:.3e}, "
-              f"{secs:.1f} s")
-    for key in ("err_R_mid", "err_p_mid", "err_R_all"):
+    return ref
+
+
+def _study(spec: RunSpec, methods, reference, label: str) -> list[dict]:
+    """A thin caller of :func:`artery_dae.studies.work_precision` (errors of R and p
+    against ``reference``), printing each point as it is measured."""
+
+    def shown(p: dict) -> None:
+        if p["status"] != "ok":
+            print(f"[{label}] {p['setting_name']} {p['setting']:g}: {p['status']}: "
+                  f"{p['reason']}")
+            return
+        print(f"[{label}] {p['setting_name']} {p['setting']:g}: err R(1,.) "
+              f"{p['mid_error']:.3e}, err p(1,.) {p['mid_p_error']:.3e}, err R(x,t) "
+              f"{p['max_error']:.3e}, {p['steps']} steps, {p['cpu_s']:.1f} s CPU")
+
+    return studies.work_precision(spec, methods, reference=reference, max_wall_s=3600.0,
+                                  progress=shown).points
+
+
+def temporal(spec: RunSpec, out: Path):
+    """The trapezoid at each of DTS against IDA at rtol 1e-10; returns that reference."""
+    ref = _reference(spec, 1e-10, "temporal")
+    rows = _study(spec, [studies.Method("trapezoid", dt) for dt in DTS], ref, "temporal")
+    for key in ("mid_error", "mid_p_error", "max_error"):
         o = orders([r[key] for r in rows])
         print(f"[temporal] observed orders of {key}: " + " ".join(f"{v:.3f}" for v in o))
-        for r, v in zip(rows[1:], o, strict=True):
+        for r, v in zip(rows, [np.nan, *o], strict=True):
             r[f"order_{key}"] = v
-    rows[0].update({f"order_{k}": np.nan for k in ("err_R_mid", "err_p_mid", "err_R_all")})
     write_csv(out / "convergence_trapezoid.csv", rows)
     loglog(out / "convergence_trapezoid.png", DTS,
-           {"max_t |R(1,t) - ref|": [r["err_R_mid"] for r in rows],
-            "max_t |p(1,t) - ref|": [r["err_p_mid"] for r in rows],
-            "max_x,t |R - ref|": [r["err_R_all"] for r in rows]},
-           "dt", f"trapezoid against IDA rtol 1e-10, n = {problem.grid.n}",
-           slope2_at=rows[-1]["err_R_mid"])
-    # Richardson extrapolation of the two finest runs: an independent reference for the IDA part.
-    fine, finer = sols[DTS[-2]], sols[DTS[-1]]
-    return {"richardson_R_mid": finer.R_mid + (finer.R_mid - fine.R_mid) / 3.0, "t": finer.t}
+           {"max_t |R(1,t) - ref|": [r["mid_error"] for r in rows],
+            "max_t |p(1,t) - ref|": [r["mid_p_error"] for r in rows],
+            "max_x,t |R - ref|": [r["max_error"] for r in rows]},
+           "dt", f"trapezoid against IDA rtol 1e-10, n = {spec.n}",
+           slope2_at=rows[-1]["mid_error"])
+    return ref
 
 
-def ida_sweep(problem, t_end: float, out: Path, richardson: dict | None,
-              ref_rtol: float) -> None:
-    t0 = time.perf_counter()
-    ref = solve_ida(problem, t_end, IDAOptions(rtol=ref_rtol, atol=ref_rtol * 1e-2), dt_out=0.01)
-    print(f"[ida] reference IDA rtol {ref_rtol:g}: {ref.stats['steps']} steps, "
-          f"{time.perf_counter() - t0:.0f} s")
-    if richardson is not None:
-        gap = np.abs(richardson["richardson_R_mid"] - ref.R_mid).max()
-        print(f"[ida] reference against the Richardson-extrapolated trapezoid "
-              f"(dt {DTS[-2]:g}, {DTS[-1]:g}): max |dR(1,t)| = {gap:.2e}")
-    rows = []
-    for rtol in RTOLS:
-        t0 = time.perf_counter()
-        try:
-            sol = solve_ida(problem, t_end, IDAOptions(rtol=rtol, atol=rtol * 1e-2), dt_out=0.01)
-            failed = ""
-        except SolverFailure as exc:
-            sol, failed = exc.partial, exc.reason
-        secs = time.perf_counter() - t0
-        k = sol.t.size
-        rows.append({
-            "rtol": rtol, "err_R_mid": np.abs(sol.R_mid - ref.R_mid[:k]).max(),
-            "err_p_mid": np.abs(sol.p_mid - ref.p_mid[:k]).max(),
-            "steps": sol.stats["steps"], "residual_evals": sol.stats["residual_evals"],
-            "nonlinear_conv_failures": sol.stats["nonlinear_conv_failures"],
-            "error_test_failures": sol.stats["error_test_failures"], "wall_s": secs,
-            "failure": failed,
-        })
-        print(f"[ida] rtol {rtol:g}: err R(1,.) {rows[-1]['err_R_mid']:.3e}, err p(1,.) "
-              f"{rows[-1]['err_p_mid']:.3e}, {sol.stats['steps']} steps, "
-              f"{rows[-1]['error_test_failures']} error-test and "
-              f"{rows[-1]['nonlinear_conv_failures']} convergence failures, {secs:.1f} s"
-              + (f", FAILED: {failed}" if failed else ""))
-    errs = [r["err_R_mid"] for r in rows]
-    shrinking = all(a > b for a, b in zip(errs[:-1], errs[1:], strict=True))
+def ida_sweep(spec: RunSpec, out: Path, ref_rtol: float, other_reference=None) -> None:
+    """IDA at each of RTOLS against IDA at ``ref_rtol``."""
+    ref = _reference(spec, ref_rtol, "ida")
+    if other_reference is not None:
+        gap = np.abs(other_reference.R_mid - ref.R_mid).max()
+        print(f"[ida] the two references (rtol 1e-10 and {ref_rtol:g}) differ by "
+              f"max |dR(1,t)| = {gap:.2e}")
+    rows = _study(spec, [studies.Method("ida", r) for r in RTOLS], ref, "ida")
+    errs = [r["mid_error"] for r in rows]
+    ok = all(e is not None for e in errs)
+    shrinking = ok and all(a > b for a, b in zip(errs[:-1], errs[1:], strict=True))
     print(f"[ida] error shrinks monotonically with rtol down to {RTOLS[-1]:g}: {shrinking}; "
-          f"failures: {sum(bool(r['failure']) for r in rows)}")
+          f"failures: {sum(r['status'] != 'ok' for r in rows)}")
     write_csv(out / "convergence_ida.csv", rows)
     loglog(out / "convergence_ida.png", RTOLS,
-           {"max_t |R(1,t) - ref|": errs, "max_t |p(1,t) - ref|": [r["err_p_mid"] for r in rows]},
-           "rtol", f"IDA against IDA rtol {ref_rtol:g}, n = {problem.grid.n}")
+           {"max_t |R(1,t) - ref|": errs, "max_t |p(1,t) - ref|": [r["mid_p_error"]
+                                                                  for r in rows]},
+           "rtol", f"IDA against IDA rtol {ref_rtol:g}, n = {spec.n}")
 
 
 def spatial(physics, t_end: float, grids, out: Path, layout: str = "paper") -> None:
@@ -203,14 +183,11 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     physics = PhysicalParameters()
     print(f"default case c = {physics.c:g}, gamma = {physics.gamma:g}; one run per point, "
-          "wall times on a shared machine")
-    richardson = None
-    if "temporal" in args.parts or "ida" in args.parts:
-        problem = build_problem(physics, GridParameters(n=args.n, layout=args.layout))
-        if "temporal" in args.parts:
-            richardson = temporal(problem, args.t_end, out)
-        if "ida" in args.parts:
-            ida_sweep(problem, args.t_end, out, richardson, args.ref_rtol)
+          "CPU times on a shared machine")
+    spec = _case(args.n, args.layout, args.t_end)
+    reference = temporal(spec, out) if "temporal" in args.parts else None
+    if "ida" in args.parts:
+        ida_sweep(spec, out, args.ref_rtol, reference)
     if "spatial" in args.parts:
         spatial(physics, args.spatial_t_end, tuple(args.grids), out, args.layout)
     print(f"wrote CSV and PNG files into {out}")

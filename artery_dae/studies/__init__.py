@@ -25,10 +25,12 @@ from .work_precision import (
     WorkPrecisionResult,
     default_methods,
     read_points,
+    reference_spec,
     work_precision,
 )
 
 __all__ = ["MAX_WALL_S", "POINT_FIELDS", "QUANTITIES", "TIME_RTOL", "ConvergenceResult",
            "Method", "WorkPrecisionResult", "convergence", "convergence_row_fields",
            "default_methods", "measure", "observed_orders", "plot_convergence",
-           "plot_work_precision", "read_points", "richardson", "work_precision"]
+           "plot_work_precision", "read_points", "reference_spec", "richardson",
+           "work_precision"]

@@ -9,6 +9,9 @@ times (default: IDA at rtol 1e-10, atol 1e-12), the errors of R:
 - ``final_error``: max over x of |R(x, T) - R_ref(x, T)|;
 - ``mid_error``: max over t of |R(L/2, t) - R_ref(L/2, t)|;
 - ``l2_error``: sqrt of the mean over the output times and nodes of (R - R_ref)^2;
+- ``max_error``: max over x and t of |R - R_ref|;
+- ``mid_p_error``: max over t of |p(L/2, t) - p_ref(L/2, t)| (IDA and the
+  trapezoid; None for solve_ivp, whose ODE form has no pressure unknowns);
 
 with the CPU time of the solve (``time.process_time``; the problem's set-up,
 shared by all runs, excluded): the median of ``repeats`` runs, and its ratio to the
@@ -51,7 +54,8 @@ REFERENCE_RTOL = 1e-10
 MAX_WALL_S = 120.0
 POINT_FIELDS = ("family", "kind", "setting_name", "setting", "max_order", "status", "reason",
                 "cpu_s", "wall_s", "steps", "final_error", "mid_error", "l2_error", "case",
-                "repeats", "cpu_ratio")
+                "repeats", "cpu_ratio", "max_error", "mid_p_error", "error_test_failures",
+                "nonlinear_conv_failures")
 
 
 @dataclass(frozen=True)
@@ -152,7 +156,8 @@ def read_points(path: str | os.PathLike) -> list[dict[str, Any]]:
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     numeric = ("setting", "max_order", "cpu_s", "wall_s", "steps", "final_error", "mid_error",
-               "l2_error", "repeats", "cpu_ratio")
+               "l2_error", "repeats", "cpu_ratio", "max_error", "mid_p_error",
+               "error_test_failures", "nonlinear_conv_failures")
     return [{k: (None if v == "" else float(v) if k in numeric else v) for k, v in r.items()}
             for r in rows]
 
@@ -216,15 +221,20 @@ def _method_spec(spec: RunSpec, method: Method, max_wall_s: float) -> RunSpec:
                         max_order=d.max_order, max_wall_s=max_wall_s)
 
 
-def errors(R: np.ndarray, R_ref: np.ndarray, mid: int) -> dict[str, float]:
-    """final_error, mid_error and l2_error of R (shape (m, n + 1)) against R_ref."""
+def errors(R: np.ndarray, R_ref: np.ndarray, mid: int, p_mid: np.ndarray | None = None,
+           p_mid_ref: np.ndarray | None = None) -> dict[str, float | None]:
+    """final_error, mid_error, l2_error and max_error of R (shape (m, n + 1)) against
+    R_ref; mid_p_error of p(L/2, t) against p_mid_ref when both are given (else None)."""
     if R.shape != R_ref.shape:
         raise ValueError(f"R of shape {R.shape} against a reference of shape {R_ref.shape}; "
                          "admissible: the same output times and grid")
     e = R - R_ref
+    p_error = (None if p_mid is None or p_mid_ref is None
+               else float(np.max(np.abs(p_mid - p_mid_ref))))
     return {"final_error": float(np.max(np.abs(e[-1]))),
             "mid_error": float(np.max(np.abs(e[:, mid]))),
-            "l2_error": float(np.sqrt(np.mean(e ** 2)))}
+            "l2_error": float(np.sqrt(np.mean(e ** 2))),
+            "max_error": float(np.max(np.abs(e))), "mid_p_error": p_error}
 
 
 def _status(reason: str) -> str:
@@ -232,14 +242,15 @@ def _status(reason: str) -> str:
 
 
 def _run_dae(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
-             clock: WallClock | None) -> tuple[np.ndarray, dict[str, Any]]:
+             clock: WallClock | None) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
     sol = _method_spec(spec, method, max_wall_s).build().integrate(problem, clock=clock)
-    return sol.R, {"cpu_s": sol.stats["cpu_s"], "wall_s": sol.stats["wall_s"],
-                   "steps": sol.stats["steps"]}
+    counts = ("steps", "error_test_failures", "nonlinear_conv_failures")
+    return sol.R, sol.p_mid, {"cpu_s": sol.stats["cpu_s"], "wall_s": sol.stats["wall_s"],
+                              **{k: sol.stats[k] for k in counts if k in sol.stats}}
 
 
 def _run_ivp(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
-             clock: WallClock | None) -> tuple[np.ndarray, dict[str, Any]]:
+             clock: WallClock | None) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
     ode = OdeForm(problem)
     t_eval = spec.build().output_times
     f, jac = Deadline(ode.f, max_wall_s, clock), Deadline(ode.jac, max_wall_s, clock)
@@ -250,7 +261,7 @@ def _run_ivp(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     if r.status != 0:
         raise RuntimeError(f"solve_ivp: {r.message}")
-    return ode.radius(r.t, r.y), {"cpu_s": cpu, "wall_s": wall, "steps": int(r.nfev)}
+    return ode.radius(r.t, r.y), None, {"cpu_s": cpu, "wall_s": wall, "steps": int(r.nfev)}
 
 
 def work_precision(
@@ -340,12 +351,13 @@ def work_precision(
                 "setting": m.setting, "max_order": m.max_order if m.kind == "ida" else None,
                 "status": "ok", "reason": "", "cpu_s": None, "wall_s": None, "steps": None,
                 "final_error": None, "mid_error": None, "l2_error": None, "case": spec.label(),
-                "repeats": 0, "cpu_ratio": None}
+                "repeats": 0, "cpu_ratio": None, "max_error": None, "mid_p_error": None,
+                "error_test_failures": None, "nonlinear_conv_failures": None}
             runner = _run_dae if m.kind in ("ida", "trapezoid") else _run_ivp
             try:
-                R, stats = runner(spec, m, problem, max_wall_s, clock)
-                point.update(errors(R, reference.R, reference.mid))
-                runs = [stats] + [runner(spec, m, problem, max_wall_s, clock)[1]
+                R, p_mid, stats = runner(spec, m, problem, max_wall_s, clock)
+                point.update(errors(R, reference.R, reference.mid, p_mid, reference.p_mid))
+                runs = [stats] + [runner(spec, m, problem, max_wall_s, clock)[2]
                                   for _ in range(repeats - 1)]
                 point.update(stats, repeats=len(runs),
                              cpu_s=float(np.median([r["cpu_s"] for r in runs])),
