@@ -224,6 +224,10 @@ def test_work_precision_times_are_medians_of_the_repeats(monkeypatch):
                             reference=reference, repeats=3)
     (point,) = result.points
     assert point["repeats"] == 3 and point["cpu_s"] == 2.0 and point["cpu_ratio"] == 0.5
+    cpu = iter([3.0])
+    (point,) = work_precision(TINY.replace(t_end=0.2), [Method("ida", 1e-4)],
+                              reference=reference, repeats=3, repeat_below_s=2.5).points
+    assert point["repeats"] == 1 and point["cpu_s"] == 3.0  # a long run is not repeated
     with pytest.raises(ValueError, match="repeats = 0 is out of range"):
         work_precision(TINY, [Method("ida", 1e-3)], repeats=0)
 

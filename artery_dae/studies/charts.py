@@ -18,7 +18,9 @@ from .convergence import ConvergenceResult
 #: The errors of a work-precision point, and their axis labels.
 ERROR_LABELS = {"final_error": "final-time error max_x |R(x,T) - R_ref|",
                 "mid_error": "max_t |R(L/2,t) - R_ref(L/2,t)|",
-                "l2_error": "L2 error of R over the outputs"}
+                "l2_error": "L2 error of R over the outputs",
+                "max_error": "max_x,t |R - R_ref|",
+                "mid_p_error": "max_t |p(L/2,t) - p_ref(L/2,t)|"}
 
 
 def _finish(fig: Figure, path: str | os.PathLike | None) -> Figure:

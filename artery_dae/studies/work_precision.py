@@ -275,6 +275,7 @@ def work_precision(
     clock: WallClock | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
     repeats: int = 1,
+    repeat_below_s: float = math.inf,
 ) -> WorkPrecisionResult:
     """Error against CPU time of each method on ``spec``'s case.
 
@@ -301,6 +302,9 @@ def work_precision(
     repeats : int
         Runs of each method (>= 1): ``cpu_s`` and ``wall_s`` are their medians (the
         machines are shared and noisy); a method that fails is not repeated.
+    repeat_below_s : float
+        A method whose first run takes longer (CPU seconds) is not repeated: the
+        noise of a long run is small against its time.
 
     Returns
     -------
@@ -357,8 +361,10 @@ def work_precision(
             try:
                 R, p_mid, stats = runner(spec, m, problem, max_wall_s, clock)
                 point.update(errors(R, reference.R, reference.mid, p_mid, reference.p_mid))
-                runs = [stats] + [runner(spec, m, problem, max_wall_s, clock)[2]
-                                  for _ in range(repeats - 1)]
+                runs = [stats]
+                if stats["cpu_s"] <= repeat_below_s:
+                    runs += [runner(spec, m, problem, max_wall_s, clock)[2]
+                             for _ in range(repeats - 1)]
                 point.update(stats, repeats=len(runs),
                              cpu_s=float(np.median([r["cpu_s"] for r in runs])),
                              wall_s=float(np.median([r["wall_s"] for r in runs])))
