@@ -1,6 +1,7 @@
-"""IDA against the paper's trapezoidal rule on the same residual, default case.
+"""IDA against the paper's trapezoidal rule on the same residual, one case.
 
-Runs the default relaxation case (c = 50, gamma = 2, n = 200, t in [0, 10])
+Runs a relaxation case (default: the package's, c = 50, gamma = 2, n = 200,
+the staggered layout, t in [0, 10]; docs/solvers.md measured ``--layout paper``)
 with IDA at a tight tolerance (rtol 1e-9, the reference) and with the
 trapezoidal rule at dt and dt/2, and reports:
 
@@ -27,15 +28,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from artery_dae import (  # noqa: E402
-    GridParameters,
-    IDAOptions,
-    PhysicalParameters,
-    TrapezoidOptions,
-    build_problem,
-    solve_ida,
-    solve_trapezoid,
-)
+from artery_dae import RunSpec  # noqa: E402
+from artery_dae.layouts import LAYOUTS  # noqa: E402
 
 
 def main() -> None:
@@ -43,9 +37,8 @@ def main() -> None:
     parser.add_argument("--c", type=float, default=50.0)
     parser.add_argument("--gamma", type=float, default=2.0)
     parser.add_argument("--n", type=int, default=200)
-    parser.add_argument("--layout", choices=("paper", "staggered"), default="paper",
-                        help="grid layout (docs/solvers.md and docs/model.md measured the "
-                        "paper's)")
+    parser.add_argument("--layout", choices=tuple(LAYOUTS), default=RunSpec().layout,
+                        help="grid layout (docs/solvers.md measured the paper's)")
     parser.add_argument("--t-end", type=float, default=10.0)
     parser.add_argument("--dt", type=float, default=1e-3, help="trapezoid step (and dt/2)")
     parser.add_argument("--rtol", type=float, default=1e-9, help="IDA reference tolerance")
@@ -55,20 +48,20 @@ def main() -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
-    problem = build_problem(PhysicalParameters(c=args.c, gamma=args.gamma),
-                            GridParameters(n=args.n, layout=args.layout))
+    spec = RunSpec(c=args.c, gamma=args.gamma, n=args.n, layout=args.layout,
+                   t_end=args.t_end, dt_out=args.dt_out, rtol=args.rtol, atol=args.rtol * 1e-2)
+    problem = spec.build().problem()
     t0 = time.perf_counter()
-    ida = solve_ida(problem, args.t_end, IDAOptions(rtol=args.rtol, atol=args.rtol * 1e-2),
-                    dt_out=args.dt_out)
+    ida = spec.build().integrate(problem)
     ida_s = time.perf_counter() - t0
     runs = {}
     for dt in (args.dt, args.dt / 2):
         t0 = time.perf_counter()
-        runs[dt] = (solve_trapezoid(problem, args.t_end, TrapezoidOptions(dt=dt),
-                                    dt_out=args.dt_out), time.perf_counter() - t0)
+        trap = spec.replace(method="trapezoid", dt=dt, rtol=RunSpec().rtol,
+                            atol=RunSpec().atol).build()
+        runs[dt] = (trap.integrate(problem), time.perf_counter() - t0)
 
-    print(f"default case c = {args.c:g}, gamma = {args.gamma:g}, n = {args.n}, "
-          f"t in [0, {args.t_end:g}]; one run each, wall times on a shared machine")
+    print(f"case {spec.label()}; one run each, wall times on a shared machine")
     print(f"IDA rtol {args.rtol:g}: {ida.stats['steps']} steps, "
           f"{ida.stats['residual_evals']} residuals, {ida.stats['jacobian_evals']} Jacobians, "
           f"{ida_s:.1f} s")
@@ -107,8 +100,7 @@ def main() -> None:
     axes[2].set_ylabel("difference at x = 1")
     axes[2].set_xlabel("t")
     axes[2].legend(fontsize=8, ncol=2)
-    fig.suptitle(f"IDA against the trapezoidal rule, c = {args.c:g}, gamma = {args.gamma:g}, "
-                 f"n = {args.n}")
+    fig.suptitle(f"IDA against the trapezoidal rule, {spec.label()}", fontsize=10)
     fig.savefig(out / "compare_ida_trapezoid.png", dpi=120)
     plt.close(fig)
     with open(out / "compare_ida_trapezoid.csv", "w", newline="") as fh:
