@@ -12,6 +12,7 @@ from artery_dae.solvers.ida import (
     algebraic_round_off,
     check_tolerance,
     component_atol,
+    floor_at,
     tolerance_floor,
 )
 
@@ -99,3 +100,10 @@ def test_no_warning_at_the_default_tolerance():
     with warnings.catch_warnings():
         warnings.simplefilter("error", ToleranceWarning)
         solve_ida(small, 0.01, IDAOptions())
+
+
+def test_floor_at_is_the_tolerance_floor_before_any_problem_is_built():
+    problem = build_problem(PhysicalParameters(), GridParameters(n=40))
+    for options in (IDAOptions(), IDAOptions(algebraic_atol="same")):
+        assert floor_at(40, options.algebraic_atol) == tolerance_floor(problem, options)
+    assert floor_at(4000) > floor_at(400) > 0

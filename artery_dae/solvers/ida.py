@@ -275,9 +275,14 @@ def tolerance_floor(problem: Problem, options: IDAOptions) -> float:
         The estimated floor of rtol (deterministic: depends on n and the
         options only).
     """
-    mode = "same" if options.algebraic_atol == "same" else "auto"
+    return floor_at(problem.grid.n, options.algebraic_atol)
+
+
+def floor_at(n: int, algebraic_atol: str | float = "auto") -> float:
+    """:func:`tolerance_floor` for a grid of ``n`` cells, before any problem is built."""
+    mode = "same" if algebraic_atol == "same" else "auto"
     K, a = FLOOR_FIT[mode]
-    return float(K * problem.grid.n ** a * np.finfo(float).eps)
+    return float(K * n ** a * np.finfo(float).eps)
 
 
 def check_tolerance(problem: Problem, options: IDAOptions) -> str | None:
