@@ -55,6 +55,8 @@ EXPORTERS = ("xarray", "pandas")
 META_ATTR = "artery_dae_meta"
 #: Metadata flattened into attributes: the dicts, prefixed with their key.
 FLATTENED = ("physics", "grid", "scenario", "options", "stats")
+#: Metadata of an accuracy-targeted run, kept only in the JSON attribute (nested lists).
+NOT_FLATTENED = ("error_estimate", "chosen")
 #: Long names of the variables (docs/model.md, "Unknown fields").
 LONG_NAMES = {
     "t": "time",
@@ -107,6 +109,8 @@ def attributes(meta: dict[str, Any]) -> dict[str, Any]:
     for key, value in meta.items():
         if key == "version":
             continue  # with the other versions below
+        if key in NOT_FLATTENED:
+            continue  # nested lists and dicts: in the JSON of META_ATTR only
         if key in FLATTENED:
             for sub, v in value.items():
                 if v is not None:

@@ -29,4 +29,7 @@ def solution_metadata(meta: dict[str, Any]) -> dict[str, Any]:
         stats=dict(meta["stats"]),
         success=bool(meta["success"]),
         message=str(meta["message"]),
+        # an accuracy-targeted run's (artery_dae.targeted); absent otherwise
+        error_estimate=meta.get("error_estimate"),
+        chosen=meta.get("chosen"),
     )

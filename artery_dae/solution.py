@@ -68,6 +68,11 @@ class Solution:
         trapezoid's interpolant), with rate 0 for the clamped R and S at the ends and the
         end condition's rate for the end pressures. None for a solution saved without
         them, or from a stepper that gives no y'. :meth:`at` interpolates with them.
+    error_estimate, chosen : dict or None
+        Set by an accuracy-targeted run (:mod:`artery_dae.targeted`): the estimated
+        max |R - R_exact| (``R_max``, its ``space`` and ``time`` parts, ``R_mid`` per
+        output time) and the chosen n, rtol, max_order, why and trials. None otherwise;
+        saved and loaded with the metadata (not compared by ``==``).
 
     Two solutions are equal (``==``) when their arrays are equal element by
     element (NaN equal to NaN) and so are their parameters, method, options,
@@ -90,6 +95,8 @@ class Solution:
     message: str = "final time reached"
     u_midpoints: np.ndarray | None = None
     rates: dict[str, np.ndarray] | None = None
+    error_estimate: dict[str, Any] | None = field(default=None, compare=False)
+    chosen: dict[str, Any] | None = field(default=None, compare=False)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Solution):
@@ -140,6 +147,8 @@ class Solution:
         return self.R**2 * self.u
 
     def meta(self) -> dict[str, Any]:
+        targeted = {k: getattr(self, k) for k in ("error_estimate", "chosen")
+                    if getattr(self, k) is not None}
         return {
             "physics": self.physics.to_dict(),
             "grid": self.grid.to_dict(),
@@ -150,6 +159,7 @@ class Solution:
             "success": self.success,
             "message": self.message,
             "version": package_version(),
+            **targeted,
         }
 
     def save(self, path: str | os.PathLike) -> Path:

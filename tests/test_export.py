@@ -160,3 +160,13 @@ def test_versions_agree_with_the_run_record():
     mine, theirs = export.versions(), run_versions()
     assert {k: mine[k] for k in theirs} == theirs
     assert mine["xarray"] == xr.__version__
+
+
+def test_a_targeted_runs_estimate_is_in_the_json_attribute_not_flattened(sol, tmp_path):
+    targeted = dataclasses.replace(sol, error_estimate={"R_max": 1e-6, "R_mid": [1e-6, 2e-6]},
+                                   chosen={"n": 16, "rtol": 1e-6, "trials": [{"n": 8}]})
+    attrs = export.attributes(targeted.meta())
+    assert not any(k.startswith(("error_estimate", "chosen")) for k in attrs)
+    assert json.loads(attrs[export.META_ATTR])["chosen"] == targeted.chosen
+    again = Solution.load_netcdf(targeted.to_netcdf(tmp_path / "targeted.nc"))
+    assert again == targeted and again.error_estimate == targeted.error_estimate

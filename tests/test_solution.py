@@ -1,3 +1,4 @@
+import dataclasses
 import json
 import zipfile
 
@@ -34,6 +35,20 @@ def test_save_and_load_round_trip(sol, tmp_path):
     assert back.physics == sol.physics and back.grid == sol.grid
     assert back.scenario == sol.scenario and back.stats == sol.stats
     assert back.success and back.message == sol.message
+
+
+def test_a_targeted_runs_estimate_and_choice_are_saved_and_loaded(sol, tmp_path):
+    # as artery_dae.targeted sets them: nested lists and dicts of plain numbers
+    targeted = dataclasses.replace(
+        sol, error_estimate={"R_max": 2.5e-7, "space": 2e-7, "time": 5e-8,
+                             "R_mid": [1e-7] * sol.t.size, "observed_orders": [1.9, 2.0]},
+        chosen={"n": sol.grid.n, "rtol": 1e-6, "max_order": 5, "why": "a test",
+                "trials": [{"n": 32, "rtol": 1e-5, "role": "pilot", "cpu_s": 0.1}]})
+    again = Solution.load(targeted.save(tmp_path / "targeted"))
+    assert again == targeted
+    assert again.error_estimate == targeted.error_estimate
+    assert again.chosen == targeted.chosen
+    assert Solution.load(sol.save(tmp_path / "plain")).chosen is None
 
 
 def test_save_and_load_follow_one_rule_for_the_suffix(sol, tmp_path):
