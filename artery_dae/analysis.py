@@ -130,7 +130,8 @@ def summary(sol: Solution) -> dict[str, Any]:
     :func:`natural_oscillation`, for forced runs amp_R_mid and amp_p_mid from
     :func:`forced_amplitudes` (None, with ``oscillation_note``, when the run
     is too short to measure them); ``warnings``, the list of
-    :func:`regime_warnings`.
+    :func:`regime_warnings`; for an accuracy-targeted run ``error_estimate`` and
+    ``chosen`` (:mod:`artery_dae.targeted`).
     """
     lambda1, lambda2 = stretches(sol)
     Q_left, Q_right = end_flow_rates(sol)
@@ -155,6 +156,12 @@ def summary(sol: Solution) -> dict[str, Any]:
         "wall_s": float(sol.stats.get("wall_s", float("nan"))),
         "warnings": regime_warnings(sol),
     }
+    # an accuracy-targeted run's estimate (R_max, space, time, R_mid per output time, ...)
+    # and choice (n, rtol, max_order, why, trials): artery_dae.targeted
+    if sol.error_estimate is not None:
+        out["error_estimate"] = sol.error_estimate
+    if sol.chosen is not None:
+        out["chosen"] = sol.chosen
     # The oscillation measures need a long enough run: None (with the reason)
     # rather than a failed summary when they cannot be measured.
     if sol.scenario.kind == "relaxation":

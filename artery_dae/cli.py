@@ -33,10 +33,10 @@ from .config import FOLDER_OPTIONS, dump_toml, load_config, run_options, version
 from .params import shown
 from .problem import InitialStateError
 from .provenance import package_version
-from .run import Run
 from .solution import RunInterrupted, Solution, SolverFailure
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info
+from .targeted import check_target_error, solve_to
 from .threads import passive_openmp
 
 PROG = "artery-dae"
@@ -304,19 +304,10 @@ def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dic
     return files
 
 
-def _case(args: argparse.Namespace) -> Run:
-    """The validated run of the flags (and the config file), checked before anything runs.
-
-    Raises ValueError for any bad value or inconsistent combination (a flag of the other
-    method, output times, dt against t_end and max_steps, the size of the outputs).
-    """
-    spec = _case_spec(args)
-    return spec.build()
-
-
 def _case_spec(args: argparse.Namespace) -> RunSpec:
     """The run specification of the flags (and the config file), with the method options
-    checked (see :func:`_case`); not yet built."""
+    checked (a flag of the other method is a ValueError); not yet built: ``build()``
+    checks every field and combination."""
     _check_method_options(args)
     spec = _spec(args)
     if spec.dt_out is not None and spec.t_end is not None:
@@ -379,15 +370,58 @@ class _Record:
         (self.out / "config.toml").write_text(dump_toml(self.doc["config"], header))
 
 
+#: The fields that ``--target-error`` chooses (a flag for them would be ignored).
+TARGET_CHOOSES = ("n", "rtol", "atol")
+
+
+def _target_error(args: argparse.Namespace) -> float | None:
+    """``run``'s --target-error, checked against the flags it would override.
+
+    Raises ValueError for the trapezoid (its dt is not chosen) and for --n, --rtol or
+    --atol given with it; from a config file they are replaced silently, since a rerun
+    of a targeted run's config.toml holds them.
+    """
+    target = args.target_error
+    if target is None:
+        return None
+    if args.method != "ida":
+        raise ValueError(
+            f"target_error = {shown(target)} with --method {args.method}: the trapezoid's dt "
+            "is not chosen for a target error; admissible: --method ida, or leave out "
+            "--target-error")
+    check_target_error(target)
+    given = [name for name in TARGET_CHOOSES if name in args.given]
+    if given:
+        raise ValueError(
+            f"--{given[0]} with --target-error, which chooses n, rtol and atol itself; "
+            f"admissible: leave out --{given[0]}, or --target-error")
+    return target
+
+
+def _refuse_target_error(args: argparse.Namespace) -> None:
+    """``converge`` and ``compare`` choose their own grids and tolerances: --target-error
+    is refused (ValueError); from a config file (a run's config.toml) it is a warning."""
+    if args.target_error is None:
+        return
+    text = (f"target_error = {shown(args.target_error)} is an option of artery-dae run only; "
+            f"{args.command} sets its own grids and tolerances")
+    if "target_error" in args.given:
+        raise ValueError(f"{text}; admissible: leave out --target-error, or artery-dae run "
+                         "--target-error")
+    warn(f"config file {args.config}: {text}; it is ignored")
+
+
 def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
-    run = _case(args)
+    spec = _case_spec(args)
+    run = spec.build()
+    target = _target_error(args)
     out = _output_folder(args.out)
     record = _Record(args, argv, out)
     progress = _Progress()
     failure: SolverFailure | RunInterrupted | None = None
     with _stdout_to_stderr():
         try:
-            problem = run.problem()
+            problem = run.problem() if target is None else None
         except (InitialStateError, KeyboardInterrupt) as exc:
             record.lap("build_s")
             stopped = isinstance(exc, KeyboardInterrupt)
@@ -396,7 +430,10 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         record.lap("build_s")
         try:
             with _warnings_as_lines():
-                sol = run.integrate(problem, progress)
+                if target is None:
+                    sol = run.integrate(problem, progress)
+                else:
+                    sol = solve_to(spec, target)
         except (SolverFailure, RunInterrupted) as exc:
             failure = exc
             sol = exc.partial
@@ -435,7 +472,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             f"left {summary['Q_left_final']:.6f}, right {summary['Q_right_final']:.6f}\n"
             f"max lambda1 = {summary['max_lambda1']:.5f}, "
             f"max lambda2 = {summary['max_lambda2']:.5f}\n"
-            + _oscillation_line(summary) +
+            + _oscillation_line(summary) + _target_line(summary) +
             f"Wrote {', '.join(files.values())}"
         )
     if interrupted:
@@ -459,6 +496,7 @@ def _fmt(value: Any) -> str:
 
 
 def _converge(args: argparse.Namespace) -> int:
+    _refuse_target_error(args)  # before the slow imports
     # Imported for this subcommand only (start-up time: the studies load matplotlib and
     # scipy.integrate); allowed in tests/test_imports.py's START_UP_IMPORTS.
     from . import studies
@@ -497,6 +535,7 @@ def _converge(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
+    _refuse_target_error(args)  # before the slow imports
     # Imported for this subcommand only (start-up time); see _converge.
     from . import studies
 
@@ -538,6 +577,17 @@ def _compare(args: argparse.Namespace) -> int:
                   f"{_fmt(p['cpu_s']):<9} {_fmt(p['final_error']):<12} {_fmt(p['mid_error'])}")
         print(f"Wrote {', '.join(files.values())}")
     return 0 if ok else 1
+
+
+def _target_line(summary: dict) -> str:
+    """The targeted run's estimate and choice (empty for a plain run)."""
+    est, chosen = summary.get("error_estimate"), summary.get("chosen")
+    if est is None or chosen is None:
+        return ""
+    return (f"target error {est['target']:g}: estimated max |R - R_exact| {est['R_max']:.3g} "
+            f"(space {est['space']:.3g}, time {est['time']:.3g}) at n = {chosen['n']}, rtol = "
+            f"{chosen['rtol']:g}; {len(chosen['trials'])} trials, "
+            f"{chosen['cost_cpu_s']:.1f} s CPU\n")
 
 
 def _oscillation_line(summary: dict) -> str:

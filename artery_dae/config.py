@@ -74,6 +74,11 @@ FOLDER_OPTIONS = {
     "out": (str, "artery-dae-out", "output folder"),
     "json": (bool, False, "print one JSON summary on stdout instead of the text summary"),
     "no_plots": (bool, False, "skip the PNG figures"),
+    "target_error": (float, None, "run with IDA only (converge and compare refuse it): "
+                     "choose n and rtol (atol = rtol / 100; --n, --rtol, --atol are refused "
+                     "with it) so that the estimated max over nodes and output times of "
+                     "|R - R_exact| is at most this; the summary gets error_estimate and "
+                     "chosen (artery_dae.targeted)"),
 }
 
 

@@ -10,7 +10,7 @@ one path from a case to a :class:`~artery_dae.solution.Solution`::
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -23,6 +23,7 @@ from .solution import Solution
 from .solvers import METHODS
 from .solvers.base import ProgressCallback, WallClock, check_output_size, output_times
 from .solvers.trapezoid import step_count
+from .targeted import N_MAX, choose_and_solve
 
 
 @dataclass(frozen=True)
@@ -136,6 +137,8 @@ def simulate(
     dt_out: float | None = None,
     progress: ProgressCallback | None = None,
     clock: WallClock | None = None,
+    target_error: float | None = None,
+    n_max: int = N_MAX,
 ) -> Solution:
     """Build the problem and integrate it: the whole pipeline in one call.
 
@@ -147,6 +150,13 @@ def simulate(
         Called about every 0.5 s of wall time.
     clock : callable() -> float, optional
         The wall clock of ``max_wall_s`` and the progress reports.
+    target_error : float, optional
+        Choose the grid n (the layout of ``grid`` is kept, its n ignored) and IDA's
+        rtol (atol = rtol / 100; the other options kept) so that the estimated max
+        over nodes and output times of |R - R_exact| is at most this
+        (:mod:`artery_dae.targeted`); the solution carries ``error_estimate`` and
+        ``chosen``. IDA only; ValueError for a target that cannot be met with
+        n <= ``n_max``.
 
     Raises
     ------
@@ -162,4 +172,15 @@ def simulate(
         that carries the partial solution like SolverFailure.
     """
     run = Run(physics, grid, scenario, method, options, t_end, t_eval, dt_out)
-    return run.solve(progress, clock)
+    if target_error is None:
+        return run.solve(progress, clock)
+    if run.method != "ida":
+        raise ValueError(f"method = {run.method!r} with target_error; admissible: 'ida'")
+
+    def solve_at(n: int, rtol: float) -> Solution:
+        trial = replace(run, grid=replace(run.grid, n=n),
+                        options=replace(run.options, rtol=rtol, atol=rtol / 100))
+        return trial.solve(progress, clock)
+
+    return choose_and_solve(solve_at, target_error, n_max=n_max,
+                            max_order=run.options.max_order)
