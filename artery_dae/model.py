@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import model_parameters as _parameters
 from .grid import Layout
 
 if TYPE_CHECKING:
@@ -124,6 +125,28 @@ class SemiDiscreteDAE:
         """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L)."""
         points, w = self.layout.end_velocity_weights(side)
         return float(self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)]))
+
+    # ------------------------------------------------------------ parameters
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The physical parameters the residual reads at call time (name -> value):
+        :func:`artery_dae.model_parameters.parameter_values`."""
+        return _parameters.parameter_values(self)
+
+    def set_parameters(self, **values: float) -> None:
+        """Change c, c1, c3, gamma, eps, St or p_left in place, without rebuilding the
+        discretisation (:func:`artery_dae.model_parameters.set_parameters`)."""
+        _parameters.set_parameters(self, **values)
+
+    def with_parameters(self, **values: float):
+        """Context manager: the model with ``values``, restored on exit."""
+        return _parameters.with_parameters(self, **values)
+
+    def parameter_derivative(
+        self, t: float, y: np.ndarray, yp: np.ndarray, name: str
+    ) -> np.ndarray:
+        """dF/dtheta at (t, y, y') (:func:`artery_dae.model_parameters.parameter_derivative`)."""
+        return _parameters.parameter_derivative(self, t, y, yp, name)
 
     # ------------------------------------------------------------------ state
     def fields(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:

@@ -140,6 +140,38 @@ class WallLaw(ABC):
     def tensions_and_derivatives(self, lambda1: Any, lambda2: Any) -> Tensions:
         """Elastic tensions and their four partial derivatives dT_ke / dlambda_j."""
 
+    #: The law's constants with respect to which :meth:`parameter_derivatives` differentiates.
+    CONSTANTS: ClassVar[tuple[str, ...]] = ("c", "c1", "c3")
+
+    def parameter_derivatives(
+        self, lambda1: Any, lambda2: Any, name: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(dT1e/dtheta, dT2e/dtheta) of the elastic tensions (2.2) for theta = c, c1 or c3.
+
+        Every law is linear in its scale c (dT/dc = T / c, exact); c1 and c3 are the
+        subclass's (:meth:`_constant_derivatives`). The viscous part of (2.3) depends on
+        gamma only (dT1v/dgamma = lambda1_t + lambda2_t / 2, ...).
+
+        Raises
+        ------
+        ValueError
+            ``name`` not one of :attr:`CONSTANTS`.
+        """
+        if name == "c":
+            T1, T2 = self.tensions(lambda1, lambda2)
+            return T1 / self.c, T2 / self.c
+        if name in ("c1", "c3"):
+            return self._constant_derivatives(np.asarray(lambda1, dtype=float),
+                                              np.asarray(lambda2, dtype=float), name)
+        raise ValueError(f"name = {name!r} is not a constant of the wall law; admissible: "
+                         f"{', '.join(self.CONSTANTS)}")
+
+    def _constant_derivatives(
+        self, lambda1: np.ndarray, lambda2: np.ndarray, name: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(dT1e/dtheta, dT2e/dtheta) for theta = c1 or c3 (a subclass's closed form)."""
+        raise NotImplementedError
+
     # ------------------------------------------------------------- viscous part
     @property
     def viscous(self) -> bool:

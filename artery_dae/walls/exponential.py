@@ -80,3 +80,25 @@ class ExponentialWall(WallLaw):
             dT2e_dlambda1=ceQ * l2 * (cross - A2 / l1s),
             dT2e_dlambda2=ceQ * (A2 * A2 * l2s + 2.0 * c1 * l2s + A2) / l1,
         )
+
+    def _constant_derivatives(
+        self, lambda1: np.ndarray, lambda2: np.ndarray, name: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """dT_ke/dc1 and dT_ke/dc3 in closed form, with f = 2 c e^Q, a1 = c1 E1 + c3 E2,
+        a2 = c1 E2 + c3 E1, dQ/dc1 = E1^2 + E2^2 and dQ/dc3 = 2 E1 E2:
+
+            dT1e/dc1 = f (l1 / l2) (a1 dQ/dc1 + E1),  dT1e/dc3 = f (l1 / l2) (a1 dQ/dc3 + E2)
+            dT2e/dc1 = f (l2 / l1) (a2 dQ/dc1 + E2),  dT2e/dc3 = f (l2 / l1) (a2 dQ/dc3 + E1)
+        """
+        c1, c3 = self.c1, self.c3
+        E1 = 0.5 * (lambda1 * lambda1 - 1.0)
+        E2 = 0.5 * (lambda2 * lambda2 - 1.0)
+        a1 = c1 * E1 + c3 * E2
+        a2 = c1 * E2 + c3 * E1
+        f = np.exp(E1 * a1 + E2 * a2) * (2.0 * self.c)
+        ratio = lambda1 / lambda2
+        if name == "c1":
+            dQ, d1, d2 = E1 * E1 + E2 * E2, E1, E2
+        else:
+            dQ, d1, d2 = 2.0 * E1 * E2, E2, E1
+        return f * ratio * (a1 * dQ + d1), f / ratio * (a2 * dQ + d2)

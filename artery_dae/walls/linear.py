@@ -46,3 +46,11 @@ class LinearWall(WallLaw):
         k3 = np.full_like(T1e, 2.0 * self.c * self.c3)
         return Tensions(T1e=T1e, T2e=T2e, dT1e_dlambda1=k1, dT1e_dlambda2=k3,
                         dT2e_dlambda1=k3, dT2e_dlambda2=k1)
+
+    def _constant_derivatives(
+        self, lambda1: np.ndarray, lambda2: np.ndarray, name: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """dT1e/dc1 = 2 c (lambda1 - 1), dT2e/dc1 = 2 c (lambda2 - 1); c3 the other way."""
+        e1 = 2.0 * self.c * (lambda1 - 1.0)
+        e2 = 2.0 * self.c * (lambda2 - 1.0)
+        return (e1, e2) if name == "c1" else (e2, e1)
