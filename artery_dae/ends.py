@@ -173,7 +173,7 @@ class ResistanceOutflow(EndCondition):
         object.__setattr__(self, "R_out", check_range("R_out", self.R_out, 0.0))
 
     def pressure(self, t: float, z: np.ndarray) -> float:
-        return float(z[0])
+        return z[0] if np.iscomplexobj(z) else float(z[0])
 
     def residual(self, t: float, z: np.ndarray, zp: np.ndarray, Q: float) -> np.ndarray:
         return np.array([z[0] - self.p_out - self.R_out * Q])

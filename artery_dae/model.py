@@ -80,22 +80,28 @@ class SemiDiscreteDAE:
         for side, cond in enumerate(sides):
             self.differential[self.layout.end_slots[side]] = cond.differential
         self.algebraic_idx = np.flatnonzero(~self.differential)
-        n = self.n
-        self._R = np.empty(n + 1)
-        self._S = np.empty(n + 1)
-        self._p = np.empty(n + 1)
-        self._Rt = np.zeros(n + 1)
-        self._St = np.zeros(n + 1)
-        self._R[[0, -1]] = ends.clamp.R_end
-        self._S[0], self._S[-1] = ends.clamp.S_ends(physics.L_u)
         self._p_ends = (0.0, 0.0)
         self._core = self.layout.core
         self._owned = [(side, cond) for side, cond in enumerate(sides) if cond.size]
-        self._setup()
+        self._allocate(float)
         self._build_pattern()
 
+    def _allocate(self, dtype: type) -> None:
+        """The residual's work buffers, of ``dtype`` (float; complex in the twin that the
+        complex-step sensitivities evaluate, :mod:`artery_dae.solvers.sensitivity`)."""
+        n = self.n
+        self._R = np.empty(n + 1, dtype=dtype)
+        self._S = np.empty(n + 1, dtype=dtype)
+        self._p = np.empty(n + 1, dtype=dtype)
+        self._Rt = np.zeros(n + 1, dtype=dtype)
+        self._St = np.zeros(n + 1, dtype=dtype)
+        self._R[[0, -1]] = self._ends.clamp.R_end
+        self._S[0], self._S[-1] = self._ends.clamp.S_ends(self.physics.L_u)
+        self._setup()
+
     def _setup(self) -> None:
-        """Layout-specific buffers (called before the pattern is built)."""
+        """Layout-specific buffers (called before the pattern is built), of the dtype of
+        the node buffers (``self._R.dtype``)."""
 
     # ------------------------------------------------------------- the ends
     @property
@@ -124,7 +130,8 @@ class SemiDiscreteDAE:
     def end_flow(self, y: np.ndarray, side: int) -> float:
         """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L)."""
         points, w = self.layout.end_velocity_weights(side)
-        return float(self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)]))
+        Q = self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)])
+        return Q if np.iscomplexobj(Q) else float(Q)  # complex: the complex-step derivative
 
     # ------------------------------------------------------------ parameters
     @property

@@ -35,7 +35,11 @@ class InitialStateError(RuntimeError):
 
 @dataclass
 class Problem:
-    """The discretised problem handed to a solver: model and consistent start."""
+    """The discretised problem handed to a solver: model and consistent start.
+
+    ``y_steady`` is the steady initial state on the grid's unknowns (the start of
+    ``y0``; the initial sensitivities differentiate it), or None.
+    """
 
     physics: PhysicalParameters
     grid: GridParameters
@@ -44,6 +48,7 @@ class Problem:
     t0: float
     y0: np.ndarray
     yp0: np.ndarray
+    y_steady: np.ndarray | None = None
 
 
 def steady_state(
@@ -215,4 +220,4 @@ def build_problem(
         )
         model = make_model(physics, grid, run_ends)
         y0, yp0 = consistent_start(model, T0, model.embed(y_steady))
-    return Problem(physics, grid, scenario, model, T0, y0, yp0)
+    return Problem(physics, grid, scenario, model, T0, y0, yp0, y_steady)

@@ -22,6 +22,7 @@ from .scenarios import Scenario
 from .solution import Solution
 from .solvers import METHODS
 from .solvers.base import ProgressCallback, WallClock, check_output_size, output_times
+from .solvers.sensitivity import check_sensitivities
 from .solvers.trapezoid import step_count
 
 
@@ -93,10 +94,13 @@ class Run:
         return output_times(T0, self.t_end, self.t_eval, self.dt_out)
 
     def solve(
-        self, progress: ProgressCallback | None = None, clock: WallClock | None = None
+        self, progress: ProgressCallback | None = None, clock: WallClock | None = None,
+        sensitivities=(),
     ) -> Solution:
         """Build the discretised problem (steady initial state, consistent start) and
-        integrate it.
+        integrate it; with ``sensitivities`` (names from c, c1, c3, gamma, dp, eps, St,
+        checked first) also the forward sensitivities of the state
+        (``Solution.sensitivity``, ``docs/sensitivities.md``).
 
         Raises
         ------
@@ -107,7 +111,8 @@ class Run:
         RunInterrupted
             Ctrl-C during the integration (a KeyboardInterrupt with the partial solution).
         """
-        return self.integrate(self.problem(), progress, clock)
+        check_sensitivities(sensitivities, self.physics, self.scenario)
+        return self.integrate(self.problem(), progress, clock, sensitivities)
 
     def problem(self) -> Problem:
         """The discretised problem: the model and its consistent start (InitialStateError
@@ -116,12 +121,14 @@ class Run:
 
     def integrate(
         self, problem: Problem, progress: ProgressCallback | None = None,
-        clock: WallClock | None = None,
+        clock: WallClock | None = None, sensitivities=(),
     ) -> Solution:
-        """Integrate ``problem`` (from :meth:`problem`) with the run's method and outputs."""
+        """Integrate ``problem`` (from :meth:`problem`) with the run's method and outputs
+        (and the ``sensitivities``, as :meth:`solve`)."""
         _, solve = METHODS[self.method]
         return solve(problem, self.t_end, self.options, t_eval=self.t_eval,
-                     dt_out=self.dt_out, progress=progress, clock=clock)
+                     dt_out=self.dt_out, progress=progress, clock=clock,
+                     sensitivities=sensitivities)
 
 
 def simulate(
@@ -136,6 +143,7 @@ def simulate(
     dt_out: float | None = None,
     progress: ProgressCallback | None = None,
     clock: WallClock | None = None,
+    sensitivities=(),
 ) -> Solution:
     """Build the problem and integrate it: the whole pipeline in one call.
 
@@ -147,6 +155,11 @@ def simulate(
         Called about every 0.5 s of wall time.
     clock : callable() -> float, optional
         The wall clock of ``max_wall_s`` and the progress reports.
+    sensitivities : tuple of str
+        Parameters whose forward sensitivities dy/dtheta are integrated with the
+        state: names from "c", "c1", "c3", "gamma", "dp", "eps", "St" (eps and St in a
+        forced run only, gamma > 0 only); read them with ``sol.sensitivity("c",
+        "R_mid")`` (``docs/sensitivities.md``).
 
     Raises
     ------
@@ -162,4 +175,4 @@ def simulate(
         that carries the partial solution like SolverFailure.
     """
     run = Run(physics, grid, scenario, method, options, t_end, t_eval, dt_out)
-    return run.solve(progress, clock)
+    return run.solve(progress, clock, sensitivities)

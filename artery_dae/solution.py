@@ -23,6 +23,10 @@ FIELD_NAMES = ("u", "R", "S", "p")
 SUFFIX = ".npz"
 #: The saved name of a field's rate: ``rate_R`` for ``rates["R"]``.
 RATE_PREFIX = "rate_"
+#: The saved name of a sensitivity: ``sens_c__R`` for ``sensitivities["c"]["R"]``.
+SENS_PREFIX = "sens_"
+#: What :meth:`Solution.sensitivity` gives besides the node fields.
+SENSITIVITY_QUANTITIES = ("R_mid", "p_mid", *FIELD_NAMES, "u_midpoints")
 
 
 def solution_path(path: str | os.PathLike) -> Path:
@@ -68,6 +72,11 @@ class Solution:
         trapezoid's interpolant), with rate 0 for the clamped R and S at the ends and the
         end condition's rate for the end pressures. None for a solution saved without
         them, or from a stepper that gives no y'. :meth:`at` interpolates with them.
+    sensitivities : dict of dicts of arrays, or None
+        Forward sensitivities d(field)/d(theta) at the output times, keyed by
+        parameter ("c", "gamma", "dp", ...) and then as the fields, of the fields'
+        shapes (``simulate(..., sensitivities=...)``, ``docs/sensitivities.md``);
+        :meth:`sensitivity` reads them. None for a run without.
 
     Two solutions are equal (``==``) when their arrays are equal element by
     element (NaN equal to NaN) and so are their parameters, method, options,
@@ -90,6 +99,7 @@ class Solution:
     message: str = "final time reached"
     u_midpoints: np.ndarray | None = None
     rates: dict[str, np.ndarray] | None = None
+    sensitivities: dict[str, dict[str, np.ndarray]] | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Solution):
@@ -101,6 +111,10 @@ class Solution:
             if a is not None and not np.array_equal(a, b, equal_nan=True):
                 return False
         if not _rates_equal(self.rates, other.rates):
+            return False
+        a, b = self.sensitivities, other.sensitivities
+        if (a is None) != (b is None) or (a is not None and (
+                a.keys() != b.keys() or not all(_rates_equal(a[k], b[k]) for k in a))):
             return False
         plain = ("physics", "grid", "scenario", "method", "success", "message")
         if any(getattr(self, k) != getattr(other, k) for k in plain):
@@ -133,6 +147,37 @@ class Solution:
     @property
     def p_mid(self) -> np.ndarray:
         return self.p[:, self.mid]
+
+    def sensitivity(self, param: str, quantity: str) -> np.ndarray:
+        """d(quantity)/d(param) at the output times.
+
+        Parameters
+        ----------
+        param : str
+            A parameter of the run's ``sensitivities`` ("c", "gamma", "dp", ...).
+        quantity : str
+            "R_mid" or "p_mid" (shape (m,): at x = L/2, as :attr:`R_mid`), or a field
+            "u", "R", "S", "p", "u_midpoints" (the field's shape, as ``sol[field]``).
+
+        Raises
+        ------
+        ValueError
+            The run has no sensitivities, or not to ``param``, or an unknown quantity.
+        """
+        if self.sensitivities is None:
+            raise ValueError("this solution has no sensitivities; admissible: a run with "
+                             "simulate(..., sensitivities=('c', ...)) or "
+                             "Run.solve(sensitivities=...)")
+        if param not in self.sensitivities:
+            raise ValueError(f"param = {param!r} is not among this run's sensitivities; "
+                             f"admissible: {', '.join(self.sensitivities)}")
+        fields = self.sensitivities[param]
+        if quantity in ("R_mid", "p_mid"):
+            return fields[quantity[0]][:, self.mid]
+        if quantity not in fields:
+            raise ValueError(f"quantity = {quantity!r} is not known; admissible: "
+                             f"R_mid, p_mid, {', '.join(fields)}")
+        return fields[quantity]
 
     @property
     def flow_rate(self) -> np.ndarray:
@@ -172,6 +217,8 @@ class Solution:
         target = solution_path(path)
         extra = {} if self.u_midpoints is None else {"u_midpoints": self.u_midpoints}
         extra.update({RATE_PREFIX + k: v for k, v in (self.rates or {}).items()})
+        for param, fields in (self.sensitivities or {}).items():
+            extra.update({f"{SENS_PREFIX}{param}__{k}": v for k, v in fields.items()})
         with open(target, "wb") as fh:
             np.savez(
                 fh,
@@ -207,8 +254,14 @@ class Solution:
                 # The fields' rates (files written before they existed have none).
                 rates = {k[len(RATE_PREFIX):]: np.asarray(data[k], dtype=float)
                          for k in data.files if k.startswith(RATE_PREFIX)}
+                sens: dict[str, dict[str, np.ndarray]] = {}
+                for k in data.files:
+                    if k.startswith(SENS_PREFIX):
+                        param, _, name = k[len(SENS_PREFIX):].partition("__")
+                        sens.setdefault(param, {})[name] = np.asarray(data[k], dtype=float)
                 meta = json.loads(str(data["meta"]))
-            sol = cls(**arrays, **solution_metadata(meta), rates=rates or None)
+            sol = cls(**arrays, **solution_metadata(meta), rates=rates or None,
+                      sensitivities=sens or None)
         except (ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile,
                 EOFError) as exc:
             raise ValueError(
@@ -277,7 +330,10 @@ class Solution:
         bad = [name for name in FIELD_NAMES if getattr(self, name).shape != (m, nodes)]
         if self.u_midpoints is not None and self.u_midpoints.shape != (m, self.grid.n):
             bad.append("u_midpoints")
-        for name, rate in (self.rates or {}).items():
+        checked = list((self.rates or {}).items())
+        for fields in (self.sensitivities or {}).values():
+            checked.extend(fields.items())
+        for name, rate in checked:
             field_ = getattr(self, name, None) if name in (*FIELD_NAMES, "u_midpoints") else None
             if field_ is None or rate.shape != field_.shape:
                 bad.append(RATE_PREFIX + name)

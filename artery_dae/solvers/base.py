@@ -174,9 +174,12 @@ def make_solution(
     message: str = "final time reached",
     *,
     YP: np.ndarray | None = None,
+    sensitivities=None,
 ) -> Solution:
     """Node fields from state vectors Y of shape (len(t), model.size), and their time
-    derivatives (``Solution.rates``) from the rates YP of the same shape, if given."""
+    derivatives (``Solution.rates``) from the rates YP of the same shape, if given;
+    ``sensitivities``: (SensitivitySystem, array (len(t), p, model.size)) or None, for
+    ``Solution.sensitivities``."""
     # The end conditions give the boundary values (clamp, end pressures) and their rates.
     t = np.asarray(t, dtype=float)
     f = problem.model.node_fields(t, Y)
@@ -186,4 +189,6 @@ def make_solution(
         physics=problem.physics, grid=problem.grid, scenario=problem.scenario,
         method=method, options=options, stats=stats, success=success, message=message,
         rates=rates,
+        sensitivities=None if sensitivities is None
+        else sensitivities[0].node_fields(t, sensitivities[1]),
     )

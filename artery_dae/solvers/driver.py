@@ -56,12 +56,14 @@ from .base import (
     ProgressCallback,
     WallClock,
     check_clock,
+    check_output_size,
     check_run_arguments,
     first_non_finite,
     make_solution,
     output_buffer,
     output_times,
 )
+from .sensitivity import SensitivitySystem, check_sensitivities
 from .stepper import COUNTER_NAMES, StepFailure, Stepper
 
 #: progress(t, t_end, steps) is called at most every ``PROGRESS_INTERVAL_S`` seconds.
@@ -151,12 +153,16 @@ def drive(
     dt_out: float | None = None,
     progress: ProgressCallback | None = None,
     clock: WallClock | None = None,
+    sensitivities=(),
 ) -> Solution:
     """Integrate ``problem`` to ``t_end`` with a stepper of ``stepper_type``.
 
     Parameters are those of :func:`artery_dae.solvers.ida.solve_ida`;
     ``options`` (default ``stepper_type.options_type()``) must be of the
-    stepper's options type, and give the :class:`Limits`.
+    stepper's options type, and give the :class:`Limits`. ``sensitivities``:
+    names of parameters whose forward sensitivities are integrated with the
+    state (:mod:`artery_dae.solvers.sensitivity`; their consistent start is
+    computed before the clocks start, like the state's).
 
     Returns
     -------
@@ -179,8 +185,15 @@ def drive(
     t_out = output_times(problem.t0, t_end, t_eval, dt_out)
     t_end = float(t_out[-1]) if t_eval is not None else float(t_end)
     limits = Limits.from_options(options, clock)
+    names = check_sensitivities(sensitivities, problem.physics, problem.scenario)
     stepper = stepper_type(problem, t_end, options)
+    system = None
+    if names:
+        stepper.enable_sensitivities(SensitivitySystem(problem, names))
+        system = stepper.sens
+    check_output_size(t_out.size, problem.model.size * (1 + len(names)))
     Y = output_buffer(t_out.size, problem.model.size)
+    SENS = None if system is None else np.empty((t_out.size, system.p, problem.model.size))
     # y' at the outputs, for the fields' rates (Solution.rates); None once a stepper
     # gives no y'.
     YP: np.ndarray | None = np.empty_like(Y)
@@ -200,6 +213,11 @@ def drive(
                     t_reached = float(t_out[k - 1]) if k else stepper.t0
                     raise StepFailure(f"non-finite {bad} at t = {t_out[k]:.6g}")
                 Y[k] = y
+                if SENS is not None:
+                    if not np.isfinite(stepper.sens_out).all():
+                        t_reached = float(t_out[k - 1]) if k else stepper.t0
+                        raise StepFailure(f"non-finite sensitivities at t = {t_out[k]:.6g}")
+                    SENS[k] = stepper.sens_out
                 if yp is None:
                     YP = None
                 elif YP is not None:
@@ -214,13 +232,18 @@ def drive(
         t_reached = stepper.t
     stats = {"steps": stepper.steps, **stepper.counters.as_dict(), "cpu_s": watch.cpu(),
              "wall_s": watch.wall(), "t_reached": t_reached}
+    sens = None
+    if system is not None:
+        stats["sensitivity_residual_evals"] = system.residual_evals
+        sens = (system, SENS[:k])
     record = stepper.record()
     if YP is not None and k and t_out[0] <= problem.t0:
         # The start's y' has no rates for the algebraic components: complete it.
         YP[0] = start_rates(problem.model, problem.t0, problem.y0, YP[0])
     YP = None if YP is None else YP[:k]
     if failure is None:
-        return make_solution(problem, t_out, Y, stepper.method, record, stats, YP=YP)
+        return make_solution(problem, t_out, Y, stepper.method, record, stats, YP=YP,
+                             sensitivities=sens)
     partial = make_solution(problem, t_out[:k], Y[:k], stepper.method, record, stats, False,
-                            failure, YP=YP)
+                            failure, YP=YP, sensitivities=sens)
     raise (RunInterrupted if interrupted else SolverFailure)(failure, partial, t_reached, stats)

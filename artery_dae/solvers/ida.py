@@ -59,6 +59,8 @@ MAX_NONLIN_ITERS = 4  # SUNDIALS' default, set explicitly so the statistics can 
 #: "auto" algebraic atol: this many times the round-off of each algebraic unknown
 #: (:func:`algebraic_round_off`), where that exceeds ``atol``.
 ALGEBRAIC_ATOL_FACTOR = 100.0
+#: The atol that takes the algebraic sensitivities out of IDA's error test.
+SUPPRESSED_ATOL = 1e20
 
 
 @dataclass(frozen=True)
@@ -290,10 +292,12 @@ def check_tolerance(problem: Problem, options: IDAOptions) -> str | None:
             f"accuracy; use rtol >= {floor:.2g} (docs/performance.md, the round-off floor)")
 
 
-def _linear_solver(options: IDAOptions, model) -> str:
+def _linear_solver(options: IDAOptions, size: int) -> str:
+    """The linear solver for a system of ``size`` unknowns (the augmented size with
+    sensitivities)."""
     if options.linear_solver != "auto":
         return options.linear_solver
-    return "band" if model.size**2 * 8 <= BAND_TEMPLATE_MAX_BYTES else "sparse"
+    return "band" if size**2 * 8 <= BAND_TEMPLATE_MAX_BYTES else "sparse"
 
 
 class IDAStepper(Stepper):
@@ -323,7 +327,7 @@ class IDAStepper(Stepper):
         if below is not None:
             # 4: the caller of solve_ida (here < drive < solve_ida < caller).
             warnings.warn(below, ToleranceWarning, stacklevel=4)
-        self.linsolver = _linear_solver(options, problem.model)
+        self.linsolver = _linear_solver(options, problem.model.size)
         self.analytic = options.jacobian == "analytic"
         if not self.analytic:
             self.counters = Counters(nonlinear_iters=None, nonlinear_conv_failures=None,
@@ -337,41 +341,85 @@ class IDAStepper(Stepper):
     def record(self) -> dict:
         return {**super().record(), "linear_solver_used": self.linsolver}
 
+    def enable_sensitivities(self, system) -> None:
+        """IDA on the augmented system [y, s_1, ..., s_p] (``docs/sensitivities.md``): the
+        residual of (S) per block, the state's iteration matrix on each diagonal block,
+        the algebraic components and the atol (divided by pbar_i) repeated per block."""
+        self.sens = system
+        self.linsolver = _linear_solver(self.options, problem_size(self.problem, system))
+
     def start(self) -> None:
         """Create scikit-sundae's IDA and initialise it at the consistent start."""
         model = self.problem.model
         attempts = self.attempts
 
-        def resfn(t, y, yp, res):
-            attempts.on_residual(t)
-            model.residual(t, y, yp, res)
-            if not np.isfinite(res).all():
-                raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
+        sens = self.sens
+        N = model.size
+        blocks = 1 if sens is None else 1 + sens.p
+        atol = component_atol(self.options, model, self.problem.y0, self.problem.yp0)
+        y0, yp0 = self.problem.y0, self.problem.yp0
+
+        if sens is None:
+            def resfn(t, y, yp, res):
+                attempts.on_residual(t)
+                model.residual(t, y, yp, res)
+                if not np.isfinite(res).all():
+                    raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
+        else:
+            p = sens.p
+
+            def resfn(t, y, yp, res):
+                attempts.on_residual(t)
+                Y, YP, F = y[:N], yp[:N], res[:N]
+                model.residual(t, Y, YP, F)
+                for i in range(p):
+                    k = slice((i + 1) * N, (i + 2) * N)
+                    sens.residual(t, Y, YP, y[k], yp[k], i, res[k])
+                if not np.isfinite(res).all():
+                    raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
+
+            base = np.broadcast_to(np.asarray(atol, dtype=float), (N,))
+            atol = np.concatenate([base, *(base / b for b in sens.pbar)])
+            # The algebraic sensitivities (of p, and of S at gamma = 0) out of the error
+            # test, as IDASetSuppressAlg would take them out (docs/sensitivities.md):
+            # with them in, the test failed at every step size near t = 0.
+            for i in range(p):
+                atol[(i + 1) * N + model.algebraic_idx] = SUPPRESSED_ATOL
+            y0 = np.concatenate([y0, sens.S0.ravel()])
+            yp0 = np.concatenate([yp0, sens.SP0.ravel()])
 
         kwargs = dict(
-            algebraic_idx=model.algebraic_idx,
+            algebraic_idx=np.concatenate([model.algebraic_idx + k * N for k in range(blocks)]),
             rtol=self.options.rtol,
-            atol=component_atol(self.options, model, self.problem.y0, self.problem.yp0),
+            atol=atol,
             max_order=self.options.max_order,
             max_num_steps=10**9,
             max_nonlin_iters=MAX_NONLIN_ITERS,
             linsolver=self.linsolver,
         )
         if self.analytic:
-            rows, cols = model.rows, model.cols
+            # With sensitivities: the state's iteration matrix on each diagonal block
+            # (the state's rows and columns of y, as IDAS's simultaneous corrector).
+            rows = np.concatenate([model.rows + k * N for k in range(blocks)])
+            cols = np.concatenate([model.cols + k * N for k in range(blocks)])
 
             if self.linsolver == "sparse":
                 def jacfn(t, y, yp, res, cj, JJ):
                     attempts.on_jacobian()
-                    JJ[:] = model.iteration_matrix(t, y, yp, cj)
+                    JJ[:] = np.tile(model.iteration_matrix(t, y[:N], yp[:N], cj), blocks)
 
-                kwargs["sparsity"] = model.sparsity()
+                kwargs["sparsity"] = block_sparsity(model, blocks)
             else:
                 def jacfn(t, y, yp, res, cj, JJ):
                     attempts.on_jacobian()
-                    JJ[rows, cols] = model.iteration_matrix(t, y, yp, cj)
+                    JJ[rows, cols] = np.tile(model.iteration_matrix(t, y[:N], yp[:N], cj),
+                                             blocks)
 
             kwargs["jacfn"] = jacfn
+        elif sens is not None:
+            raise ValueError("jacobian = 'finite-difference' with sensitivities is refused: "
+                             "the augmented system's Jacobian is the analytic blocks'; "
+                             "admissible: jacobian = 'analytic'")
         elif self.linsolver == "sparse":
             kwargs["sparsity"] = model.sparsity()
         if self.linsolver == "band":
@@ -381,7 +429,7 @@ class IDAStepper(Stepper):
             # is unused when a sparsity pattern comes with a jacfn: that is intended.
             warnings.filterwarnings("ignore", "Custom sparse Jacobian", UserWarning)
             self.solver = self._sundae.ida.IDA(resfn, **kwargs)
-        self.solver.init_step(self.t0, self.problem.y0, self.problem.yp0)
+        self.solver.init_step(self.t0, y0, yp0)
         attempts.stepping = True
 
     def _call(self, t: float, method: str):
@@ -414,6 +462,14 @@ class IDAStepper(Stepper):
         self._last = r
 
     def _advance_impl(self, t_out: float):
+        y, yp = self._advance_augmented(t_out)
+        if self.sens is None:
+            return y, yp
+        N = self.problem.model.size
+        self.sens_out = np.array(y[N:]).reshape(self.sens.p, N)
+        return y[:N], yp[:N]
+
+    def _advance_augmented(self, t_out: float):
         if self.options.output_mode == "normal":
             if self._last is None:
                 # IDA sizes its first step from the distance to tout: one step
@@ -436,6 +492,18 @@ class IDAStepper(Stepper):
         return r.y, r.yp
 
 
+def problem_size(problem: Problem, system=None) -> int:
+    """Unknowns IDA integrates: the state's, times 1 + p with p sensitivities."""
+    return problem.model.size * (1 + (0 if system is None else system.p))
+
+
+def block_sparsity(model, blocks: int):
+    """The sparsity pattern of ``blocks`` copies of the model's on the diagonal (CSC)."""
+    import scipy.sparse as sp  # as in model.to_csc: only for the sparse solver
+
+    return sp.block_diag([model.sparsity()] * blocks, format="csc")
+
+
 def solve_ida(
     problem: Problem,
     t_end: float,
@@ -445,6 +513,7 @@ def solve_ida(
     dt_out: float | None = None,
     progress: ProgressCallback | None = None,
     clock: WallClock | None = None,
+    sensitivities=(),
 ) -> Solution:
     """Integrate the problem with IDA from its consistent start to ``t_end``.
 
@@ -487,4 +556,4 @@ def solve_ida(
         KeyboardInterrupt, not an Exception), with the partial solution.
     """
     return drive(IDAStepper, problem, t_end, options, t_eval=t_eval, dt_out=dt_out,
-                 progress=progress, clock=clock)
+                 progress=progress, clock=clock, sensitivities=sensitivities)

@@ -83,6 +83,23 @@ class Stepper:
         self.counters = Counters()
         self.on_step: StepHook | None = None
         self._unchecked = False
+        #: The sensitivity system (:meth:`enable_sensitivities`), or None.
+        self.sens = None
+        #: The sensitivities at the last output time, shape (p, size), or None.
+        self.sens_out: np.ndarray | None = None
+
+    def enable_sensitivities(self, system) -> None:
+        """Integrate the sensitivities of ``system``
+        (:class:`~artery_dae.solvers.sensitivity.SensitivitySystem`) with the state;
+        called by the driver before :meth:`start`. A stepper without them refuses.
+
+        Raises
+        ------
+        ValueError
+            The method does not compute sensitivities.
+        """
+        raise ValueError(f"method = {self.method!r} does not compute sensitivities; "
+                         "admissible: 'ida' or 'trapezoid'")
 
     def record(self) -> dict[str, Any]:
         """The options as the Solution records them."""
@@ -106,6 +123,8 @@ class Stepper:
         if self.status != "running":
             raise RuntimeError(f"advance() on a stepper whose status is {self.status!r}")
         if t_out <= self.t0:
+            if self.sens is not None:
+                self.sens_out = self.sens.S0
             return self.problem.y0, self.problem.yp0
         try:
             y, yp = self._advance_impl(t_out)

@@ -36,6 +36,7 @@ from ..problem import Problem
 from ..solution import Solution
 from .base import ProgressCallback, WallClock
 from .driver import drive
+from .sensitivity import SensitivityFailure, TrapezoidSensitivities
 from .stepper import Counters, StepFailure, Stepper
 
 #: Newton corrections are accepted once the estimated remaining error is below
@@ -315,6 +316,13 @@ class TrapezoidStepper(Stepper):
     def record(self) -> dict:
         return {**super().record(), "dt_used": self.dt}
 
+    def enable_sensitivities(self, system) -> None:
+        """The sensitivities by a linear solve after each step, with the step's
+        factorisation (:class:`~artery_dae.solvers.sensitivity.TrapezoidSensitivities`)."""
+        self.sens = system
+        self._sens = TrapezoidSensitivities(system, self.newton, self.options, tol=NEWTON_TOL,
+                                            slow_rate=SLOW_RATE)
+
     def _advance_impl(self, t_out: float):
         tol = 1e-12 * self.dt
         while t_out > self.t + tol:
@@ -325,6 +333,13 @@ class TrapezoidStepper(Stepper):
         # not have).
         t, y, yp = self._previous
         diff = self.problem.model.differential
+        if self.sens is not None:
+            sens = self._sens
+            if abs(t_out - self.t) <= tol:
+                self.sens_out = sens.S
+            else:
+                self.sens_out = _hermite(t_out, t, self.t, sens.previous[0], sens.S,
+                                         sens.previous[1], sens.SP, diff)
         if abs(t_out - self.t) <= tol:
             return self.y, np.where(diff, self.yp, (self.y - y) / (self.t - t))
         args = (t_out, t, self.t, y, self.y, yp, self.yp, diff)
@@ -342,7 +357,9 @@ class TrapezoidStepper(Stepper):
             y_new, yp_new = self.newton.step(t_new, y, yp, predictor)
             if not (np.isfinite(y_new).all() and np.isfinite(yp_new).all()):
                 raise _StepFailure("non-finite y or y'")
-        except _StepFailure as exc:
+            if self.sens is not None:
+                self._sens.step(t_new, self.dt, y_new, yp_new)
+        except (_StepFailure, SensitivityFailure) as exc:
             raise StepFailure(f"trapezoidal step to t = {t_new:.6g} failed: {exc}") from None
         self._previous = (self.t, y, yp)
         self.y, self.yp = y_new, yp_new
@@ -358,6 +375,7 @@ def solve_trapezoid(
     dt_out: float | None = None,
     progress: ProgressCallback | None = None,
     clock: WallClock | None = None,
+    sensitivities=(),
 ) -> Solution:
     """Integrate with the fixed-step trapezoidal rule from the consistent start.
 
@@ -401,4 +419,4 @@ def solve_trapezoid(
         KeyboardInterrupt, not an Exception), with the partial solution.
     """
     return drive(TrapezoidStepper, problem, t_end, options, t_eval=t_eval, dt_out=dt_out,
-                 progress=progress, clock=clock)
+                 progress=progress, clock=clock, sensitivities=sensitivities)

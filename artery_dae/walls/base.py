@@ -40,6 +40,13 @@ C_ADMISSIBLE_MAX = 1000.0
 GAMMA_MIN_POSITIVE = 1e-12
 
 
+def stretches(value: Any) -> np.ndarray:
+    """``value`` as a float array, or as a complex one if it is complex (the
+    complex-step derivatives of the sensitivities evaluate the laws at complex stretches)."""
+    a = np.asarray(value)
+    return a if np.iscomplexobj(a) else a.astype(float, copy=False)
+
+
 class Tensions(NamedTuple):
     """Elastic tensions and their partial derivatives with respect to the stretches."""
 

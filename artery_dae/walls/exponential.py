@@ -17,7 +17,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .base import Tensions, WallLaw
+from .base import Tensions, WallLaw, stretches
 
 
 @dataclass(frozen=True)
@@ -40,8 +40,8 @@ class ExponentialWall(WallLaw):
         T1e = 2 c e^Q a1 lambda1 / lambda2): fewer array operations on the hot path.
         """
         c1, c3 = self.c1, self.c3
-        l1 = np.asarray(lambda1, dtype=float)
-        l2 = np.asarray(lambda2, dtype=float)
+        l1 = stretches(lambda1)
+        l2 = stretches(lambda2)
         E1 = l1 * l1 * 0.5 - 0.5
         E2 = l2 * l2 * 0.5 - 0.5
         a1 = c1 * E1 + c3 * E2

@@ -17,7 +17,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .base import Tensions, WallLaw
+from .base import Tensions, WallLaw, stretches
 
 
 @dataclass(frozen=True)
@@ -35,8 +35,8 @@ class LinearWall(WallLaw):
         """Elastic tensions T1e, T2e, linear in the stretches (see the module)."""
         k1 = 2.0 * self.c * self.c1
         k3 = 2.0 * self.c * self.c3
-        e1 = np.asarray(lambda1, dtype=float) - 1.0
-        e2 = np.asarray(lambda2, dtype=float) - 1.0
+        e1 = stretches(lambda1) - 1.0
+        e2 = stretches(lambda2) - 1.0
         return k1 * e1 + k3 * e2, k3 * e1 + k1 * e2
 
     def tensions_and_derivatives(self, lambda1: Any, lambda2: Any) -> Tensions:

@@ -1,0 +1,420 @@
+"""Forward sensitivities s_i = dy/dtheta_i of a run: their DAE, their start, their residual.
+
+Differentiating F(t, y, y'; theta) = 0 along the solution gives, for each
+parameter theta_i, the linear sensitivity DAE
+
+    F_y s_i + F_y' s_i' + F_theta_i = 0,                                   (S)
+
+with the state's Jacobians, integrated with the state by both solvers
+(``docs/sensitivities.md``): IDA on the augmented system [y, s_1, ..., s_p]
+(:mod:`artery_dae.solvers.ida`), the trapezoid by a linear iteration after each
+step (:class:`TrapezoidSensitivities`).
+
+The residual of (S) (:meth:`SensitivitySystem.residual`) is one forward
+difference along (s_i, s_i', 1) in (y, y', theta_i), as IDAS's default
+difference-quotient method does (simultaneous perturbation of the state and
+the parameter), with the step sigma = sqrt(eps) min(|theta_i|, (1 + |y|) / |s_i|):
+one model residual per parameter, and a relative error of about 1e-8.
+
+The initial sensitivities are exact: the steady state solves G(y; theta) = 0,
+so ds/dtheta = -G_y^{-1} G_theta; the consistent start keeps the differential
+components and solves for the algebraic ones and the differential rates, so
+its sensitivity solves the same linear system as its Newton step with the
+right-hand side -(F_theta + F_y s_differential) (the implicit-function theorem).
+
+Parameters (:data:`SENSITIVITY_PARAMETERS`): the wall's c, c1, c3, gamma
+(gamma > 0 only), and the scenario's dp (the initial pressure drop, which enters
+only the steady initial state: F_dp = 0 during the run), eps and St (forced
+runs only).
+"""
+
+from __future__ import annotations
+
+import cmath
+import copy
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..ends import EndCondition, EndPressures, Ends
+from ..layouts import make_model
+from ..model_parameters import (
+    WALL_PARAMETERS,
+    end_pressure_derivatives,
+    forced_side,
+    parameter_derivative,
+)
+from ..newton import BandedLU
+
+if TYPE_CHECKING:
+    from ..params import PhysicalParameters
+    from ..problem import Problem
+    from ..scenarios import Scenario
+
+#: The parameters whose sensitivities a run can compute.
+SENSITIVITY_PARAMETERS = ("c", "c1", "c3", "gamma", "dp", "eps", "St")
+#: The complex step h of the sensitivity residual (any h far below sqrt(eps) works).
+COMPLEX_STEP = 1e-30
+#: The trapezoid's linear iteration of (S) stops at this relative tolerance or its rtol,
+#: whichever is larger: the forward difference of the residual is good to about 1e-8.
+TRAPEZOID_SENS_RTOL = 1e-6
+
+
+def check_sensitivities(
+    sensitivities: Any, physics: PhysicalParameters, scenario: Scenario
+) -> tuple[str, ...]:
+    """The validated tuple of parameter names (empty for None or ()).
+
+    Raises
+    ------
+    ValueError
+        Not a sequence of names, an unknown or repeated name, gamma at gamma = 0 (the
+        equations of S are then algebraic, and gamma > 0 makes them differential: no
+        derivative across that change), eps or St in a relaxation run (3.6), which
+        has no forcing.
+    """
+    if sensitivities is None:
+        return ()
+    admissible = f"a tuple of names from {', '.join(SENSITIVITY_PARAMETERS)}"
+    if isinstance(sensitivities, str):
+        raise ValueError(f"sensitivities = {sensitivities!r} is a string; admissible: "
+                         f"{admissible}, e.g. ({sensitivities!r},)")
+    try:
+        names = tuple(sensitivities)
+    except TypeError:
+        raise ValueError(f"sensitivities = {sensitivities!r:.80} is not a sequence; "
+                         f"admissible: {admissible}") from None
+    for name in names:
+        if not isinstance(name, str) or name not in SENSITIVITY_PARAMETERS:
+            raise ValueError(f"sensitivities: {name!r:.80} is not a parameter; admissible: "
+                             f"{admissible}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"sensitivities = {names!r} repeats a name; admissible: "
+                         f"{admissible}, each once")
+    if "gamma" in names and physics.gamma == 0.0:
+        raise ValueError("sensitivities: 'gamma' at gamma = 0 is refused: the elastic wall's "
+                         "equations of S are algebraic and any gamma > 0 makes them "
+                         "differential; admissible: gamma > 0 for a sensitivity to gamma")
+    for name in ("eps", "St"):
+        if name in names and scenario.kind != "forced":
+            raise ValueError(f"sensitivities: {name!r} does not enter a {scenario.kind} run "
+                             "(no end pressure oscillates); admissible: a forced run (3.7), "
+                             "or one of c, c1, c3, gamma, dp")
+    return names
+
+
+def parameter_value(name: str, physics: PhysicalParameters, scenario: Scenario) -> float:
+    """The value of a sensitivity parameter in the run's physics or scenario."""
+    return float(getattr(scenario if name in ("dp", "eps", "St") else physics, name))
+
+
+class SensitivitySystem:
+    """The sensitivity DAE (S) of one problem for a tuple of parameters.
+
+    Parameters
+    ----------
+    problem : Problem
+        From :func:`artery_dae.problem.build_problem` (with its ``y_steady``).
+    names : tuple of str
+        Parameters (:func:`check_sensitivities`).
+
+    Attributes
+    ----------
+    names : tuple of str
+    p : int
+        Number of parameters.
+    values, pbar : arrays, shape (p,)
+        The parameter values and their scales |theta| (1 for theta = 0): IDAS's pbar,
+        dividing the absolute tolerance of s_i.
+    S0, SP0 : arrays, shape (p, size)
+        The consistent initial sensitivities and their rates.
+    residual_evals : int
+        Model residuals evaluated for (S).
+    """
+
+    def __init__(self, problem: Problem, names: Any) -> None:
+        self.problem = problem
+        self.model = problem.model
+        self.names = check_sensitivities(names, problem.physics, problem.scenario)
+        self.p = len(self.names)
+        self.values = np.array([parameter_value(k, problem.physics, problem.scenario)
+                                for k in self.names])
+        self.pbar = np.where(self.values != 0.0, np.abs(self.values), 1.0)
+        # The name in the run's model; dp does not enter the run (F_dp = 0).
+        self.model_names = tuple(None if k == "dp" else k for k in self.names)
+        N = self.model.size
+        # The complex twin: the same discretisation with complex work buffers.
+        self._twin = copy.copy(self.model)
+        self._twin._allocate(complex)
+        self._parts = [self._complex_parts(i) for i in range(self.p)]
+        self._yc = np.empty(N, dtype=complex)
+        self._ypc = np.empty(N, dtype=complex)
+        self._fc = np.empty(N, dtype=complex)
+        self.residual_evals = 0
+        self.S0, self.SP0 = self.initial()
+
+    # ---------------------------------------------------------------- residual
+    def _complex_parts(self, i: int) -> tuple:
+        """(wall, ends) of the complex twin for parameter i: theta_i + i h where it enters
+        the run's residual, the model's own (real) where it does not (dp)."""
+        model, name = self.model, self.model_names[i]
+        value = self.values[i] + 1j * COMPLEX_STEP
+        if name in WALL_PARAMETERS:
+            return _ComplexWall(model.wall, name, value), model.ends
+        if name in ("eps", "St"):
+            ends = model.ends
+            sides = [ends.left, ends.right]
+            side = forced_side(ends)
+            sides[side] = _ComplexForcing(sides[side], name, value)
+            return model.wall, Ends(sides[0], sides[1], ends.clamp)
+        return model.wall, model.ends
+
+    def residual(
+        self, t: float, y: np.ndarray, yp: np.ndarray, s: np.ndarray, sp: np.ndarray,
+        i: int, out: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """F_y s + F_y' s' + F_theta_i at (t, y, y'), by the complex step.
+
+        Parameters
+        ----------
+        t, y, yp :
+            The state.
+        s, sp : arrays, shape (size,)
+            The sensitivity s_i and its rate.
+        i : int
+            The parameter's position in :attr:`names`.
+        out : array, optional
+            Filled in place.
+
+        Returns
+        -------
+        array, shape (size,)
+            Im F(t, y + i h s, y' + i h s'; theta_i + i h) / h with h =
+            :data:`COMPLEX_STEP`: the directional derivative without cancellation (the
+            residual is analytic in its arguments), exact to O(h^2) and round-off.
+        """
+        if out is None:
+            out = np.empty(self.model.size)
+        twin = self._twin
+        yc, ypc = self._yc, self._ypc
+        yc.real, yc.imag = y, s
+        yc.imag *= COMPLEX_STEP
+        ypc.real, ypc.imag = yp, sp
+        ypc.imag *= COMPLEX_STEP
+        twin.wall, twin._ends = self._parts[i]
+        self.residual_evals += 1
+        twin.residual(t, yc, ypc, self._fc)
+        np.multiply(self._fc.imag, 1.0 / COMPLEX_STEP, out=out)
+        return out
+
+    # ---------------------------------------------------------------- the start
+    def steady_sensitivities(self) -> np.ndarray:
+        """d y_steady / d theta_i = -G_y^{-1} G_theta_i of the steady initial state, shape
+        (p, size of y_steady): G(y) = F(0, y, 0) of the model with the initial friction
+        and end pressures p_ref + dp, p_ref (:func:`artery_dae.problem.build_problem`).
+
+        Raises
+        ------
+        ValueError
+            The problem has no ``y_steady`` (not made by build_problem).
+        """
+        pb = self.problem
+        if pb.y_steady is None:
+            raise ValueError("problem.y_steady = None: the initial sensitivities need the "
+                             "steady state; admissible: a problem from build_problem")
+        ph = pb.physics
+        steady = make_model(ph.replace(Re=pb.scenario.Re_initial), pb.grid,
+                            EndPressures(ph.p_ref + pb.scenario.dp, ph.p_ref))
+        y, zero = pb.y_steady, np.zeros(steady.size)
+        J_y, _ = steady.jacobian_values(0.0, y, zero)
+        lu = BandedLU(steady.to_banded(J_y), steady.lband, steady.uband)
+        out = np.zeros((self.p, steady.size))
+        for i, name in enumerate(self.names):
+            if name in ("eps", "St"):
+                continue  # the forcing starts at t = 0
+            G_theta = parameter_derivative(steady, 0.0, y, zero, "p_left" if name == "dp"
+                                           else name)
+            out[i] = -lu.solve(G_theta)
+        return out
+
+    def initial(self) -> tuple[np.ndarray, np.ndarray]:
+        """The consistent initial sensitivities (s_i(t0), s_i'(t0)), shapes (p, size).
+
+        The consistent start (:func:`artery_dae.problem.consistent_start`) keeps the
+        differential components of the embedded steady state and solves F = 0 for
+        z = (y'_differential, y_algebraic); differentiating, A dz/dtheta =
+        -(F_theta + F_y s_differential) with A its Newton matrix (dF/dy' in the
+        differential columns, dF/dy in the algebraic ones). The algebraic rates are 0,
+        as in the state's start.
+        """
+        pb = self.problem
+        model = self.model
+        N = model.size
+        diff = model.differential
+        steady = self.steady_sensitivities()
+        J_y, J_yp = model.jacobian_values(pb.t0, pb.y0, pb.yp0)
+        lu = BandedLU(model.to_banded(np.where(diff[model.cols], J_yp, J_y)),
+                      model.lband, model.uband)
+        S0 = np.zeros((self.p, N))
+        SP0 = np.zeros((self.p, N))
+        for i, name in enumerate(self.model_names):
+            s = np.zeros(N)
+            s[model.layout.core] = steady[i]
+            s = np.where(diff, s, 0.0)
+            rhs = np.bincount(model.rows, J_y * s[model.cols], minlength=N)
+            if name is not None:
+                rhs += parameter_derivative(model, pb.t0, pb.y0, pb.yp0, name)
+            z = lu.solve(-rhs)
+            S0[i] = np.where(diff, s, z)
+            SP0[i] = np.where(diff, z, 0.0)
+        return S0, SP0
+
+    # ---------------------------------------------------------------- outputs
+    def node_fields(self, t: np.ndarray, S: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
+        """Sensitivities of the node fields: name -> field -> array (m, n+1).
+
+        ``S`` has shape (m, p, size) (the sensitivities of the state at times t). The
+        clamped R, S at the ends do not depend on theta; the end pressure's derivative
+        is the condition's own (eps, St of the forcing; the sensitivity of the owned
+        unknown at an end that owns its pressure).
+        """
+        model = self.model
+        lay = model.layout
+        t = np.asarray(t, dtype=float)
+        sides = (model.ends.left, model.ends.right)
+        out = {}
+        for i, name in enumerate(self.names):
+            Si = S[:, i, :]
+            ends = []
+            for side, cond in enumerate(sides):
+                if cond.owns_pressure:
+                    ends.append(Si[:, lay.end_slots[side][cond.unknowns.index("p")]])
+                elif self.model_names[i] is None:
+                    ends.append(np.zeros(t.size))
+                else:
+                    ends.append(np.array([end_pressure_derivatives(model.ends, name, tk)[side]
+                                          for tk in t]))
+            out[name] = lay.unpack(Si, 0.0, (0.0, 0.0), (ends[0], ends[1]))
+        return out
+
+
+class SensitivityFailure(ArithmeticError):
+    """The trapezoid's linear iteration for the sensitivities did not converge."""
+
+
+class TrapezoidSensitivities:
+    """The sensitivities through the trapezoidal rule, one linear solve per step.
+
+    After the state's step to t_(k+1) has converged, (S) at t_(k+1) with
+    s' = cj (s - s_k) - s'_k (cj = 2 / dt; s' = 0 for the algebraic components) is
+    linear in s_(k+1) with the matrix F_y + cj F_y', the state's Newton matrix. It is
+    solved by the iteration s <- s - M^{-1} r(s) with the state's factorisation M
+    (of an older Jacobian; refreshed at the step's state when the iteration
+    contracts slower than ``slow_rate``), from the extrapolation 2 s_k - s_(k-1),
+    until the estimated error of the weighted RMS norm (weights rtol_s |s| + atol_s,
+    rtol_s = max(rtol, :data:`TRAPEZOID_SENS_RTOL`), atol_s = rtol_s max|s_k| + atol /
+    pbar_i) is below ``tol``.
+    """
+
+    def __init__(self, system: SensitivitySystem, newton, options, *, tol: float,
+                 slow_rate: float) -> None:
+        self.system = system
+        self.newton = newton
+        self.options = options
+        self.tol = tol
+        self.slow_rate = slow_rate
+        self.rtol = max(options.rtol, TRAPEZOID_SENS_RTOL)
+        self.S = system.S0.copy()
+        self.SP = system.SP0.copy()
+        self.previous: tuple[np.ndarray, np.ndarray] | None = None
+        self.iterations = 0
+        self.refreshes = 0
+
+    def _wrms(self, delta: np.ndarray, s: np.ndarray, atol: float) -> float:
+        w = self.rtol * np.abs(s) + atol
+        return math.sqrt(float(np.mean((delta / w) ** 2)))
+
+    def step(self, t: float, dt: float, y: np.ndarray, yp: np.ndarray) -> None:
+        """Advance every s_i to the accepted step (t, y, y').
+
+        Raises
+        ------
+        SensitivityFailure
+            No convergence in ``max_newton_iters`` corrections after a refresh.
+        """
+        sys_, nt = self.system, self.newton
+        diff = sys_.model.differential
+        cj = nt.cj
+        S_new = np.empty_like(self.S)
+        SP_new = np.empty_like(self.SP)
+        for i in range(sys_.p):
+            s_k, sp_k = self.S[i], self.SP[i]
+            s = s_k + dt * sp_k if self.previous is None else 2.0 * s_k - self.previous[0][i]
+            atol = self.rtol * float(np.max(np.abs(s_k))) + self.options.atol / sys_.pbar[i]
+            norm_prev = None
+            refreshed = False
+            for _ in range(self.options.max_newton_iters + 1):
+                sp = np.where(diff, cj * (s - s_k) - sp_k, 0.0)
+                delta = nt.lu.solve(-sys_.residual(t, y, yp, s, sp, i))
+                norm = self._wrms(delta, s, atol)
+                s = s + delta
+                self.iterations += 1
+                if not math.isfinite(norm):
+                    raise SensitivityFailure("non-finite sensitivity correction")
+                rate = None if norm_prev is None else norm / norm_prev
+                if (rate is None and norm <= self.tol) or (
+                        rate is not None and rate < 1.0 and rate / (1.0 - rate) * norm
+                        <= self.tol):
+                    break
+                if rate is not None and rate > self.slow_rate and not refreshed:
+                    nt._factorise(t, y, yp)
+                    self.refreshes += 1
+                    refreshed, norm_prev = True, None
+                else:
+                    norm_prev = norm
+            else:
+                raise SensitivityFailure(f"the sensitivity to {sys_.names[i]} did not converge "
+                                         f"in {self.options.max_newton_iters} corrections")
+            S_new[i] = s
+            SP_new[i] = np.where(diff, cj * (s - s_k) - sp_k, 0.0)
+        self.previous = (self.S, self.SP)
+        self.S, self.SP = S_new, SP_new
+
+
+class _ComplexWall:
+    """The model's wall law with one constant complex (theta + i h): what the layouts'
+    residuals call (``tensions``, ``viscous``, ``viscous_T1``, ``viscous_T2``,
+    ``add_viscous_tensions``), the law's own code on complex numbers."""
+
+    def __init__(self, law, name: str, value: complex) -> None:
+        self._type = type(law)
+        self.c, self.c1, self.c3, self.gamma = law.c, law.c1, law.c3, law.gamma
+        setattr(self, name, value)
+        self.viscous = law.viscous
+
+    def tensions(self, lambda1, lambda2):
+        return self._type.tensions(self, lambda1, lambda2)
+
+    def viscous_T1(self, lambda1_t, lambda2_t):
+        return self._type.viscous_T1(self, lambda1_t, lambda2_t)
+
+    def viscous_T2(self, lambda1_t, lambda2_t):
+        return self._type.viscous_T2(self, lambda1_t, lambda2_t)
+
+    def add_viscous_tensions(self, T1, T2, lambda1_t, lambda2_t) -> None:
+        T1 += self.viscous_T1(lambda1_t, lambda2_t)
+        T2 += self.viscous_T2(lambda1_t, lambda2_t)
+
+
+class _ComplexForcing(EndCondition):
+    """A prescribed pressure p + eps sin(2 pi St t) (3.7) with eps or St complex."""
+
+    kind = "pressure"
+
+    def __init__(self, cond, name: str, value: complex) -> None:
+        self.p, self.eps, self.St = cond.p, cond.eps, cond.St
+        setattr(self, name, value)
+
+    def pressure(self, t: float, z=None) -> complex:
+        return self.p + self.eps * cmath.sin(2.0 * math.pi * self.St * t)
