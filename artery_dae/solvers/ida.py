@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import check_int, check_range
+from ..params import check_bool, check_int, check_range
 from ..problem import Problem
 from ..solution import Solution
 from .base import NonFiniteError, ProgressCallback, WallClock, first_non_finite
@@ -102,6 +102,13 @@ class IDAOptions:
         per output time (default, faster), "onestep" once per internal step
         (steps read from IDA, y and y' checked at every step; a cross-check
         of the normal mode, whose outputs and counts it reproduces exactly).
+    sensitivity_error_control : bool
+        With sensitivities (``docs/sensitivities.md``): True (default, as IDAS's
+        ``IDASetSensErrCon``) keeps the differential sensitivities in IDA's local
+        error test, with rtol and atol / |theta|; False takes them out (and out of the
+        Newton convergence test, which reads the same weights in IDA): the steps are
+        then nearly the plain run's, and the sensitivities only as accurate as that
+        step sequence and the state's Newton iterations make them.
     """
 
     rtol: float = 1e-6
@@ -113,6 +120,7 @@ class IDAOptions:
     jacobian: str = "analytic"
     output_mode: str = "normal"
     algebraic_atol: str | float = "auto"
+    sensitivity_error_control: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 1e-14, 1e-2))
@@ -123,6 +131,7 @@ class IDAOptions:
             object.__setattr__(
                 self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
             )
+        check_bool("sensitivity_error_control", self.sensitivity_error_control)
         if isinstance(self.algebraic_atol, str):
             if self.algebraic_atol not in ("auto", "same"):
                 raise ValueError(f"algebraic_atol = {self.algebraic_atol!r} is not known; "
@@ -385,6 +394,8 @@ class IDAStepper(Stepper):
             # with them in, the test failed at every step size near t = 0.
             for i in range(p):
                 atol[(i + 1) * N + model.algebraic_idx] = SUPPRESSED_ATOL
+            if not self.options.sensitivity_error_control:
+                atol[N:] = SUPPRESSED_ATOL
             y0 = np.concatenate([y0, sens.S0.ravel()])
             yp0 = np.concatenate([yp0, sens.SP0.ravel()])
 
@@ -534,6 +545,11 @@ def solve_ida(
     clock : callable() -> float, optional
         The wall clock (seconds) that ``max_wall_s``, ``stats["wall_s"]`` and
         the progress reports read; default ``time.perf_counter``.
+    sensitivities : tuple of str
+        Parameters (c, c1, c3, gamma, dp, eps, St) whose forward sensitivities are
+        integrated with the state, IDA on the augmented system
+        (``docs/sensitivities.md``); ``Solution.sensitivities`` holds them, and
+        ``stats["sensitivity_residual_evals"]`` counts their residuals.
 
     Returns
     -------

@@ -54,6 +54,8 @@ if TYPE_CHECKING:
 
 #: The parameters whose sensitivities a run can compute.
 SENSITIVITY_PARAMETERS = ("c", "c1", "c3", "gamma", "dp", "eps", "St")
+#: Smallest contraction rate the trapezoid's sensitivity iteration assumes from the state's.
+MIN_RATE_ESTIMATE = 1e-3
 #: The complex step h of the sensitivity residual (any h far below sqrt(eps) works).
 COMPLEX_STEP = 1e-30
 #: The trapezoid's linear iteration of (S) stops at this relative tolerance or its rtol,
@@ -328,6 +330,7 @@ class TrapezoidSensitivities:
         self.S = system.S0.copy()
         self.SP = system.SP0.copy()
         self.previous: tuple[np.ndarray, np.ndarray] | None = None
+        self._older: np.ndarray | None = None  # s two steps back, for the predictor
         self.iterations = 0
         self.refreshes = 0
 
@@ -350,7 +353,12 @@ class TrapezoidSensitivities:
         SP_new = np.empty_like(self.SP)
         for i in range(sys_.p):
             s_k, sp_k = self.S[i], self.SP[i]
-            s = s_k + dt * sp_k if self.previous is None else 2.0 * s_k - self.previous[0][i]
+            if self.previous is None:
+                s = s_k + dt * sp_k
+            elif self._older is None:
+                s = 2.0 * s_k - self.previous[0][i]
+            else:
+                s = 3.0 * (s_k - self.previous[0][i]) + self._older[i]
             atol = self.rtol * float(np.max(np.abs(s_k))) + self.options.atol / sys_.pbar[i]
             norm_prev = None
             refreshed = False
@@ -363,11 +371,15 @@ class TrapezoidSensitivities:
                 if not math.isfinite(norm):
                     raise SensitivityFailure("non-finite sensitivity correction")
                 rate = None if norm_prev is None else norm / norm_prev
+                if rate is None and not refreshed and nt.last_rate is not None:
+                    # The state's iteration with the same matrix contracted at this rate
+                    # (the sensitivities' iteration is that iteration, linearised).
+                    rate = max(nt.last_rate, MIN_RATE_ESTIMATE)
                 if (rate is None and norm <= self.tol) or (
                         rate is not None and rate < 1.0 and rate / (1.0 - rate) * norm
                         <= self.tol):
                     break
-                if rate is not None and rate > self.slow_rate and not refreshed:
+                if norm_prev is not None and rate > self.slow_rate and not refreshed:
                     nt._factorise(t, y, yp)
                     self.refreshes += 1
                     refreshed, norm_prev = True, None
@@ -378,6 +390,7 @@ class TrapezoidSensitivities:
                                          f"in {self.options.max_newton_iters} corrections")
             S_new[i] = s
             SP_new[i] = np.where(diff, cj * (s - s_k) - sp_k, 0.0)
+        self._older = None if self.previous is None else self.previous[0]
         self.previous = (self.S, self.SP)
         self.S, self.SP = S_new, SP_new
 

@@ -132,6 +132,8 @@ class _Newton:
         self.cj = cj
         self.diff = model.differential
         self.lu: BandedLU | None = None
+        #: The last contraction rate measured with a reused matrix (None: not yet).
+        self.last_rate: float | None = None
         # nonlinear_conv_failures: steps whose Newton iteration with a reused
         # matrix failed and that were solved again by damped full Newton.
         self.count = counters
@@ -229,6 +231,8 @@ class _Newton:
                 at_z, rate = True, None
                 continue
             rate = norm_try / norm if lam == 1.0 else None
+            if rate is not None:
+                self.last_rate = rate  # the sensitivities' estimate of their contraction
             z, G, yp, delta, norm = z_try, G_try, yp_try, delta_try, norm_try
             at_z = False
             iters += 1
@@ -389,6 +393,10 @@ def solve_trapezoid(
         As for :func:`artery_dae.solvers.ida.solve_ida`. Outputs between two
         step points are interpolated (cubic Hermite with the rule's own
         derivatives; linear for the algebraic components).
+    sensitivities : tuple of str
+        As for :func:`artery_dae.solvers.ida.solve_ida`: after each step, a linear
+        solve with the step's factorisation
+        (:class:`~artery_dae.solvers.sensitivity.TrapezoidSensitivities`).
 
     Returns
     -------

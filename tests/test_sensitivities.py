@@ -1,0 +1,180 @@
+"""Forward sensitivities: validation, exact starts, the complex-step residual, whole runs
+against central differences of whole runs (both solvers), the Solution's API."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from helpers import random_state
+
+import artery_dae as ad
+from artery_dae.problem import build_problem
+from artery_dae.solvers.sensitivity import SensitivitySystem, check_sensitivities
+
+PHYSICS = ad.PhysicalParameters(c=50.0, gamma=2.0)
+GRID = ad.GridParameters(n=20)
+RELAX = ad.Scenario("relaxation", dp=1.0)
+FORCED = ad.Scenario("forced", eps=1.0, St=2.5, dp=0.5)
+IDA = ad.IDAOptions(rtol=1e-6, atol=1e-8)
+IDA_FD = ad.IDAOptions(rtol=1e-10, atol=1e-12)
+TRAP = ad.TrapezoidOptions(dt=2e-3)
+
+
+def _vary(name, value, physics=PHYSICS, scenario=RELAX):
+    if name in ("dp", "eps", "St"):
+        return physics, dataclasses.replace(scenario, **{name: value})
+    return physics.replace(**{name: value}), scenario
+
+
+@pytest.mark.parametrize(("names", "match"), [
+    ("c", "is a string"),
+    (("c", "Re"), "'Re' is not a parameter; admissible: a tuple of names from c, c1"),
+    (("c", "c"), "repeats a name"),
+    (("eps",), "'eps' does not enter a relaxation run"),
+    (3, "is not a sequence"),
+])
+def test_check_sensitivities_refuses_bad_names(names, match):
+    with pytest.raises(ValueError, match=match):
+        check_sensitivities(names, PHYSICS, RELAX)
+
+
+def test_gamma_sensitivity_is_refused_at_gamma_zero_before_anything_is_computed():
+    run = ad.Run(ad.PhysicalParameters(gamma=0.0), GRID, RELAX, t_end=0.1)
+    with pytest.raises(ValueError, match="'gamma' at gamma = 0 is refused"):
+        run.solve(sensitivities=("c", "gamma"))
+    assert check_sensitivities(None, PHYSICS, RELAX) == ()
+    assert check_sensitivities(["St", "eps"], PHYSICS, FORCED) == ("St", "eps")
+
+
+@pytest.mark.parametrize(("name", "scenario"), [("c", RELAX), ("c3", RELAX), ("gamma", RELAX),
+                                                ("dp", RELAX), ("St", FORCED)])
+def test_initial_sensitivities_match_differences_of_build_problem(name, scenario):
+    problem = build_problem(PHYSICS, GRID, scenario)
+    system = SensitivitySystem(problem, (name,))
+    value = system.values[0]
+    h = 1e-3 * max(abs(value), 1.0)
+    up = build_problem(*_vary(name, value + h, scenario=scenario)[:1], GRID,
+                       _vary(name, value + h, scenario=scenario)[1])
+    down = build_problem(*_vary(name, value - h, scenario=scenario)[:1], GRID,
+                         _vary(name, value - h, scenario=scenario)[1])
+    for got, fd in ((system.S0[0], (up.y0 - down.y0) / (2 * h)),
+                    (system.SP0[0], (up.yp0 - down.yp0) / (2 * h))):
+        scale = max(np.abs(fd).max(), np.abs(got).max())
+        # The differences' own error: O(h^2) and the Newton tolerances over h.
+        assert np.abs(got - fd).max() <= 1e-5 * scale + 1e-9
+    assert np.abs(system.S0[0]).max() + np.abs(system.SP0[0]).max() > 0 or name == "St"
+
+
+@pytest.mark.parametrize("layout", ["staggered", "paper"])
+@pytest.mark.parametrize("scenario", [RELAX, FORCED, ad.Scenario(
+    "forced", eps=0.5, St=1.5, end="left", outflow="resistance", r_out=5.0)])
+def test_complex_step_residual_is_the_analytic_directional_derivative(layout, scenario):
+    problem = build_problem(PHYSICS, ad.GridParameters(n=12, layout=layout), scenario)
+    model = problem.model
+    names = ("c", "c1", "c3", "gamma", "dp") + (("eps", "St") if scenario.kind == "forced"
+                                                 else ())
+    system = SensitivitySystem(problem, names)
+    rng = np.random.default_rng(5)
+    y, yp = random_state(model, rng)
+    y[model.layout.end_slots[1]] = 10.2  # the resistance outflow's end pressure, if owned
+    J_y, J_yp = model.jacobian_values(0.3, y, yp)
+    for i, name in enumerate(names):
+        s, sp = rng.standard_normal(model.size), rng.standard_normal(model.size)
+        expected = np.bincount(model.rows, J_y * s[model.cols] + J_yp * sp[model.cols],
+                               minlength=model.size)
+        if name != "dp":
+            expected += model.parameter_derivative(0.3, y, yp, name)
+        got = system.residual(0.3, y, yp, s, sp, i)
+        assert np.abs(got - expected).max() <= 1e-11 * np.abs(expected).max(), name
+
+
+def _fd_error(sol, name, method, options, scenario=RELAX, t_end=0.5, rel=1e-3):
+    value = {"dp": scenario.dp, "eps": scenario.eps, "St": scenario.St}.get(
+        name, getattr(PHYSICS, name, None))
+    h = rel * value
+    runs = [ad.simulate(*_vary(name, v, scenario=scenario)[:1], GRID,
+                        _vary(name, v, scenario=scenario)[1], t_end=t_end, method=method,
+                        options=options, dt_out=0.01) for v in (value + h, value - h)]
+    fd = (runs[0].R_mid - runs[1].R_mid) / (2 * h)
+    got = sol.sensitivity(name, "R_mid")
+    return np.abs(got - fd).max() / np.abs(fd).max()
+
+
+@pytest.mark.parametrize("method", ["ida", "trapezoid"])
+def test_whole_run_sensitivities_match_central_differences(method):
+    options = IDA if method == "ida" else TRAP
+    sol = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, method=method, options=options,
+                      dt_out=0.01, sensitivities=("c", "gamma", "dp"))
+    plain = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, method=method, options=options,
+                        dt_out=0.01)
+    # The state is that of the plain run: IDA to its tolerance (with other steps), the
+    # trapezoid to its Newton tolerance (rtol 1e-10: the sensitivities may refresh the
+    # factorisation the state's iteration reuses).
+    assert np.abs(sol.R_mid - plain.R_mid).max() <= (1e-5 if method == "ida" else 1e-9)
+    for name in ("c", "gamma", "dp"):
+        # IDA at rtol 1e-6 against differences of runs at rtol 1e-10; the trapezoid's
+        # sensitivities are those of its own discrete map (its differences: same dt).
+        err = _fd_error(sol, name, method, IDA_FD if method == "ida" else TRAP)
+        assert err < (1e-3 if method == "ida" else 1e-4), (name, err)
+
+
+def test_forced_run_sensitivities_to_the_forcing_match_differences():
+    sol = ad.simulate(PHYSICS, GRID, FORCED, t_end=0.5, options=IDA, dt_out=0.01,
+                      sensitivities=("eps", "St"))
+    for name in ("eps", "St"):
+        assert _fd_error(sol, name, "ida", IDA_FD, FORCED) < 1e-3
+    # The end pressure's own sensitivity: d/deps of eps sin(2 pi St t) at the forced end.
+    t = sol.t
+    np.testing.assert_allclose(sol.sensitivity("eps", "p")[:, -1], np.sin(2 * np.pi * 2.5 * t),
+                               atol=1e-12)
+
+
+def test_elastic_wall_sensitivities_with_the_sparse_solver():
+    physics = ad.PhysicalParameters(gamma=0.0)
+    band = ad.simulate(physics, GRID, RELAX, t_end=0.3, options=IDA, dt_out=0.01,
+                       sensitivities=("c",))
+    sparse = ad.simulate(physics, GRID, RELAX, t_end=0.3, dt_out=0.01, sensitivities=("c",),
+                         options=dataclasses.replace(IDA, linear_solver="sparse"))
+    s_band, s_sparse = band.sensitivity("c", "R_mid"), sparse.sensitivity("c", "R_mid")
+    assert np.abs(s_band - s_sparse).max() <= 1e-4 * np.abs(s_band).max()
+    with pytest.raises(ValueError, match="jacobian = 'finite-difference' with sensitivities"):
+        ad.simulate(physics, GRID, RELAX, t_end=0.3, sensitivities=("c",),
+                    options=dataclasses.replace(IDA, jacobian="finite-difference"))
+
+
+def test_solution_sensitivity_api_and_save_load(tmp_path):
+    sol = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.2, options=IDA, dt_out=0.02,
+                      sensitivities=("c", "dp"))
+    assert sol.sensitivity("c", "R_mid").shape == sol.R_mid.shape
+    assert sol.sensitivity("dp", "p_mid").shape == sol.p_mid.shape
+    for field in ("u", "R", "S", "p"):
+        assert sol.sensitivity("c", field).shape == sol[field].shape
+    assert sol.sensitivity("c", "u_midpoints").shape == sol.u_midpoints.shape
+    # The clamp does not move; dp changes the start, whose left pressure was p_ref + dp.
+    assert not sol.sensitivity("dp", "R")[:, [0, -1]].any()
+    assert np.abs(sol.sensitivity("dp", "R_mid")[0]) > 0
+    again = ad.Solution.load(sol.save(tmp_path / "s"))
+    assert again == sol and again.sensitivities.keys() == {"c", "dp"}
+    with pytest.raises(ValueError, match="param = 'gamma' is not among"):
+        sol.sensitivity("gamma", "R_mid")
+    with pytest.raises(ValueError, match="quantity = 'Q' is not known"):
+        sol.sensitivity("c", "Q")
+    plain = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.2, options=IDA, dt_out=0.02)
+    assert plain.sensitivities is None and plain != sol
+    with pytest.raises(ValueError, match="this solution has no sensitivities"):
+        plain.sensitivity("c", "R_mid")
+
+
+def test_sensitivity_error_control_off_keeps_the_plain_steps():
+    plain = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, options=IDA)
+    on = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, options=IDA, sensitivities=("c",))
+    off = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, sensitivities=("c",),
+                      options=dataclasses.replace(IDA, sensitivity_error_control=False))
+    assert on.stats["steps"] > 1.2 * plain.stats["steps"]
+    assert off.stats["steps"] <= 1.05 * plain.stats["steps"]
+    s_on, s_off = on.sensitivity("c", "R_mid"), off.sensitivity("c", "R_mid")
+    assert np.abs(s_on - s_off).max() <= 0.05 * np.abs(s_on).max()
+    with pytest.raises(ValueError, match="sensitivity_error_control"):
+        ad.IDAOptions(sensitivity_error_control=1)
