@@ -86,15 +86,17 @@ class SemiDiscreteDAE:
         self._allocate(float)
         self._build_pattern()
 
-    def _allocate(self, dtype: type) -> None:
+    def _allocate(self, dtype: type, batch: int | None = None) -> None:
         """The residual's work buffers, of ``dtype`` (float; complex in the twin that the
-        complex-step sensitivities evaluate, :mod:`artery_dae.solvers.sensitivity`)."""
-        n = self.n
-        self._R = np.empty(n + 1, dtype=dtype)
-        self._S = np.empty(n + 1, dtype=dtype)
-        self._p = np.empty(n + 1, dtype=dtype)
-        self._Rt = np.zeros(n + 1, dtype=dtype)
-        self._St = np.zeros(n + 1, dtype=dtype)
+        complex-step sensitivities evaluate, :mod:`artery_dae.solvers.sensitivity`), of
+        shape (n + 1,) or, with ``batch``, (n + 1, batch): a layout whose residual is
+        written on slices of the first axis then evaluates states of shape (size, batch)."""
+        shape = (self.n + 1,) if batch is None else (self.n + 1, batch)
+        self._R = np.empty(shape, dtype=dtype)
+        self._S = np.empty(shape, dtype=dtype)
+        self._p = np.empty(shape, dtype=dtype)
+        self._Rt = np.zeros(shape, dtype=dtype)
+        self._St = np.zeros(shape, dtype=dtype)
         self._R[[0, -1]] = self._ends.clamp.R_end
         self._S[0], self._S[-1] = self._ends.clamp.S_ends(self.physics.L_u)
         self._setup()

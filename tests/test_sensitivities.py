@@ -10,6 +10,7 @@ import pytest
 from helpers import random_state
 
 import artery_dae as ad
+import artery_dae.solvers.trapezoid as trapezoid
 from artery_dae.problem import build_problem
 from artery_dae.solvers.sensitivity import SensitivitySystem, check_sensitivities
 
@@ -88,6 +89,15 @@ def test_complex_step_residual_is_the_analytic_directional_derivative(layout, sc
             expected += model.parameter_derivative(0.3, y, yp, name)
         got = system.residual(0.3, y, yp, s, sp, i)
         assert np.abs(got - expected).max() <= 1e-11 * np.abs(expected).max(), name
+    # All parameters at once: one batched evaluation in the staggered layout, whose
+    # residual slices the first axis only; the paper's reshapes y and loops instead.
+    assert system.batched == (layout == "staggered")
+    S = rng.standard_normal((system.p, model.size))
+    SP = rng.standard_normal((system.p, model.size))
+    together = system.residuals(0.3, y, yp, S, SP)
+    for i in range(system.p):
+        alone = system.residual(0.3, y, yp, S[i], SP[i], i)
+        assert np.abs(together[i] - alone).max() <= 1e-12 * np.abs(alone).max()
 
 
 def _fd_error(sol, name, method, options, scenario=RELAX, t_end=0.5, rel=1e-3):
@@ -178,3 +188,17 @@ def test_sensitivity_error_control_off_keeps_the_plain_steps():
     assert np.abs(s_on - s_off).max() <= 0.05 * np.abs(s_on).max()
     with pytest.raises(ValueError, match="sensitivity_error_control"):
         ad.IDAOptions(sensitivity_error_control=1)
+
+
+def test_trapezoid_sensitivities_with_a_refreshed_factorisation_agree(monkeypatch):
+    default = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.2, method="trapezoid", options=TRAP,
+                          dt_out=0.02, sensitivities=("c", "dp"))
+    # Every slow contraction (any, at rate 0) refreshes the factorisation: the state's
+    # Newton and the sensitivities' linear iteration then run on fresh matrices.
+    monkeypatch.setattr(trapezoid, "SLOW_RATE", 0.0)
+    fresh = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.2, method="trapezoid", options=TRAP,
+                        dt_out=0.02, sensitivities=("c", "dp"))
+    assert fresh.stats["jacobian_evals"] > 10 * default.stats["jacobian_evals"]
+    for name in ("c", "dp"):
+        a, b = default.sensitivity(name, "R_mid"), fresh.sensitivity(name, "R_mid")
+        assert np.abs(a - b).max() <= 1e-5 * np.abs(a).max()

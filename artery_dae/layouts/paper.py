@@ -63,8 +63,8 @@ class PaperDAE(SemiDiscreteDAE):
 
     def _setup(self) -> None:
         n = self.n
-        self._u = np.empty(n + 1, dtype=self._R.dtype)
-        self._ut = np.empty(n + 1, dtype=self._R.dtype)
+        self._u = np.empty_like(self._R)
+        self._ut = np.empty_like(self._R)
         self._point_sets = {"inner": np.arange(1, n), "left": np.array([0]),
                             "right": np.array([n])}
         # Views of the node buffers used by the residual (they follow the

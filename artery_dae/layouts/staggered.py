@@ -91,7 +91,7 @@ class StaggeredDAE(SemiDiscreteDAE):
     def _setup(self) -> None:
         n = self.n
         self._point_sets = {"mid": np.arange(n), "inner": np.arange(1, n)}
-        self._ubar = np.empty(n + 1, dtype=self._R.dtype)
+        self._ubar = np.empty_like(self._R)
 
     def _load(self, t: float, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
         """Node buffers from y, y' (boundary data included); returns the midpoint velocities."""

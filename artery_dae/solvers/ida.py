@@ -381,9 +381,8 @@ class IDAStepper(Stepper):
                 attempts.on_residual(t)
                 Y, YP, F = y[:N], yp[:N], res[:N]
                 model.residual(t, Y, YP, F)
-                for i in range(p):
-                    k = slice((i + 1) * N, (i + 2) * N)
-                    sens.residual(t, Y, YP, y[k], yp[k], i, res[k])
+                sens.residuals(t, Y, YP, y[N:].reshape(p, N), yp[N:].reshape(p, N),
+                               res[N:].reshape(p, N))
                 if not np.isfinite(res).all():
                     raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
 

@@ -155,6 +155,77 @@ class SensitivitySystem:
         self._fc = np.empty(N, dtype=complex)
         self.residual_evals = 0
         self.S0, self.SP0 = self.initial()
+        #: Whether :meth:`residuals` evaluates all parameters in one batched call.
+        self.batched = self._make_batched()
+
+    def _make_batched(self) -> bool:
+        """A twin with work buffers of shape (n + 1, p) that evaluates the p complex steps
+        at once, if the layout's residual allows it (the staggered one does: it slices the
+        first axis only) and agrees with the one-at-a-time residual at the start."""
+        if self.p == 0:
+            return False
+        model = self.model
+        N = model.size
+        twin = copy.copy(model)
+        twin._allocate(complex, batch=self.p)
+        values = {}
+        for i, name in enumerate(self.model_names):
+            if name is not None:  # names are unique: one complex column per parameter
+                values[name] = np.full(self.p, self.values[i], dtype=complex)
+                values[name][i] += 1j * COMPLEX_STEP
+        wall_values = {k: v for k, v in values.items() if k in WALL_PARAMETERS}
+        forcing = {k: v for k, v in values.items() if k in ("eps", "St")}
+        ends = model.ends
+        if forcing:
+            sides = [ends.left, ends.right]
+            side = forced_side(ends)
+            sides[side] = _ComplexForcing(sides[side], forcing)
+            ends = Ends(sides[0], sides[1], ends.clamp)
+        twin.wall = _ComplexWall(model.wall, wall_values) if wall_values else model.wall
+        twin._ends = ends
+        self._batch = (twin, np.empty((N, self.p), dtype=complex),
+                       np.empty((N, self.p), dtype=complex), np.empty((N, self.p), dtype=complex))
+        rng = np.random.default_rng(0)
+        S = rng.standard_normal((self.p, N))
+        SP = rng.standard_normal((self.p, N))
+        pb = self.problem
+        try:
+            with np.errstate(all="raise"):
+                got = self._batched_residuals(pb.t0, pb.y0, pb.yp0, S, SP, np.empty_like(S))
+        except (ValueError, IndexError, TypeError, FloatingPointError):
+            return False
+        want = np.array([self.residual(pb.t0, pb.y0, pb.yp0, S[i], SP[i], i)
+                         for i in range(self.p)])
+        self.residual_evals = 0
+        return bool(np.abs(got - want).max() <= 1e-12 * max(np.abs(want).max(), 1.0))
+
+    def _batched_residuals(self, t, y, yp, S, SP, out):
+        twin, yc, ypc, fc = self._batch
+        yc.real = y[:, None]
+        yc.imag = S.T
+        yc.imag *= COMPLEX_STEP
+        ypc.real = yp[:, None]
+        ypc.imag = SP.T
+        ypc.imag *= COMPLEX_STEP
+        twin.residual(t, yc, ypc, fc)
+        np.multiply(fc.imag.T, 1.0 / COMPLEX_STEP, out=out)
+        return out
+
+    def residuals(
+        self, t: float, y: np.ndarray, yp: np.ndarray, S: np.ndarray, SP: np.ndarray,
+        out: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """The residuals of (S) for every parameter, shape (p, size): :meth:`residual` for
+        each row of S (p, size) and SP, in one batched evaluation when
+        :attr:`batched`."""
+        if out is None:
+            out = np.empty((self.p, self.model.size))
+        if self.batched:
+            self.residual_evals += 1
+            return self._batched_residuals(t, y, yp, S, SP, out)
+        for i in range(self.p):
+            self.residual(t, y, yp, S[i], SP[i], i, out[i])
+        return out
 
     # ---------------------------------------------------------------- residual
     def _complex_parts(self, i: int) -> tuple:
@@ -163,12 +234,12 @@ class SensitivitySystem:
         model, name = self.model, self.model_names[i]
         value = self.values[i] + 1j * COMPLEX_STEP
         if name in WALL_PARAMETERS:
-            return _ComplexWall(model.wall, name, value), model.ends
+            return _ComplexWall(model.wall, {name: value}), model.ends
         if name in ("eps", "St"):
             ends = model.ends
             sides = [ends.left, ends.right]
             side = forced_side(ends)
-            sides[side] = _ComplexForcing(sides[side], name, value)
+            sides[side] = _ComplexForcing(sides[side], {name: value})
             return model.wall, Ends(sides[0], sides[1], ends.clamp)
         return model.wall, model.ends
 
@@ -339,7 +410,9 @@ class TrapezoidSensitivities:
         return math.sqrt(float(np.mean((delta / w) ** 2)))
 
     def step(self, t: float, dt: float, y: np.ndarray, yp: np.ndarray) -> None:
-        """Advance every s_i to the accepted step (t, y, y').
+        """Advance every s_i to the accepted step (t, y, y'), all parameters together (one
+        batched residual per iteration when the system is batched); the iteration stops
+        when every parameter's test holds.
 
         Raises
         ------
@@ -349,61 +422,66 @@ class TrapezoidSensitivities:
         sys_, nt = self.system, self.newton
         diff = sys_.model.differential
         cj = nt.cj
-        S_new = np.empty_like(self.S)
-        SP_new = np.empty_like(self.SP)
-        for i in range(sys_.p):
-            s_k, sp_k = self.S[i], self.SP[i]
-            if self.previous is None:
-                s = s_k + dt * sp_k
-            elif self._older is None:
-                s = 2.0 * s_k - self.previous[0][i]
+        S_k, SP_k = self.S, self.SP
+        if self.previous is None:
+            S = S_k + dt * SP_k
+        elif self._older is None:
+            S = 2.0 * S_k - self.previous[0]
+        else:
+            S = 3.0 * (S_k - self.previous[0]) + self._older
+        atol = (self.rtol * np.abs(S_k).max(axis=1) + self.options.atol / sys_.pbar)[:, None]
+        delta = np.empty_like(S)
+        norm_prev = None
+        refreshed = False
+        for _ in range(self.options.max_newton_iters + 1):
+            SP = np.where(diff, cj * (S - S_k) - SP_k, 0.0)
+            r = sys_.residuals(t, y, yp, S, SP)
+            for i in range(sys_.p):
+                delta[i] = nt.lu.solve(-r[i])
+            w = self.rtol * np.abs(S) + atol
+            norm = np.sqrt(np.mean((delta / w) ** 2, axis=1))
+            S = S + delta
+            self.iterations += 1
+            if not np.isfinite(norm).all():
+                raise SensitivityFailure("non-finite sensitivity correction")
+            if norm_prev is not None:
+                rate = norm / norm_prev
+            elif not refreshed and nt.last_rate is not None:
+                # The state's iteration with the same matrix contracted at this rate (the
+                # sensitivities' iteration is that iteration, linearised).
+                rate = np.full(sys_.p, max(nt.last_rate, MIN_RATE_ESTIMATE))
             else:
-                s = 3.0 * (s_k - self.previous[0][i]) + self._older[i]
-            atol = self.rtol * float(np.max(np.abs(s_k))) + self.options.atol / sys_.pbar[i]
-            norm_prev = None
-            refreshed = False
-            for _ in range(self.options.max_newton_iters + 1):
-                sp = np.where(diff, cj * (s - s_k) - sp_k, 0.0)
-                delta = nt.lu.solve(-sys_.residual(t, y, yp, s, sp, i))
-                norm = self._wrms(delta, s, atol)
-                s = s + delta
-                self.iterations += 1
-                if not math.isfinite(norm):
-                    raise SensitivityFailure("non-finite sensitivity correction")
-                rate = None if norm_prev is None else norm / norm_prev
-                if rate is None and not refreshed and nt.last_rate is not None:
-                    # The state's iteration with the same matrix contracted at this rate
-                    # (the sensitivities' iteration is that iteration, linearised).
-                    rate = max(nt.last_rate, MIN_RATE_ESTIMATE)
-                if (rate is None and norm <= self.tol) or (
-                        rate is not None and rate < 1.0 and rate / (1.0 - rate) * norm
-                        <= self.tol):
-                    break
-                if norm_prev is not None and rate > self.slow_rate and not refreshed:
-                    nt._factorise(t, y, yp)
-                    self.refreshes += 1
-                    refreshed, norm_prev = True, None
-                else:
-                    norm_prev = norm
+                rate = None
+            if rate is None:
+                done = bool(np.all(norm <= self.tol))
             else:
-                raise SensitivityFailure(f"the sensitivity to {sys_.names[i]} did not converge "
-                                         f"in {self.options.max_newton_iters} corrections")
-            S_new[i] = s
-            SP_new[i] = np.where(diff, cj * (s - s_k) - sp_k, 0.0)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    done = bool(np.all((rate < 1.0) & (rate / (1.0 - rate) * norm <= self.tol)))
+            if done:
+                break
+            if norm_prev is not None and np.any(rate > self.slow_rate) and not refreshed:
+                nt._factorise(t, y, yp)
+                self.refreshes += 1
+                refreshed, norm_prev = True, None
+            else:
+                norm_prev = norm
+        else:
+            raise SensitivityFailure(f"the sensitivities did not converge in "
+                                     f"{self.options.max_newton_iters} corrections")
         self._older = None if self.previous is None else self.previous[0]
         self.previous = (self.S, self.SP)
-        self.S, self.SP = S_new, SP_new
-
+        self.S, self.SP = S, np.where(diff, cj * (S - S_k) - SP_k, 0.0)
 
 class _ComplexWall:
     """The model's wall law with one constant complex (theta + i h): what the layouts'
     residuals call (``tensions``, ``viscous``, ``viscous_T1``, ``viscous_T2``,
     ``add_viscous_tensions``), the law's own code on complex numbers."""
 
-    def __init__(self, law, name: str, value: complex) -> None:
+    def __init__(self, law, values: dict) -> None:
         self._type = type(law)
         self.c, self.c1, self.c3, self.gamma = law.c, law.c1, law.c3, law.gamma
-        setattr(self, name, value)
+        for name, value in values.items():  # complex numbers, or arrays over a batch
+            setattr(self, name, value)
         self.viscous = law.viscous
 
     def tensions(self, lambda1, lambda2):
@@ -425,9 +503,12 @@ class _ComplexForcing(EndCondition):
 
     kind = "pressure"
 
-    def __init__(self, cond, name: str, value: complex) -> None:
+    def __init__(self, cond, values: dict) -> None:
         self.p, self.eps, self.St = cond.p, cond.eps, cond.St
-        setattr(self, name, value)
+        for name, value in values.items():  # complex numbers, or arrays over a batch
+            setattr(self, name, value)
 
     def pressure(self, t: float, z=None) -> complex:
+        if np.ndim(self.eps) or np.ndim(self.St):
+            return self.p + self.eps * np.sin(2.0 * math.pi * self.St * t)
         return self.p + self.eps * cmath.sin(2.0 * math.pi * self.St * t)
