@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import model_parameters as _parameters
 from .grid import Layout
 
 if TYPE_CHECKING:
@@ -79,22 +80,30 @@ class SemiDiscreteDAE:
         for side, cond in enumerate(sides):
             self.differential[self.layout.end_slots[side]] = cond.differential
         self.algebraic_idx = np.flatnonzero(~self.differential)
-        n = self.n
-        self._R = np.empty(n + 1)
-        self._S = np.empty(n + 1)
-        self._p = np.empty(n + 1)
-        self._Rt = np.zeros(n + 1)
-        self._St = np.zeros(n + 1)
-        self._R[[0, -1]] = ends.clamp.R_end
-        self._S[0], self._S[-1] = ends.clamp.S_ends(physics.L_u)
         self._p_ends = (0.0, 0.0)
         self._core = self.layout.core
         self._owned = [(side, cond) for side, cond in enumerate(sides) if cond.size]
-        self._setup()
+        self._allocate(float)
         self._build_pattern()
 
+    def _allocate(self, dtype: type, batch: int | None = None) -> None:
+        """The residual's work buffers, of ``dtype`` (float; complex in the twin that the
+        complex-step sensitivities evaluate, :mod:`artery_dae.solvers.sensitivity`), of
+        shape (n + 1,) or, with ``batch``, (n + 1, batch): a layout whose residual is
+        written on slices of the first axis then evaluates states of shape (size, batch)."""
+        shape = (self.n + 1,) if batch is None else (self.n + 1, batch)
+        self._R = np.empty(shape, dtype=dtype)
+        self._S = np.empty(shape, dtype=dtype)
+        self._p = np.empty(shape, dtype=dtype)
+        self._Rt = np.zeros(shape, dtype=dtype)
+        self._St = np.zeros(shape, dtype=dtype)
+        self._R[[0, -1]] = self._ends.clamp.R_end
+        self._S[0], self._S[-1] = self._ends.clamp.S_ends(self.physics.L_u)
+        self._setup()
+
     def _setup(self) -> None:
-        """Layout-specific buffers (called before the pattern is built)."""
+        """Layout-specific buffers (called before the pattern is built), of the dtype of
+        the node buffers (``self._R.dtype``)."""
 
     # ------------------------------------------------------------- the ends
     @property
@@ -123,7 +132,30 @@ class SemiDiscreteDAE:
     def end_flow(self, y: np.ndarray, side: int) -> float:
         """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L)."""
         points, w = self.layout.end_velocity_weights(side)
-        return float(self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)]))
+        Q = self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)])
+        return Q if np.iscomplexobj(Q) else float(Q)  # complex: the complex-step derivative
+
+    # ------------------------------------------------------------ parameters
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The physical parameters the residual reads at call time (name -> value):
+        :func:`artery_dae.model_parameters.parameter_values`."""
+        return _parameters.parameter_values(self)
+
+    def set_parameters(self, **values: float) -> None:
+        """Change c, c1, c3, gamma, eps, St or p_left in place, without rebuilding the
+        discretisation (:func:`artery_dae.model_parameters.set_parameters`)."""
+        _parameters.set_parameters(self, **values)
+
+    def with_parameters(self, **values: float):
+        """Context manager: the model with ``values``, restored on exit."""
+        return _parameters.with_parameters(self, **values)
+
+    def parameter_derivative(
+        self, t: float, y: np.ndarray, yp: np.ndarray, name: str
+    ) -> np.ndarray:
+        """dF/dtheta at (t, y, y') (:func:`artery_dae.model_parameters.parameter_derivative`)."""
+        return _parameters.parameter_derivative(self, t, y, yp, name)
 
     # ------------------------------------------------------------------ state
     def fields(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:

@@ -110,6 +110,8 @@ def test_simulate_with_a_target_error_is_the_targeted_run():
     assert sol.options["atol"] == sol.chosen["rtol"] / 100
     with pytest.raises(ValueError, match="'trapezoid'.*admissible: 'ida'"):
         simulate(t_end=0.5, method="trapezoid", target_error=1e-3)
+    with pytest.raises(ValueError, match=r"sensitivities = \('c',\) with target_error"):
+        simulate(t_end=0.5, target_error=1e-3, sensitivities=("c",))
 
 
 def test_the_estimate_and_choice_survive_save_and_load(tmp_path):
