@@ -1,7 +1,9 @@
-"""Command line: ``artery-dae run``, ``modes``, ``converge`` and ``compare``.
+"""Command line: ``artery-dae run``, ``modes``, ``converge``, ``compare`` and ``fit``.
 
 ``converge`` and ``compare`` take the case options of ``run`` (the same flags and
-``--config`` files) and run the studies of :mod:`artery_dae.studies`.
+``--config`` files) and run the studies of :mod:`artery_dae.studies`; ``fit`` takes
+them too (but the output times, which are the record's) and fits the wall
+(:mod:`artery_dae.fitting`).
 
 Exit status: 0 success, 1 solver failure (the partial solution is saved as
 ``partial_solution.npz``) or no initial state, 2 bad input (one line on
@@ -30,6 +32,7 @@ from typing import Any
 
 from . import analysis
 from .config import FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
+from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
 from .params import shown
 from .problem import InitialStateError
 from .provenance import package_version
@@ -177,8 +180,44 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                          "default: its dense Jacobian is slow at n = 200)")
     compare.add_argument("--reference-rtol", type=float, default=1e-10,
                          help="IDA tolerance of the reference run (atol = rtol / 100)")
-    parser.spec_commands = {"run": run, "converge": converge, "compare": compare}
+    parser.spec_commands = {"run": run, "converge": converge, "compare": compare,
+                            "fit": _fit_parser(sub)}
     return parser, run
+
+
+def _fit_parser(sub) -> argparse.ArgumentParser:
+    """``fit DATA.csv``: the case options of ``run`` but the output times (the data's)."""
+    parser = sub.add_parser(
+        "fit", help="estimate wall parameters from a measured record",
+        description="Least squares of the model against a measured record (a CSV file with "
+        "a header: column t and one or both of R_mid, p_mid, or R(x=X), p(x=X)); t = 0 is "
+        "the start of the run the case options define, and the run ends at the record's "
+        "last time. Writes fit.json (estimates, ci95, std, correlation, residuals) and "
+        "fit.png into --out. Exit status: 0 done, 1 every start failed, 2 bad input or "
+        "bad data.", formatter_class=_HelpFormatter)
+    parser.add_argument("data", metavar="DATA.csv", help="the measured record")
+    parser.add_argument("--params", nargs="+", default=["c", "gamma"], choices=FIT_PARAMETERS,
+                     help="parameters to estimate")
+    parser.add_argument("--noise-R", type=float, default=None, help="noise standard deviation "
+                     "of R_mid (default: estimated from its residuals)")
+    parser.add_argument("--noise-p", type=float, default=None, help="noise standard deviation "
+                     "of p_mid (default: estimated from its residuals)")
+    parser.add_argument("--starts", nargs="+", default=None, metavar="NAME=V,...",
+                     help="starting points, e.g. c=20,gamma=1 c=200,gamma=4 (default: the "
+                     "case's values with c matched to the record's frequency)")
+    parser.add_argument("--jacobian", choices=JACOBIANS, default="fd",
+                     help="finite differences of whole runs, or forward sensitivities")
+    parser.add_argument("--max-nfev", type=int, default=30,
+                     help="most least-squares evaluations per start")
+    _add_spec_fields(parser, tuple(g for g in GROUPS if g != "output"))
+    for option, (kind, default, text) in FOLDER_OPTIONS.items():
+        _add_field(parser, FieldInfo(option, kind, "artery-dae-fit" if option == "out"
+                                  else default, "folder", text))
+    parser.add_argument("--config", metavar="FILE.toml", default=None,
+                     help="read the case options from a TOML file (as for run); flags "
+                     "given here override it")
+    parser.set_defaults(**FIT_DEFAULTS)
+    return parser
 
 
 def _study_parser(sub, name: str, help_text: str, description: str,
@@ -540,6 +579,59 @@ def _compare(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _fit(args: argparse.Namespace) -> int:
+    # Imported for this subcommand only (matplotlib); allowed in tests/test_imports.py.
+    from .fitting import charts
+
+    _check_method_options(args)
+    spec = _spec(args, tuple(g for g in GROUPS if g != "output"))
+    try:
+        record = read_record(args.data)
+    except OSError as exc:
+        raise ValueError(f"data = {args.data!r} cannot be read ({exc.strerror or exc}); "
+                         "admissible: a readable CSV file") from None
+    noise = {k: v for k, v in (("R_mid", args.noise_R), ("p_mid", args.noise_p))
+             if v is not None}
+    starts = None if args.starts is None else [_start(text) for text in args.starts]
+    out = _output_folder(args.out)
+    with _stdout_to_stderr(), _warnings_as_lines():
+        try:
+            result = fit(record, args.params, spec, noise=noise, starts=starts,
+                             jacobian=args.jacobian, max_nfev=args.max_nfev)
+        except RuntimeError as exc:
+            print(f"{PROG}: error: {exc}", file=sys.stderr)
+            return 1
+    files = {"result": str(out / "fit.json")}
+    if not args.no_plots:
+        files["figure"] = str(out / "fit.png")
+        charts.plot_fit(result, files["figure"])
+    result.save(files["result"])
+    doc = {**result.to_dict(series=False), "files": files}
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    print(f"fit of {', '.join(result.params)} to {args.data} ({record.t.size} times, "
+          f"{', '.join(record.names)}): {result.runs} runs, {result.wall_s:.1f} s")
+    print("\n".join(result.summary_lines()))
+    print(f"Wrote {', '.join(files.values())}")
+    return 0
+
+
+def _start(text: str) -> dict[str, float]:
+    """``c=20,gamma=1`` -> {"c": 20.0, "gamma": 1.0}."""
+    out = {}
+    for part in text.split(","):
+        name, eq, value = part.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            eq = ""
+        if not eq:
+            raise ValueError(f"--starts {text!r} is not a start; admissible: NAME=VALUE "
+                             "pairs separated by commas, e.g. c=20,gamma=1") from None
+    return out
+
+
 def _oscillation_line(summary: dict) -> str:
     if summary.get("St_star") is not None:
         return (f"natural frequency St* = {summary['St_star']:.5f}, decay rate = "
@@ -618,6 +710,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _converge(args)
         if args.command == "compare":
             return _compare(args)
+        if args.command == "fit":
+            return _fit(args)
     except (_UsageError, ValueError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2

@@ -122,6 +122,8 @@ START_UP_IMPORTS = {
     ("artery_dae.cli", "artery_dae.modes"),
     # ``converge`` and ``compare`` only: the studies load matplotlib and scipy.integrate.
     ("artery_dae.cli", "artery_dae.studies"),
+    # ``fit`` only: the fit's figure loads matplotlib.
+    ("artery_dae.cli", "artery_dae.fitting.charts"),
 }
 
 
