@@ -15,6 +15,7 @@ Quick use::
 
 from __future__ import annotations
 
+from .fitting import FitResult, fit
 from .params import GridParameters, PhysicalParameters
 from .problem import T0, InitialStateError, Problem, build_problem
 from .run import Run, simulate
@@ -24,7 +25,8 @@ from .solvers import METHODS, IDAOptions, TrapezoidOptions, solve_ida, solve_tra
 from .spec import RunSpec
 
 __all__ = [
-    "GridParameters", "IDAOptions", "InitialStateError", "METHODS", "PhysicalParameters",
-    "Problem", "Run", "RunInterrupted", "RunSpec", "Scenario", "Solution", "SolverFailure",
-    "T0", "TrapezoidOptions", "build_problem", "simulate", "solve_ida", "solve_trapezoid",
+    "FitResult", "GridParameters", "IDAOptions", "InitialStateError", "METHODS",
+    "PhysicalParameters", "Problem", "Run", "RunInterrupted", "RunSpec", "Scenario",
+    "Solution", "SolverFailure", "T0", "TrapezoidOptions", "build_problem", "fit", "simulate",
+    "solve_ida", "solve_trapezoid",
 ]

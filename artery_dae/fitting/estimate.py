@@ -23,12 +23,12 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import spectral_peak
 from ..dispersion import continuum_dispersion, natural_frequency_estimate
+from ..solution import SolverFailure
 from ..spec import RunSpec
 from ..threads import passive_openmp
 from .least_squares import Objective, correlation, covariance, solve_start
-from .model import ModelEvaluation
+from .model import STEP_BUDGET, ModelEvaluation
 from .parameters import Coordinates
 from .record import Record, as_record
 
@@ -277,81 +277,98 @@ def fit(
     base = base.replace(**case) if case else base
     coords = Coordinates.of(params, base, bounds)
     check_duration(record, base)
-    sigma_given = _check_noise(noise, record)
+    given = _check_noise(noise, record)
     model = ModelEvaluation(base, record, coords, jacobian)
-    lower, upper = coords.z_bounds()
     start_values, notes = _starts(starts, coords, model, record)
-    z_starts = [coords.start_z(s) for s in start_values]
     runs = model.runs  # the matched start's; then those of each step, counted as deltas
-    data_vec = np.concatenate([record.series[k] for k in record.names])
+    z_starts = [coords.start_z(s) for s in start_values]
+    lower, upper = coords.z_bounds()
     ranges = record.ranges()
-    sigma = {k: sigma_given.get(k, ranges[k] or 1.0) for k in record.names}
-    objective = Objective(model, data_vec, _per_point(sigma, record))
+    sigma = {k: given.get(k, ranges[k] or 1.0) for k in record.names}
+    objective = _objective(model, record, sigma)
     outcomes = _run_starts(objective, z_starts, lower, upper, max_nfev, executor)
     best = int(np.argmin([o["cost"] for o in outcomes]))
     runs += sum(o["runs"] for o in outcomes)  # in this process or in a worker
-    z = np.array(outcomes[best]["z"])
-    estimated = [k for k in record.names if k not in sigma_given]
     final = outcomes[best]
-    if estimated and math.isfinite(final["cost"]):
-        # Weights 1 / sigma with each unknown sigma from its own residuals; with several
-        # series the estimate moves with the weights: once more from the estimate.
-        before = model.runs
-        sigma = _reweighted(sigma, sigma_given, objective, z, record, coords)
-        runs += model.runs - before
-        if len(record.names) > 1:
-            objective = Objective(model, data_vec, _per_point(sigma, record))
-            final = solve_start(objective, z, lower, upper, max_nfev)
-            runs += final["runs"]
-            z = np.array(final["z"])
-            before = model.runs
-            sigma = _reweighted(sigma, sigma_given, objective, z, record, coords)
-            runs += model.runs - before
-        objective = Objective(model, data_vec, _per_point(sigma, record))
     if not math.isfinite(final["cost"]):
-        raise RuntimeError(f"every start failed; the best: {outcomes[best]['message']}")
-    runs_before = model.runs
+        raise RuntimeError(f"every start failed; the best: {final['message']}")
+    failed = sum(o.get("failed_runs", 0) for o in outcomes)
+    before, failed_before = model.runs, model.failed_runs  # the rest runs in this process
+    final, sigma = _reweight(final, sigma, given, model, record, max_nfev)
+    failed += model.failed_runs - failed_before
+    if failed:
+        notes = notes + [f"{failed} trial runs failed (the step budget, {STEP_BUDGET} times "
+                         "the first run's steps, or the solver) and were rejected"]
+    out = _result(final, sigma, given, model, record, base, notes)
+    runs += model.runs - before
+    return FitResult(**out, nfev=int(outcomes[best]["nfev"]),
+                     njev=int(outcomes[best]["njev"]), runs=int(runs),
+                     wall_s=time.perf_counter() - clock,
+                     starts=[_start_row(o, s, coords)
+                             for o, s in zip(outcomes, start_values, strict=True)],
+                     best_start=best, jacobian=jacobian)
+
+
+def _objective(model: ModelEvaluation, record: Record,
+               sigma: Mapping[str, float]) -> Objective:
+    data = np.concatenate([record.series[k] for k in record.names])
+    return Objective(model, data, _per_point(sigma, record))
+
+
+def _reweight(final: dict[str, Any], sigma: dict[str, float], given: Mapping[str, float],
+              model: ModelEvaluation, record: Record,
+              max_nfev: int) -> tuple[dict[str, Any], dict[str, float]]:
+    """The weights 1 / sigma with each sigma not given from its own residuals; with
+    several series the estimate moves with the weights: once more from the estimate."""
+    if len(given) == len(record.names):
+        return final, sigma
+    z = np.array(final["z"])
+    sigma = _reweighted(sigma, given, model, z, record)
+    if len(record.names) > 1:
+        lower, upper = model.coordinates.z_bounds()
+        final = solve_start(_objective(model, record, sigma), z, lower, upper, max_nfev)
+        sigma = _reweighted(sigma, given, model, np.array(final["z"]), record)
+    return final, sigma
+
+
+def _result(final: dict[str, Any], sigma: dict[str, float], given: Mapping[str, float],
+            model: ModelEvaluation, record: Record, base: RunSpec,
+            notes: list[str]) -> dict[str, Any]:
+    """The estimate's fields of a FitResult: covariance, intervals, residuals, remarks."""
+    coords = model.coordinates
+    names, z = coords.names, np.array(final["z"])
+    objective = _objective(model, record, sigma)
     r = objective.residuals(z)
-    jac = objective.jacobian(z)
-    runs += model.runs - runs_before
     cost = 0.5 * float(r @ r)
-    scaled = not sigma_given
-    cov_z, s2 = covariance(jac, cost, scaled)
+    scaled = not given
+    cov_z, s2 = covariance(objective.jacobian(z), cost, scaled)
     dtheta = coords.dtheta_dz(z)
     cov = cov_z * np.outer(dtheta, dtheta)
-    theta = coords.to_theta(z)
     std_z = np.sqrt(np.diag(cov_z))
-    q = _quantile(record.size - len(coords.names), scaled)
-    ci = coords.to_theta(z - q * std_z), coords.to_theta(z + q * std_z)
-    names = coords.names
-    estimates = {p: float(v) for p, v in zip(names, theta, strict=True)}
-    fitted_vec = model.values(z)
-    fitted, data_series, split = {}, {}, np.cumsum([record.t.size] * len(record.names))[:-1]
-    for k, part in zip(record.names, np.split(fitted_vec, split), strict=True):
-        fitted[k] = part
-        data_series[k] = record.series[k]
+    q = _quantile(record.size - len(names), scaled)
+    low, high = coords.to_theta(z - q * std_z), coords.to_theta(z + q * std_z)
+    estimates = coords.values(z)
+    std = {p: float(v) for p, v in zip(names, np.sqrt(np.diag(cov)), strict=True)}
+    fitted = dict(zip(record.names, np.split(model.values(z), len(record.names)),
+                      strict=True))
     corr = correlation(cov)
     spec_at = base.replace(**estimates)
+    lower, upper = coords.z_bounds()
     remarks = notes + identifiability_remarks(
-        names, estimates, dict(zip(names, np.sqrt(np.diag(cov)), strict=True)), corr,
-        record, spec_at, at_bound=_at_bound(z, lower, upper, names),
-        chi2=2.0 * cost / max(record.size - len(names), 1), noise_given=bool(sigma_given))
+        names, estimates, std, corr, record, spec_at,
+        at_bound=_at_bound(z, lower, upper, names),
+        chi2=2.0 * cost / max(record.size - len(names), 1), noise_given=bool(given))
     if not final["success"]:
         remarks.append(f"the least squares stopped before converging: {final['message']}")
-    return FitResult(
-        params=names, estimates=estimates,
-        std={p: float(s) for p, s in zip(names, np.sqrt(np.diag(cov)), strict=True)},
-        ci95={p: (float(lo), float(hi)) for p, lo, hi in zip(names, *ci, strict=True)},
-        covariance=cov, correlation=corr, t=record.t, data=data_series, fitted=fitted,
-        residuals={k: data_series[k] - fitted[k] for k in record.names},
+    return dict(
+        params=names, estimates=estimates, std=std,
+        ci95={p: (float(lo), float(hi)) for p, lo, hi in zip(names, low, high, strict=True)},
+        covariance=cov, correlation=corr, t=record.t, data=dict(record.series),
+        fitted=fitted, residuals={k: record.series[k] - fitted[k] for k in record.names},
         noise={k: float(v) for k, v in sigma.items()},
-        noise_estimated={k: k not in sigma_given for k in record.names}, s2=float(s2),
-        cost=cost, nfev=int(outcomes[best]["nfev"]), njev=int(outcomes[best]["njev"]),
-        runs=int(runs), success=bool(final["success"]), message=str(final["message"]),
-        wall_s=time.perf_counter() - clock,
-        starts=[_start_row(o, s, coords) for o, s in zip(outcomes, start_values, strict=True)],
-        best_start=best, remarks=remarks,
-        spec=spec_at.to_dict(), jacobian=jacobian)
+        noise_estimated={k: k not in given for k in record.names}, s2=float(s2), cost=cost,
+        success=bool(final["success"]), message=str(final["message"]),
+        remarks=remarks, spec=spec_at.to_dict())
 
 
 # ------------------------------------------------------------------ checks
@@ -401,11 +418,13 @@ def _per_point(sigma: Mapping[str, float], record: Record) -> np.ndarray:
     return np.concatenate([np.full(record.t.size, sigma[k]) for k in record.names])
 
 
-def _reweighted(sigma, given, objective, z, record, coords) -> dict[str, float]:
+def _reweighted(sigma: dict[str, float], given: Mapping[str, float], model: ModelEvaluation,
+                z: np.ndarray, record: Record) -> dict[str, float]:
     """sigma of each series not given, from its residuals: RMS with the degrees of freedom
     shared out by the series' share of the values."""
-    r = (objective.model.values(z) - objective.data).reshape(len(record.names), -1)
-    dof = record.t.size * (1.0 - len(coords.names) / record.size)
+    data = np.concatenate([record.series[k] for k in record.names])
+    r = (model.values(z) - data).reshape(len(record.names), -1)
+    dof = record.t.size * (1.0 - len(model.coordinates.names) / record.size)
     out = dict(sigma)
     for k, rk in zip(record.names, r, strict=True):
         if k not in given:
@@ -430,8 +449,8 @@ def _at_bound(z, lower, upper, names) -> list[str]:
 def _start_row(outcome: dict[str, Any], start: dict[str, float],
                coords: Coordinates) -> dict[str, Any]:
     return {"start": start, "estimate": coords.values(outcome["z"]),
-            **{k: outcome[k] for k in ("cost", "nfev", "success", "message", "wall_s",
-                                        "runs")}}
+            **{k: outcome.get(k) for k in ("cost", "nfev", "success", "message", "wall_s",
+                                            "runs", "failed_runs")}}
 
 
 # ------------------------------------------------------------------ starts
@@ -441,7 +460,7 @@ def _starts(starts, coords: Coordinates, model: ModelEvaluation,
     if starts is None:
         try:
             return [matched_start(model, record)], []
-        except ValueError as exc:
+        except (ValueError, SolverFailure) as exc:
             return [coords.start_values()], [f"the start is the case's values (no "
                                              f"frequency match: {exc})"]
     if isinstance(starts, Mapping):
@@ -461,9 +480,11 @@ def _starts(starts, coords: Coordinates, model: ModelEvaluation,
 def matched_start(model: ModelEvaluation, record: Record) -> dict[str, float]:
     """The case's values with c moved so that the model's frequency is the record's.
 
-    The dominant frequency of each series (:func:`dominant_frequency`) in the record and
-    in a run of the case at the record's times give their ratio q; c is moved by
-    q^(1 / b), b = d log St* / d log c of the linear estimate
+    The dominant frequency of each series (:func:`dominant_frequency`, with the window
+    e^(-alpha t) of the case's own decay rate alpha, so that the noise after the
+    oscillation has died out does not hide it) in the record and in a run of the case
+    at the record's times give their ratio q (the median over the series); c is moved
+    by q^(1 / b), b = d log St* / d log c of the linear estimate
     (:func:`artery_dae.dispersion.natural_frequency_estimate`), twice. Only for a
     relaxation case that fits c; otherwise the case's values.
 
@@ -478,10 +499,15 @@ def matched_start(model: ModelEvaluation, record: Record) -> dict[str, float]:
         return values
     i = coords.names.index("c")
     low, high = coords.lower[i], coords.upper[i]
-    f_data = [dominant_frequency(record.t, y) for y in record.series.values()]
+    alpha = decay_rate(spec.replace(**values))
+    band = (0.5 * natural_frequency_estimate(spec.replace(c=low, allow_inadmissible_c=True)
+                                             .physics()),
+            2.0 * natural_frequency_estimate(spec.replace(c=high, allow_inadmissible_c=True)
+                                             .physics()))
+    f_data = [dominant_frequency(record.t, y, alpha, band) for y in record.series.values()]
     for _ in range(2):
         sol = model.solve(values)
-        ratios = [fd / dominant_frequency(record.t, ym) for fd, ym in
+        ratios = [fd / dominant_frequency(record.t, ym, alpha, band) for fd, ym in
                   zip(f_data, np.split(model.series(sol), len(record.names)), strict=True)]
         q = float(np.median(ratios))
         b = _frequency_slope(spec.replace(**values))
@@ -489,6 +515,12 @@ def matched_start(model: ModelEvaluation, record: Record) -> dict[str, float]:
         if abs(q - 1.0) < 1e-3:
             break
     return values
+
+
+def decay_rate(spec: RunSpec) -> float:
+    """The decay rate of the lowest wave mode of the linearised continuum (k = pi / L)."""
+    s = continuum_dispersion(spec.physics(), math.pi / spec.L)[0]
+    return float(-np.real(s[np.argmax(np.abs(s.imag))]))
 
 
 def _frequency_slope(spec: RunSpec) -> float:
@@ -502,21 +534,39 @@ def _frequency_slope(spec: RunSpec) -> float:
     return slope if math.isfinite(slope) and slope > 0.05 else 0.5
 
 
-def dominant_frequency(t: np.ndarray, y: np.ndarray) -> float:
-    """The frequency of the largest spectral peak of y(t) - its end value, above two
-    cycles over the record (resampled to uniform times; Hann window, zero padding).
+def dominant_frequency(t: np.ndarray, y: np.ndarray, alpha: float = 0.0,
+                       band: tuple[float, float] = (0.0, math.inf)) -> float:
+    """The frequency of the largest spectral peak of y(t) within ``band``.
+
+    y is resampled to uniform times, weighted by the window e^(-alpha (t - t[0])) (its
+    weighted mean taken off), zero-padded to 16 times its length; the peak is refined by
+    a parabola through the log magnitudes. A band reaching below two cycles over the
+    record starts there.
 
     Raises
     ------
     ValueError
-        No peak (a constant series).
+        No peak (a constant series), or no frequency of the band resolved.
     """
     n = t.size
     tu = np.linspace(t[0], t[-1], n)
-    yu = np.interp(tu, t, y) - y[-1]
+    yu = np.interp(tu, t, y)
     if not np.ptp(yu) > 0:
         raise ValueError("a constant series has no frequency")
-    return spectral_peak(tu, yu, f_min=2.0 / (t[-1] - t[0]))
+    w = np.exp(-max(alpha, 0.0) * (tu - tu[0]))
+    yw = (yu - np.average(yu, weights=w)) * w
+    mag = np.abs(np.fft.rfft(yw, 16 * n))
+    f = np.fft.rfftfreq(16 * n, tu[1] - tu[0])
+    inside = np.flatnonzero((f >= max(band[0], 2.0 / (t[-1] - t[0]))) & (f <= band[1]))
+    if inside.size == 0:
+        raise ValueError(f"the record resolves no frequency in {band[0]:.3g} .. "
+                         f"{band[1]:.3g}")
+    k = int(inside[np.argmax(mag[inside])])
+    if 1 <= k < mag.size - 1:
+        a, b, c = np.log(mag[k - 1:k + 2] + 1e-300)
+        if a - 2 * b + c != 0:
+            return float(f[k] + 0.5 * (a - c) / (a - 2 * b + c) * (f[1] - f[0]))
+    return float(f[k])
 
 
 # ------------------------------------------------------------------ executors
@@ -598,8 +648,7 @@ def identifiability_remarks(
                    f"(1 / St* = {period:.3g}): c and gamma are seen through less than "
                    "three oscillations")
     if "gamma" in names:
-        s = continuum_dispersion(spec.physics(), math.pi / spec.L)[0]
-        decay = float(-np.real(s[np.argmax(np.abs(s.imag))]))
+        decay = decay_rate(spec)
         drop = 1.0 - math.exp(-decay * record.duration)
         if drop < 0.1:
             out.append(f"the oscillation decays by only {100 * drop:.2g} % over the record "

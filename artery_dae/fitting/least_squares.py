@@ -50,8 +50,12 @@ class Objective:
 
 
 def solve_start(objective: Objective, z0: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                max_nfev: int = 30, xtol: float = 1e-6) -> dict[str, Any]:
+                max_nfev: int = 30, xtol: float = 1e-6, ftol: float = 1e-6) -> dict[str, Any]:
     """Least squares from one start (scipy.optimize.least_squares, method "trf").
+
+    It stops when a step changes z by less than ``xtol`` (relative), or the cost by less
+    than ``ftol`` (relative): with noise, the cost is about m / 2 at the estimate and a
+    change of 1e-6 of it is a step of about 0.03 standard deviations.
 
     Runs with one BLAS thread (:func:`artery_dae.threads.single_threaded`), as a
     sweep's case does: several starts run side by side on an executor.
@@ -61,29 +65,33 @@ def solve_start(objective: Objective, z0: np.ndarray, lower: np.ndarray, upper: 
     dict
         ``z0``, ``z`` (the estimate), ``cost`` (half the sum of squared weighted
         residuals), ``nfev``, ``njev``, ``success``, ``status``, ``message``, ``wall_s``,
-        ``runs`` (model runs of this call, the finite differences' included); on an exception in
+        ``runs`` (model runs of this call, the finite differences' included), ``failed_runs``
+        (rejected trial points: runs that failed, NaN residuals); on an exception in
         the model (a failed run), ``success`` False, ``cost`` inf and its message.
     """
     from scipy.optimize import least_squares
 
     start = time.perf_counter()
     runs = getattr(objective.model, "runs", 0)
+    failed = getattr(objective.model, "failed_runs", 0)
     z0 = np.clip(np.asarray(z0, dtype=float), lower, upper)
     try:
         with single_threaded():
             res = least_squares(objective.residuals, z0, jac=objective.jacobian,
                                 bounds=(lower, upper), method="trf", x_scale=1.0,
-                                xtol=xtol, ftol=1e-10, gtol=1e-10, max_nfev=max_nfev)
+                                xtol=xtol, ftol=ftol, gtol=1e-10, max_nfev=max_nfev)
     except Exception as exc:  # a failed run (SolverFailure, no initial state): a failed start
         return {"z0": z0.tolist(), "z": z0.tolist(), "cost": math.inf, "nfev": 0, "njev": 0,
                 "success": False, "status": -1, "message": f"{type(exc).__name__}: {exc}",
                 "wall_s": time.perf_counter() - start,
-                "runs": getattr(objective.model, "runs", 0) - runs}
+                "runs": getattr(objective.model, "runs", 0) - runs,
+                "failed_runs": getattr(objective.model, "failed_runs", 0) - failed}
     return {"z0": z0.tolist(), "z": res.x.tolist(), "cost": float(res.cost),
             "nfev": int(res.nfev), "njev": int(res.njev or 0),
             "success": bool(res.success), "status": int(res.status),
             "message": str(res.message), "wall_s": time.perf_counter() - start,
-            "runs": getattr(objective.model, "runs", 0) - runs}
+            "runs": getattr(objective.model, "runs", 0) - runs,
+            "failed_runs": getattr(objective.model, "failed_runs", 0) - failed}
 
 
 def covariance(jac: np.ndarray, cost: float, scaled: bool) -> tuple[np.ndarray, float]:

@@ -24,13 +24,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..run import Run
-from ..solution import Solution
+from ..solution import Solution, SolverFailure
 from ..spec import RunSpec
 from .parameters import Coordinates
 from .record import Record, series_location
 
 #: The Jacobian methods.
 JACOBIANS = ("fd", "sensitivities")
+#: The step budget of a trial run, in steps of the first run (unless the case sets
+#: max_steps): a trust-region step can land where the runs are very long (gamma -> 0.01
+#: at c = 240 took 523 000 steps, 84 s, against 2 800 at the start); a run cut there is
+#: a rejected trial point (NaN residuals: least_squares shrinks its trust region).
+STEP_BUDGET = 30
 #: Central-difference step in z of a fixed-step method (the trapezoid), whose runs
 #: are smooth in the parameters.
 FD_STEP = 1e-3
@@ -74,6 +79,12 @@ class ModelEvaluation:
     ----------
     runs : int
         The runs made so far (in this process).
+    failed_runs : int
+        Trial runs that failed (SolverFailure: the step budget, a solver error); their
+        values are NaN.
+    budget : int or None
+        The step budget of the runs: :data:`STEP_BUDGET` times the steps of the first
+        run, unless the case sets max_steps.
 
     The last values and Jacobian are kept: least squares asks for the Jacobian at the
     point whose values it has just computed, and the covariance at the estimate.
@@ -85,6 +96,8 @@ class ModelEvaluation:
     jacobian: str = "fd"
     step: float | None = None
     runs: int = 0
+    failed_runs: int = 0
+    budget: int | None = None
     _cache: dict = field(default_factory=dict, repr=False)
     _fd_cache: dict = field(default_factory=dict, repr=False)
 
@@ -103,6 +116,8 @@ class ModelEvaluation:
     def run_of(self, values: dict[str, float]) -> Run:
         """The run of the case with ``values`` at the record's times."""
         spec = self.spec.replace(**values, t_end=float(self.record.t[-1]), dt_out=None)
+        if self.budget is not None and spec.max_steps is None:
+            spec = spec.replace(max_steps=self.budget)
         return Run(spec.physics(), spec.grid(), spec.scenario_parameters(), spec.method,
                    spec.options(), float(self.record.t[-1]), t_eval=self.record.t)
 
@@ -110,9 +125,10 @@ class ModelEvaluation:
         """Run the case with ``values`` (and forward sensitivities, if asked for)."""
         run = self.run_of(values)
         self.runs += 1
-        if sensitivities:
-            return run.solve(sensitivities=tuple(sensitivities))
-        return run.solve()
+        sol = run.solve(sensitivities=tuple(sensitivities)) if sensitivities else run.solve()
+        if self.budget is None:
+            self.budget = STEP_BUDGET * max(int(sol.stats.get("steps", 0)), 1000)
+        return sol
 
     def series(self, sol: Solution) -> np.ndarray:
         """The model's series, stacked in the record's order, shape (record.size,)."""
@@ -126,16 +142,24 @@ class ModelEvaluation:
         if key not in self._cache:
             self._cache.clear()
             values = self.coordinates.values(z)
-            if self.jacobian == "sensitivities":
-                sol = self.solve(values, self.coordinates.names)
-                dtheta = self.coordinates.dtheta_dz(z)
-                cols = [np.concatenate([_at(sol, name, sol.sensitivity(p, _field_key(name)))
-                                        for name in self.record.names]) * dtheta[i]
-                        for i, p in enumerate(self.coordinates.names)]
-                self._cache[key] = (self.series(sol), np.column_stack(cols))
-            else:
-                self._cache[key] = (self.series(self.solve(values)), None)
+            try:
+                self._cache[key] = self._evaluate(z, values)
+            except SolverFailure:
+                # A rejected trial point: least_squares shrinks its trust region.
+                self.failed_runs += 1
+                nan = np.full(self.record.size, np.nan)
+                self._cache[key] = (nan, np.full((nan.size, z.size), np.nan))
         return self._cache[key]
+
+    def _evaluate(self, z, values) -> tuple[np.ndarray, np.ndarray | None]:
+        if self.jacobian == "sensitivities":
+            sol = self.solve(values, self.coordinates.names)
+            dtheta = self.coordinates.dtheta_dz(z)
+            cols = [np.concatenate([_at(sol, name, sol.sensitivity(p, _field_key(name)))
+                                    for name in self.record.names]) * dtheta[i]
+                    for i, p in enumerate(self.coordinates.names)]
+            return self.series(sol), np.column_stack(cols)
+        return self.series(self.solve(values)), None
 
     def values(self, z: np.ndarray) -> np.ndarray:
         return self(z)[0]
