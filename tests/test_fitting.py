@@ -260,6 +260,29 @@ def test_matched_start_moves_c_to_the_records_frequency(solution):
         dominant_frequency(solution.t, np.ones_like(solution.t))
 
 
+def test_the_frequency_window_keeps_noise_from_hiding_a_damped_oscillation():
+    rng = np.random.default_rng(0)
+    t = np.arange(0.0, 10.0, 0.01)
+    y = np.exp(-3.0 * t) * np.cos(2 * np.pi * 15.0 * t)  # gone by t ~ 2, like c=300, gamma=5
+    y = y + rng.normal(0.0, 0.01 * np.ptp(y), t.size)
+    assert dominant_frequency(t, y, alpha=1.1, band=(1.0, 50.0)) == pytest.approx(15.0,
+                                                                                 rel=0.01)
+    with pytest.raises(ValueError, match="resolves no frequency"):
+        dominant_frequency(t, y, band=(60.0, 70.0))  # above Nyquist (50)
+
+
+def test_a_trial_run_over_the_step_budget_is_a_rejected_point(solution):
+    record = Record(solution.t, {"R_mid": solution.R_mid})
+    spec = ad.RunSpec(**TRUTH, **CASE)
+    model = ModelEvaluation(spec, record, Coordinates.of(("c", "gamma"), spec))
+    z = model.coordinates.start_z()
+    assert np.all(np.isfinite(model.values(z))) and model.budget >= 30 * 1000
+    model.budget = 10
+    values = model.values(z + 0.1)
+    assert values.shape == (record.size,) and np.all(np.isnan(values))
+    assert model.failed_runs == 1 and model.runs == 2
+
+
 def test_fit_refuses_bad_arguments(solution):
     data = {"t": solution.t, "R_mid": solution.R_mid}
     with pytest.raises(ValueError, match="noise for 'p_mid', which the record does not hold"):

@@ -18,7 +18,8 @@ Three studies:
   result's std is the noise-induced standard error; a table of bias / std.
 - ``--study limits``: records that do not identify everything (3 periods, 3 periods
   with little decay, a late window, c fitted with c1), with the noise 1 % of each
-  series' range over the whole run; estimates, relative std, correlation, remarks.
+  series' range over the run from t = 0 to the window's end; estimates, relative std,
+  correlation, remarks.
 
 Wall times are of one run on a shared, noisy machine (2 cores), one fit at a time.
 Writes validation/out/fit_<study>.csv and prints markdown tables.
@@ -149,12 +150,13 @@ LIMITS = (
 
 def study_limits(args) -> list[dict[str, Any]]:
     """Fits from records that cannot identify everything; the noise is 1 % of each series'
-    range over the whole run [0, 10] (an instrument's noise), whatever the window."""
+    range over the run [0, t_end of the window] (an instrument's noise), whatever the
+    window."""
     rows = []
     for label, truth, params, (t0, t1) in LIMITS:
         gamma = truth["gamma"]
         data, sigma = synthetic(truth["c"], gamma, args.data_n, args.data_rtol,
-                                max(t1, args.t_end), args.dt, args.noise, args.seed,
+                                t1, args.dt, args.noise, args.seed,
                                 add_noise=False)
         rng = np.random.default_rng(args.seed)
         keep = (data["t"] >= t0 - 1e-12) & (data["t"] <= t1 + 1e-12)

@@ -53,7 +53,7 @@ def plot_fit(result: FitResult, path: str | os.PathLike | None = None) -> Figure
         bottom.set_ylabel(f"residual\n(-+2 sigma, {how})", fontsize=8)
         bottom.grid(alpha=0.3)
         rms = float(np.sqrt(np.mean(result.residuals[name] ** 2)))
-        bottom.text(0.99, 0.95, f"rms {rms:.3g}, sigma {sigma:.3g}", ha="right", va="top",
+        bottom.text(0.99, 0.04, f"rms {rms:.3g}, sigma {sigma:.3g}", ha="right", va="bottom",
                     fontsize=7, transform=bottom.transAxes)
     axes[-1].set_xlabel("t (nondimensional; 0 = start of the run)")
     axes[0].set_title(fit_title(result), fontsize=8)

@@ -110,7 +110,7 @@ class ModelEvaluation:
                              "which this version lacks; admissible: 'fd'")
         if self.step is None:
             self.step = fd_step(self.spec.rtol) if self.spec.method == "ida" else FD_STEP
-        self.spec.replace(**self.coordinates.start_values()).build()  # bad case: now
+        self.run_of(self.coordinates.start_values())  # a bad case is refused now
 
     # ------------------------------------------------------------------ runs
     def run_of(self, values: dict[str, float]) -> Run:
