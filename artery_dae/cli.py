@@ -441,8 +441,9 @@ def _target_error(args: argparse.Namespace) -> float | None:
 
 
 def _refuse_target_error(args: argparse.Namespace) -> None:
-    """``converge`` and ``compare`` choose their own grids and tolerances: --target-error
-    is refused (ValueError); from a config file (a run's config.toml) it is a warning."""
+    """``converge``, ``compare`` and ``fit`` choose their own grids and tolerances:
+    --target-error is refused (ValueError); from a config file (a run's config.toml) it
+    is a warning."""
     if args.target_error is None:
         return
     text = (f"target_error = {shown(args.target_error)} is an option of artery-dae run only; "
@@ -637,6 +638,7 @@ def _fit(args: argparse.Namespace) -> int:
     # Imported for this subcommand only (matplotlib); allowed in tests/test_imports.py.
     from .fitting import charts
 
+    _refuse_target_error(args)
     _check_method_options(args)
     spec = _spec(args, tuple(g for g in GROUPS if g != "output"))
     try:

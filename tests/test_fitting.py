@@ -402,6 +402,7 @@ def test_fit_command_json_and_files(tmp_path, capsys, solution):
     low, high = doc["estimates"]["c"]["ci95"]
     assert low < doc["estimates"]["c"]["value"] < high
     assert doc["spec"]["n"] == 8 and doc["success"] is True
+    assert doc["spec"]["t_end"] == solution.t[-1]  # the run ends with the record
     assert (out / "fit.png").stat().st_size > 1000
     assert FitResult.load(out / "fit.json").estimates["c"] == doc["estimates"]["c"]["value"]
 

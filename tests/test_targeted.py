@@ -140,6 +140,7 @@ def test_the_json_summary_holds_the_estimate_and_the_choice(tmp_path, capsys):
 @pytest.mark.parametrize("argv, message", [
     (["converge", "--target-error", "1e-6"], "option of artery-dae run only; converge"),
     (["compare", "--target-error", "1e-6"], "option of artery-dae run only; compare"),
+    (["fit", "data.csv", "--target-error", "1e-6"], "option of artery-dae run only; fit"),
     (["run", "--target-error", "1e-6", "--method", "trapezoid"],
      "trapezoid's dt is not chosen"),
     (["run", "--target-error", "1e-6", "--n", "100"], "--n with --target-error"),

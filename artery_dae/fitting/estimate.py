@@ -352,7 +352,8 @@ def _result(final: dict[str, Any], sigma: dict[str, float], given: Mapping[str, 
     fitted = dict(zip(record.names, np.split(model.values(z), len(record.names)),
                       strict=True))
     corr = correlation(cov)
-    spec_at = base.replace(**estimates)
+    # The fitted case as run: to the record's last time (its outputs are the record's).
+    spec_at = base.replace(**estimates, t_end=float(record.t[-1]), dt_out=None)
     lower, upper = coords.z_bounds()
     remarks = notes + identifiability_remarks(
         names, estimates, std, corr, record, spec_at,
