@@ -177,6 +177,27 @@ def test_solution_sensitivity_api_and_save_load(tmp_path):
         plain.sensitivity("c", "R_mid")
 
 
+@pytest.mark.parametrize("layout", ["staggered", "paper"])
+def test_state_residual_is_the_real_part_of_the_complex_step(layout):
+    # IDA's augmented residual takes F(t, y, y') from the complex evaluation of (S): equal
+    # to the real residual to a small fraction of the round-off of each row's terms.
+    problem = build_problem(PHYSICS, ad.GridParameters(n=12, layout=layout), FORCED)
+    model = problem.model
+    system = SensitivitySystem(problem, ("c", "gamma", "eps"))
+    rng = np.random.default_rng(7)
+    y, yp = random_state(model, rng)
+    S = rng.standard_normal((system.p, model.size))
+    SP = rng.standard_normal((system.p, model.size))
+    want = model.residual(0.3, y, yp, np.empty(model.size))
+    got = np.full(model.size, np.nan)
+    sens = system.residuals(0.3, y, yp, S, SP, state_out=got)
+    assert np.array_equal(sens, system.residuals(0.3, y, yp, S, SP))  # unchanged
+    J_y, J_yp = model.jacobian_values(0.3, y, yp)
+    terms = np.bincount(model.rows, np.abs(J_y * y[model.cols]) + np.abs(J_yp * yp[model.cols]),
+                        minlength=model.size)
+    assert np.all(np.abs(got - want) <= 4.0 * np.finfo(float).eps * terms)
+
+
 def test_sensitivity_error_control_off_keeps_the_plain_steps():
     plain = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, options=IDA)
     on = ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, options=IDA, sensitivities=("c",))

@@ -384,10 +384,10 @@ class IDAStepper(Stepper):
 
             def resfn(t, y, yp, res):
                 attempts.on_residual(t)
-                Y, YP, F = y[:N], yp[:N], res[:N]
-                model.residual(t, Y, YP, F)
-                sens.residuals(t, Y, YP, y[N:].reshape(p, N), yp[N:].reshape(p, N),
-                               res[N:].reshape(p, N))
+                # The state's residual is the real part of the complex-step evaluation
+                # of (S): one model residual per call fewer (docs/sensitivities.md).
+                sens.residuals(t, y[:N], yp[:N], y[N:].reshape(p, N), yp[N:].reshape(p, N),
+                               res[N:].reshape(p, N), state_out=res[:N])
                 if not np.isfinite(res).all():
                     raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
 

@@ -213,18 +213,32 @@ class SensitivitySystem:
 
     def residuals(
         self, t: float, y: np.ndarray, yp: np.ndarray, S: np.ndarray, SP: np.ndarray,
-        out: np.ndarray | None = None,
+        out: np.ndarray | None = None, state_out: np.ndarray | None = None,
     ) -> np.ndarray:
         """The residuals of (S) for every parameter, shape (p, size): :meth:`residual` for
         each row of S (p, size) and SP, in one batched evaluation when
-        :attr:`batched`."""
+        :attr:`batched`.
+
+        ``state_out`` (shape (size,)), if given, receives the state's residual F(t, y, y')
+        as the real part of the same complex evaluation (of its first column, or of the
+        first parameter's residual when not batched): Re F(y + i h s) = F(y) + O(h^2),
+        with h^2 = 1e-60 far below round-off, so no separate real residual is needed. It
+        agrees with ``model.residual`` to a fraction of the round-off of each row's terms
+        (not bit for bit: the complex exp, sqrt and powers round differently;
+        ``tests/test_sensitivities.py``).
+        """
         if out is None:
             out = np.empty((self.p, self.model.size))
         if self.batched:
             self.residual_evals += 1
-            return self._batched_residuals(t, y, yp, S, SP, out)
+            self._batched_residuals(t, y, yp, S, SP, out)
+            if state_out is not None:
+                state_out[:] = self._batch[3].real[:, 0]
+            return out
         for i in range(self.p):
             self.residual(t, y, yp, S[i], SP[i], i, out[i])
+            if i == 0 and state_out is not None:
+                state_out[:] = self._fc.real
         return out
 
     # ---------------------------------------------------------------- residual
