@@ -17,8 +17,17 @@ The case is the default run (c = 50, gamma = 2, n = 200, relaxation from dp = 1,
   (``stats["cpu_s"]``) and for the whole ``simulate()`` call (set-up included: the
   steady state, the consistent start and the initial sensitivities), with the steps.
 
+The check table also gives the relative error against a tight reference, IDA's own
+sensitivities at rtol 1e-9, atol 1e-11, max_order 4 (smooth in theta, unlike differences of
+adaptive runs, whose step sequences change with theta: it agrees with the same at rtol 1e-8
+to 3e-6 and with the h = 1e-3 differences within their O(h^2) error), and the state's error
+max_t |R(1, t) - R_ref(1, t)| against a plain run at rtol 1e-10, atol 1e-12.
+
 ``--methods`` also takes "ida-noerrcon": IDA with ``sensitivity_error_control=False``
-(the sensitivities out of the error test, as IDAS's ``IDASetSensErrCon(FALSE)``).
+(the sensitivities out of the error test, as IDAS's ``IDASetSensErrCon(FALSE)``), and
+"ida-order4" (IDA with ``max_order=4``) and "ida-order4-rtol1e-7" (``max_order=4``,
+rtol 1e-7), whose cost ratios are taken against the default plain run (max_order 5,
+rtol 1e-6), the run they replace.
 
 The machine is shared (2 cores): CPU medians of interleaved runs are what to quote.
 Writes ``validation/out/sensitivities.csv``.
@@ -46,10 +55,21 @@ GRID = ad.GridParameters(n=200)
 SCENARIO = ad.Scenario("relaxation", dp=1.0)
 OPTIONS = {"ida": ad.IDAOptions(rtol=1e-6, atol=1e-8), "trapezoid": ad.TrapezoidOptions(dt=1e-3),
            "ida-noerrcon": ad.IDAOptions(rtol=1e-6, atol=1e-8,
-                                         sensitivity_error_control=False)}
-FD_OPTIONS = {"ida": ad.IDAOptions(rtol=1e-10, atol=1e-12),
-              "ida-noerrcon": ad.IDAOptions(rtol=1e-10, atol=1e-12),
-              "trapezoid": ad.TrapezoidOptions(dt=1e-3)}
+                                         sensitivity_error_control=False),
+           "ida-order4": ad.IDAOptions(rtol=1e-6, atol=1e-8, max_order=4),
+           "ida-order4-rtol1e-7": ad.IDAOptions(rtol=1e-7, atol=1e-8, max_order=4)}
+#: The plain run each method's cost is measured against: the default one for IDA's variants.
+PLAIN_OPTIONS = {"trapezoid": OPTIONS["trapezoid"]}
+FD_IDA = ad.IDAOptions(rtol=1e-10, atol=1e-12)
+FD_OPTIONS = {"trapezoid": ad.TrapezoidOptions(dt=1e-3)}
+REFERENCE = ad.IDAOptions(rtol=1e-9, atol=1e-11, max_order=4)
+_CACHE: dict = {}
+
+
+def cached(key, make):
+    if key not in _CACHE:
+        _CACHE[key] = make()
+    return _CACHE[key]
 
 
 def simulate(method, t_end, options, physics=PHYSICS, scenario=SCENARIO, sensitivities=()):
@@ -64,23 +84,42 @@ def varied(name, value):
     return PHYSICS.replace(**{name: value}), SCENARIO
 
 
+def central_difference(method, t_end, name, rel):
+    """(R_mid(theta + h) - R_mid(theta - h)) / 2h of two whole runs, h = rel |theta|."""
+    family = method.split("-")[0]
+    options = FD_OPTIONS.get(family, FD_IDA)
+    value = getattr(SCENARIO if name == "dp" else PHYSICS, name)
+    h = rel * abs(value)
+
+    def make():
+        up = simulate(family, t_end, options, *varied(name, value + h))
+        down = simulate(family, t_end, options, *varied(name, value - h))
+        return (up.R_mid - down.R_mid) / (2 * h)
+
+    return cached((family, t_end, name, rel), make)
+
+
 def check_table(method, t_end):
     sol = simulate(method, t_end, OPTIONS[method], sensitivities=PARAMS)
+    ref = cached(("reference", t_end), lambda: simulate("ida", t_end, REFERENCE,
+                                                        sensitivities=PARAMS))
+    state = cached(("state", t_end), lambda: simulate("ida", t_end, FD_IDA).R_mid)
+    state_err = float(np.abs(sol.R_mid - state).max())
     rows = []
     for name in PARAMS:
-        value = getattr(SCENARIO if name == "dp" else PHYSICS, name)
         s = sol.sensitivity(name, "R_mid")
-        row = {"method": method, "param": name, "max_abs_s": float(np.abs(s).max())}
+        row = {"method": method, "param": name, "max_abs_s": float(np.abs(s).max()),
+               "steps": sol.stats["steps"], "state_R_mid_err": state_err}
         for rel in (1e-3, 1e-4):
-            h = rel * abs(value)
-            up = simulate(method, t_end, FD_OPTIONS[method], *varied(name, value + h))
-            down = simulate(method, t_end, FD_OPTIONS[method], *varied(name, value - h))
-            fd = (up.R_mid - down.R_mid) / (2 * h)
+            fd = central_difference(method, t_end, name, rel)
             row[f"rel_err_h{rel:g}"] = float(np.abs(s - fd).max() / np.abs(fd).max())
+        s_ref = ref.sensitivity(name, "R_mid")
+        row["rel_err_ref"] = float(np.abs(s - s_ref).max() / np.abs(s_ref).max())
         rows.append(row)
-        print(f"  {method:12s} {name:6s} max|s| {row['max_abs_s']:.3e}  rel. error "
-              f"(h = 1e-3) {row['rel_err_h0.001']:.2e}  (h = 1e-4) {row['rel_err_h0.0001']:.2e}",
-              flush=True)
+        print(f"  {method:20s} {name:6s} max|s| {row['max_abs_s']:.3e}  rel. error "
+              f"(h = 1e-3) {row['rel_err_h0.001']:.2e}  (h = 1e-4) {row['rel_err_h0.0001']:.2e}"
+              f"  (tight IDA) {row['rel_err_ref']:.2e}  | steps {sol.stats['steps']}, "
+              f"state's max|R(1,t) error| {state_err:.1e}", flush=True)
     return rows
 
 
@@ -89,11 +128,12 @@ def cost_ratios(method, t_end, repeats):
     cpu = {p: [] for p in sets}
     total = {p: [] for p in sets}
     steps = {}
+    plain = PLAIN_OPTIONS.get(method, OPTIONS["ida"])
     simulate(method, t_end, OPTIONS[method], sensitivities=PARAMS)  # warm-up
     for _ in range(repeats):
         for p, names in sets.items():
             t0 = time.process_time()
-            sol = simulate(method, t_end, OPTIONS[method], sensitivities=names)
+            sol = simulate(method, t_end, OPTIONS[method] if p else plain, sensitivities=names)
             total[p].append(time.process_time() - t0)
             cpu[p].append(sol.stats["cpu_s"])
             steps[p] = sol.stats["steps"]
@@ -105,7 +145,7 @@ def cost_ratios(method, t_end, repeats):
         rows.append({"method": method, "p": p, "steps": steps[p],
                      "cpu_s": statistics.median(cpu[p]), "total_s": statistics.median(total[p]),
                      "ratio_stepping": rc, "ratio_total": rt, "goal": 1 + 0.6 * p})
-        print(f"  {method:12s} p = {p}: steps {steps[p]:6d}  stepping "
+        print(f"  {method:20s} p = {p}: steps {steps[p]:6d}  stepping "
               f"{statistics.median(cpu[p]):7.3f} s (ratio {rc:5.2f})  whole call "
               f"{statistics.median(total[p]):7.3f} s (ratio "
               f"{rt:5.2f})  goal <= {1 + 0.6 * p:.1f}", flush=True)

@@ -10,11 +10,11 @@ with the state's Jacobians, integrated with the state by both solvers
 (:mod:`artery_dae.solvers.ida`), the trapezoid by a linear iteration after each
 step (:class:`TrapezoidSensitivities`).
 
-The residual of (S) (:meth:`SensitivitySystem.residual`) is one forward
-difference along (s_i, s_i', 1) in (y, y', theta_i), as IDAS's default
-difference-quotient method does (simultaneous perturbation of the state and
-the parameter), with the step sigma = sqrt(eps) min(|theta_i|, (1 + |y|) / |s_i|):
-one model residual per parameter, and a relative error of about 1e-8.
+The residual of (S) (:meth:`SensitivitySystem.residual`) is the complex step
+Im F(t, y + i h s_i, y' + i h s_i'; theta_i + i h) / h, h = 1e-30, on a complex twin
+of the model: exact to round-off (no cancellation), all parameters in one batched
+evaluation where the layout allows it (:meth:`SensitivitySystem.residuals`), whose
+real part is the state's residual F(t, y, y') (IDA's augmented residual uses it).
 
 The initial sensitivities are exact: the steady state solves G(y; theta) = 0,
 so ds/dtheta = -G_y^{-1} G_theta; the consistent start keeps the differential
