@@ -74,7 +74,9 @@ class IDAOptions:
     atol : float
         Absolute tolerance (all components), > 0. Default 1e-8.
     max_order : int
-        Largest BDF order, 1..5. Default 5.
+        Largest BDF order, 1..5. Default 5. With sensitivities 4 takes 21 to 43 % fewer
+        steps on the default case (BDF5 is unstable on its damped oscillatory modes;
+        ``docs/sensitivities.md``).
     max_steps : int
         Step budget for the whole run; exceeding it raises SolverFailure.
     max_wall_s : float or None
