@@ -74,7 +74,9 @@ class IDAOptions:
     atol : float
         Absolute tolerance (all components), > 0. Default 1e-8.
     max_order : int
-        Largest BDF order, 1..5. Default 5.
+        Largest BDF order, 1..5. Default 5. With sensitivities 4 takes 21 to 43 % fewer
+        steps on the default case (BDF5 is unstable on its damped oscillatory modes;
+        ``docs/sensitivities.md``).
     max_steps : int
         Step budget for the whole run; exceeding it raises SolverFailure.
     max_wall_s : float or None
@@ -384,10 +386,10 @@ class IDAStepper(Stepper):
 
             def resfn(t, y, yp, res):
                 attempts.on_residual(t)
-                Y, YP, F = y[:N], yp[:N], res[:N]
-                model.residual(t, Y, YP, F)
-                sens.residuals(t, Y, YP, y[N:].reshape(p, N), yp[N:].reshape(p, N),
-                               res[N:].reshape(p, N))
+                # The state's residual is the real part of the complex-step evaluation
+                # of (S): one model residual per call fewer (docs/sensitivities.md).
+                sens.residuals(t, y[:N], yp[:N], y[N:].reshape(p, N), yp[N:].reshape(p, N),
+                               res[N:].reshape(p, N), state_out=res[:N])
                 if not np.isfinite(res).all():
                     raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
 
@@ -425,10 +427,15 @@ class IDAStepper(Stepper):
 
                 kwargs["sparsity"] = block_sparsity(model, blocks)
             else:
+                # Flat positions in the dense (N blocks)^2 template: np.put is about 15 to 60
+                # times faster than the 2-D fancy assignment JJ[rows, cols] here (0.25 ms
+                # against 0.017 ms at n = 200, 4.4 ms against 0.07 ms with p = 3).
+                flat = rows * (N * blocks) + cols
+
                 def jacfn(t, y, yp, res, cj, JJ):
                     attempts.on_jacobian()
-                    JJ[rows, cols] = np.tile(model.iteration_matrix(t, y[:N], yp[:N], cj),
-                                             blocks)
+                    np.put(JJ, flat, np.tile(model.iteration_matrix(t, y[:N], yp[:N], cj),
+                                             blocks))
 
             kwargs["jacfn"] = jacfn
         elif sens is not None:
