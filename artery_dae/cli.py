@@ -208,8 +208,9 @@ def _fit_parser(sub) -> argparse.ArgumentParser:
     parser.add_argument("--starts", nargs="+", default=None, metavar="NAME=V,...",
                      help="starting points, e.g. c=20,gamma=1 c=200,gamma=4 (default: the "
                      "case's values with c matched to the record's frequency)")
-    parser.add_argument("--jacobian", choices=JACOBIANS, default="fd",
-                     help="finite differences of whole runs, or forward sensitivities")
+    parser.add_argument("--jacobian", choices=JACOBIANS, default="sensitivities",
+                     help="forward sensitivities of one run, or finite differences of "
+                     "whole runs (a cross-check)")
     parser.add_argument("--max-nfev", type=int, default=30,
                      help="most least-squares evaluations per start")
     _add_spec_fields(parser, tuple(g for g in GROUPS if g != "output"))

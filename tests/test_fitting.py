@@ -28,7 +28,6 @@ from artery_dae.fitting import (
     identifiability_remarks,
     matched_start,
     read_record,
-    sensitivities_available,
 )
 from artery_dae.fitting.estimate import check_duration, dominant_frequency
 from artery_dae.fitting.least_squares import Objective, correlation, covariance, solve_start
@@ -49,11 +48,18 @@ def solution():
     return _solution()
 
 
+#: The tolerances of the fit to R_mid and p_mid: on this tiny grid (n = 8) the
+#: sensitivities of p at rtol 1e-6 are 20 % off for gamma (docs/fitting.md), which stops
+#: the least squares short of the exact minimum; at rtol 1e-8 they are good to 1e-3.
+TIGHT = {"rtol": 1e-8, "atol": 1e-10}
+
+
 @pytest.fixture(scope="module")
-def both_fit(solution):
+def both_fit():
     """A fit of (c, gamma) to noiseless R_mid and p_mid of the same small case."""
+    solution = _solution(**TIGHT)
     data = {"t": solution.t, "R_mid": solution.R_mid, "p_mid": solution.p_mid}
-    return fit(data, ("c", "gamma"), **CASE)
+    return fit(data, ("c", "gamma"), **{**CASE, **TIGHT})
 
 
 # ------------------------------------------------------------------ records
@@ -360,8 +366,6 @@ def test_gamma_from_a_short_record_with_little_decay_is_remarked_on():
 
 
 # ------------------------------------------------------------- sensitivities
-@pytest.mark.skipif(not sensitivities_available(),
-                    reason="Run.solve does not take sensitivities yet (issue 15, items 1-2)")
 def test_the_sensitivity_jacobian_agrees_with_finite_differences(solution):
     record = Record(solution.t, {"R_mid": solution.R_mid})
     spec = ad.RunSpec(**TRUTH, **CASE)

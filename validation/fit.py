@@ -265,7 +265,8 @@ def main() -> None:
                         help=f"the fit's grid (default {FIT_DEFAULTS['n']})")
     parser.add_argument("--grids", type=int, nargs="+", default=[50, 100, 200])
     parser.add_argument("--rtols", type=float, nargs="+", default=[1e-6, 1e-7])
-    parser.add_argument("--jacobian", choices=("fd", "sensitivities"), default="fd")
+    parser.add_argument("--jacobian", choices=("fd", "sensitivities"),
+                        default="sensitivities")
     parser.add_argument("--out", default=str(Path(__file__).parent / "out"))
     args = parser.parse_args()
     study = {"fits": study_fits, "bias": study_bias, "limits": study_limits}[args.study]

@@ -122,7 +122,7 @@ class FitResult:
     best_start: int = 0
     remarks: list[str] = field(default_factory=list)
     spec: dict[str, Any] = field(default_factory=dict)
-    jacobian: str = "fd"
+    jacobian: str = "sensitivities"
 
     def to_dict(self, series: bool = True) -> dict[str, Any]:
         """A JSON-able dict: ``estimates`` (per parameter ``value``, ``ci95`` as [low,
@@ -214,7 +214,7 @@ def fit(
     bounds: Mapping[str, Sequence[float]] | None = None,
     starts: Sequence[Mapping[str, float]] | Mapping[str, Sequence[float]] | None = None,
     executor: Executor | None = None,
-    jacobian: str = "fd",
+    jacobian: str = "sensitivities",
     max_nfev: int = MAX_NFEV,
     **case: Any,
 ) -> FitResult:
@@ -251,9 +251,9 @@ def fit(
     executor : concurrent.futures.Executor, optional
         Runs the starts (``executor.submit``; any executor, a dask client's too).
         Default: in this process for one start, a process pool for several.
-    jacobian : {"fd", "sensitivities"}
-        Central finite differences of whole runs (two per parameter), or the forward
-        sensitivities of one run.
+    jacobian : {"sensitivities", "fd"}
+        The forward sensitivities of one run (default; ``docs/sensitivities.md``), or
+        central finite differences of whole runs (two per parameter), a cross-check.
     max_nfev : int
         Most least-squares evaluations per start.
 

@@ -8,16 +8,15 @@ series stacked in the record's order, and their derivatives with respect to the
 fit's coordinates z (:mod:`artery_dae.fitting.parameters`: z = log theta for c and
 gamma) in one of two ways (``jacobian``):
 
-- ``"fd"``: central finite differences of whole runs, z -+ h, two runs per
-  parameter (:func:`fd_step`; one-sided at a bound);
-- ``"sensitivities"``: the forward sensitivities of one run,
+- ``"sensitivities"`` (the default): the forward sensitivities of one run,
   ``run.solve(sensitivities=names)`` and ``sol.sensitivity(name, field)``
-  (d field / d theta at the output times), multiplied by d theta / dz.
+  (d field / d theta at the output times), multiplied by d theta / dz;
+- ``"fd"``: central finite differences of whole runs, z -+ h, two runs per
+  parameter (:func:`fd_step`; one-sided at a bound), a cross-check.
 """
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -39,11 +38,6 @@ STEP_BUDGET = 30
 #: Central-difference step in z of a fixed-step method (the trapezoid), whose runs
 #: are smooth in the parameters.
 FD_STEP = 1e-3
-
-
-def sensitivities_available() -> bool:
-    """Whether :meth:`Run.solve` takes ``sensitivities`` (the forward sensitivities)."""
-    return "sensitivities" in inspect.signature(Run.solve).parameters
 
 
 def fd_step(rtol: float) -> float:
@@ -93,7 +87,7 @@ class ModelEvaluation:
     spec: RunSpec
     record: Record
     coordinates: Coordinates
-    jacobian: str = "fd"
+    jacobian: str = "sensitivities"
     step: float | None = None
     runs: int = 0
     failed_runs: int = 0
@@ -105,9 +99,6 @@ class ModelEvaluation:
         if self.jacobian not in JACOBIANS:
             raise ValueError(f"jacobian = {self.jacobian!r} is not known; admissible: "
                              f"{', '.join(map(repr, JACOBIANS))}")
-        if self.jacobian == "sensitivities" and not sensitivities_available():
-            raise ValueError("jacobian = 'sensitivities' needs Run.solve(sensitivities=...), "
-                             "which this version lacks; admissible: 'fd'")
         if self.step is None:
             self.step = fd_step(self.spec.rtol) if self.spec.method == "ida" else FD_STEP
         self.run_of(self.coordinates.start_values())  # a bad case is refused now
