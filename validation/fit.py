@@ -198,7 +198,10 @@ def markdown_limits(rows: list[dict[str, Any]]) -> str:
 
 
 def _fit_case(args) -> dict[str, Any]:
-    return {} if args.fit_n is None else {"n": args.fit_n}
+    case = {} if args.fit_n is None else {"n": args.fit_n}
+    if args.fit_rtol is not None:
+        case.update(rtol=args.fit_rtol, atol=args.fit_rtol / 100)
+    return case
 
 
 def _line(row: dict[str, Any]) -> str:
@@ -263,6 +266,9 @@ def main() -> None:
                         "report the z-scores and the coverage")
     parser.add_argument("--fit-n", type=int, default=None,
                         help=f"the fit's grid (default {FIT_DEFAULTS['n']})")
+    parser.add_argument("--fit-rtol", type=float, default=None,
+                        help=f"the fit's IDA rtol, atol = rtol / 100 (default "
+                        f"{FIT_DEFAULTS['rtol']:g})")
     parser.add_argument("--grids", type=int, nargs="+", default=[50, 100, 200])
     parser.add_argument("--rtols", type=float, nargs="+", default=[1e-6, 1e-7])
     parser.add_argument("--jacobian", choices=("fd", "sensitivities"),
