@@ -420,10 +420,14 @@ class IDAStepper(Stepper):
             rows = np.concatenate([model.rows + k * N for k in range(blocks)])
             cols = np.concatenate([model.cols + k * N for k in range(blocks)])
 
+            def values(t, y, yp, cj):
+                v = model.iteration_matrix(t, y[:N], yp[:N], cj)
+                return v if blocks == 1 else np.tile(v, blocks)  # no copy in a plain run
+
             if self.linsolver == "sparse":
                 def jacfn(t, y, yp, res, cj, JJ):
                     attempts.on_jacobian()
-                    JJ[:] = np.tile(model.iteration_matrix(t, y[:N], yp[:N], cj), blocks)
+                    JJ[:] = values(t, y, yp, cj)
 
                 kwargs["sparsity"] = block_sparsity(model, blocks)
             else:
@@ -434,8 +438,7 @@ class IDAStepper(Stepper):
 
                 def jacfn(t, y, yp, res, cj, JJ):
                     attempts.on_jacobian()
-                    np.put(JJ, flat, np.tile(model.iteration_matrix(t, y[:N], yp[:N], cj),
-                                             blocks))
+                    np.put(JJ, flat, values(t, y, yp, cj))
 
             kwargs["jacfn"] = jacfn
         elif sens is not None:
