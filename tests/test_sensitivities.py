@@ -223,3 +223,46 @@ def test_trapezoid_sensitivities_with_a_refreshed_factorisation_agree(monkeypatc
     for name in ("c", "dp"):
         a, b = default.sensitivity(name, "R_mid"), fresh.sensitivity(name, "R_mid")
         assert np.abs(a - b).max() <= 1e-5 * np.abs(a).max()
+
+
+@pytest.mark.parametrize(("layout", "physics", "names", "diagonal"), [
+    ("staggered", PHYSICS, ("c", "gamma"), True),
+    ("paper", PHYSICS, ("c", "gamma"), None),
+    # gamma = 0: S is algebraic too, coupled to its neighbours through (X): F_aa is banded.
+    ("staggered", ad.PhysicalParameters(gamma=0.0), ("c",), False),
+])
+def test_projection_makes_the_algebraic_rows_of_s_hold(layout, physics, names, diagonal):
+    problem = build_problem(physics, ad.GridParameters(n=12, layout=layout), RELAX)
+    model = problem.model
+    system = SensitivitySystem(problem, names)
+    if diagonal is not None:
+        assert (system.algebraic_diagonal is not None) == diagonal
+    rng = np.random.default_rng(3)
+    y, yp = random_state(model, rng)
+    S = rng.standard_normal((system.p, model.size))
+    SP = rng.standard_normal((system.p, model.size))
+    before = S.copy()
+    a = model.algebraic_idx
+    scale = np.abs(system.residuals(0.3, y, yp, S, SP)[:, a]).max()
+    system.project_algebraic(0.3, y, yp, S, SP)
+    after = system.residuals(0.3, y, yp, S, SP)[:, a]
+    assert np.abs(after).max() <= 1e-10 * scale
+    np.testing.assert_array_equal(S[:, model.differential], before[:, model.differential])
+
+
+def test_ida_sensitivities_of_p_are_as_accurate_as_those_of_r():
+    # Before the algebraic sensitivities were projected at the outputs, IDA's interpolant
+    # of them (out of its error and Newton tests) put d p(1, t)/d gamma 9 % and
+    # d p(1, t)/dc 0.25 % from a tight run here (1e-4 and 1e-5 after; R's 4e-5 and 3e-6).
+    def run(options):
+        return ad.simulate(PHYSICS, ad.GridParameters(n=24), RELAX, t_end=1.0,
+                           options=options, dt_out=0.01, sensitivities=("c", "gamma"))
+
+    sol, ref = run(IDA), run(ad.IDAOptions(rtol=1e-8, atol=1e-10, max_order=4))
+    for name in ("c", "gamma"):
+        errors = {}
+        for field in ("R_mid", "p_mid"):
+            s_ref = ref.sensitivity(name, field)
+            errors[field] = np.abs(sol.sensitivity(name, field) - s_ref).max() / np.abs(
+                s_ref).max()
+        assert errors["p_mid"] <= 5 * max(errors["R_mid"], 1e-5), (name, errors)

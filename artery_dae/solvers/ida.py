@@ -492,6 +492,10 @@ class IDAStepper(Stepper):
             return y, yp
         N = self.problem.model.size
         self.sens_out = np.array(y[N:]).reshape(self.sens.p, N)
+        # The algebraic sensitivities are out of IDA's tests: their interpolant is not
+        # controlled, so they are recomputed from the differential ones.
+        self.sens.project_algebraic(t_out, y[:N], yp[:N], self.sens_out,
+                                    yp[N:].reshape(self.sens.p, N))
         return y[:N], yp[:N]
 
     def _advance_augmented(self, t_out: float):

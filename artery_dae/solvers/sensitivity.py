@@ -157,6 +157,10 @@ class SensitivitySystem:
         self.S0, self.SP0 = self.initial()
         #: Whether :meth:`residuals` evaluates all parameters in one batched call.
         self.batched = self._make_batched()
+        #: The diagonal of F_aa (the algebraic rows and unknowns) where it is diagonal and
+        #: constant (the staggered layout's p: -1), for :meth:`project_algebraic`; None
+        #: where each projection factors F_aa at its state.
+        self.algebraic_diagonal = self._constant_algebraic_diagonal()
 
     def _make_batched(self) -> bool:
         """A twin with work buffers of shape (n + 1, p) that evaluates the p complex steps
@@ -356,6 +360,55 @@ class SensitivitySystem:
             S0[i] = np.where(diff, s, z)
             SP0[i] = np.where(diff, z, 0.0)
         return S0, SP0
+
+    # ------------------------------------------------------ algebraic projection
+    def _constant_algebraic_diagonal(self) -> np.ndarray | None:
+        """The diagonal of F_aa if the pattern's algebraic block is diagonal and its values
+        are the same at the start and at a perturbed state and time; else None."""
+        model, pb = self.model, self.problem
+        a = model.algebraic_idx
+        if a.size == 0:
+            return None
+        is_a = np.zeros(model.size, dtype=bool)
+        is_a[a] = True
+        block = is_a[model.rows] & is_a[model.cols]
+        rows, cols = model.rows[block], model.cols[block]
+        if rows.size != a.size or not np.array_equal(rows, cols):
+            return None
+        order = np.argsort(cols)
+        J0, _ = model.jacobian_values(pb.t0, pb.y0, pb.yp0)
+        rng = np.random.default_rng(0)
+        y1 = pb.y0 * (1.0 + 1e-3 * rng.standard_normal(pb.y0.size))
+        yp1 = pb.yp0 + 1e-3 * rng.standard_normal(pb.y0.size)
+        J1, _ = model.jacobian_values(pb.t0 + 0.1, y1, yp1)
+        d0, d1 = J0[block][order], J1[block][order]
+        if not np.array_equal(d0, d1) or np.any(d0 == 0.0):
+            return None
+        return d0
+
+    def project_algebraic(self, t: float, y: np.ndarray, yp: np.ndarray, S: np.ndarray,
+                          SP: np.ndarray) -> None:
+        """Make the algebraic rows of (S) hold exactly at (t, y, y'), in place: the
+        algebraic sensitivities S[:, a] -= F_aa^{-1} r_a, r the residual of (S) at (S, SP).
+
+        (S) is affine in the algebraic unknowns with the matrix F_aa, and the algebraic
+        rows have no y' of an algebraic unknown, so one correction is exact. IDA's output
+        of them is its interpolant, which nothing controls when they are out of the error
+        and Newton tests (``docs/sensitivities.md``): up to 21 % from the exact
+        sensitivity of p(1, t) at rtol 1e-6, 1e-4 after this projection.
+        """
+        a = self.model.algebraic_idx
+        if a.size == 0:
+            return
+        r = self.residuals(t, y, yp, S, SP)[:, a]
+        if self.algebraic_diagonal is not None:
+            S[:, a] -= r / self.algebraic_diagonal
+            return
+        from scipy.sparse.linalg import splu
+
+        J_y, _ = self.model.jacobian_values(t, y, yp)
+        block = self.model.to_csc(J_y)[a][:, a].tocsc()
+        S[:, a] -= splu(block).solve(np.ascontiguousarray(r.T)).T
 
     # ---------------------------------------------------------------- outputs
     def node_fields(self, t: np.ndarray, S: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
