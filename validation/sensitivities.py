@@ -20,7 +20,8 @@ The case is the default run (c = 50, gamma = 2, n = 200, relaxation from dp = 1,
 The check table also gives the relative error against a tight reference, IDA's own
 sensitivities at rtol 1e-9, atol 1e-11, max_order 4 (smooth in theta, unlike differences of
 adaptive runs, whose step sequences change with theta: it agrees with the same at rtol 1e-8
-to 3e-6 and with the h = 1e-3 differences within their O(h^2) error), and the state's error
+to 3e-6 and with the h = 1e-3 differences within their O(h^2) error), the same error of
+the sensitivities of p(1, t) (an algebraic unknown), and the state's error
 max_t |R(1, t) - R_ref(1, t)| against a plain run at rtol 1e-10, atol 1e-12.
 
 ``--methods`` also takes "ida-noerrcon": IDA with ``sensitivity_error_control=False``
@@ -115,10 +116,14 @@ def check_table(method, t_end):
             row[f"rel_err_h{rel:g}"] = float(np.abs(s - fd).max() / np.abs(fd).max())
         s_ref = ref.sensitivity(name, "R_mid")
         row["rel_err_ref"] = float(np.abs(s - s_ref).max() / np.abs(s_ref).max())
+        p_ref = ref.sensitivity(name, "p_mid")
+        row["p_rel_err_ref"] = float(np.abs(sol.sensitivity(name, "p_mid") - p_ref).max()
+                                     / np.abs(p_ref).max())
         rows.append(row)
         print(f"  {method:20s} {name:6s} max|s| {row['max_abs_s']:.3e}  rel. error "
               f"(h = 1e-3) {row['rel_err_h0.001']:.2e}  (h = 1e-4) {row['rel_err_h0.0001']:.2e}"
-              f"  (tight IDA) {row['rel_err_ref']:.2e}  | steps {sol.stats['steps']}, "
+              f"  (tight IDA) {row['rel_err_ref']:.2e}, of dp(1,t) {row['p_rel_err_ref']:.2e}"
+              f"  | steps {sol.stats['steps']}, "
               f"state's max|R(1,t) error| {state_err:.1e}", flush=True)
     return rows
 
