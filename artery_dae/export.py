@@ -11,6 +11,11 @@ and ``x_mid`` (cell midpoints) in the staggered layout:
 
 - data variables u, R, S, p (t, x); u_midpoints (t, x_mid) in the staggered layout; the
   rates u_t, R_t, S_t, p_t (and u_midpoints_t) when the solution has them;
+- the forward sensitivities, when the solution has them (``Solution.sensitivities``,
+  ``docs/sensitivities.md``): one variable ``d_<field>_d_<param>`` per parameter and
+  field (``d_R_d_c`` is dR/dc), with the field's dimensions, ``long_name = "dR/dc"``,
+  ``units`` the field's units over the parameter's (:func:`sensitivity_units`) and
+  ``sensitivity_field``, ``sensitivity_parameter``;
 - every variable and coordinate has ``long_name`` and ``units = "nondimensional"`` (the
   paper's scaling, ``docs/model.md``);
 - attributes, all netCDF-writable scalars: the parameters flattened with prefixed names
@@ -27,6 +32,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -70,6 +76,15 @@ LONG_NAMES = {
                    "of the staggered layout)",
 }
 UNITS = "nondimensional"
+#: The units of the sensitivity parameters (those of
+#: :data:`artery_dae.solvers.sensitivity.SENSITIVITY_PARAMETERS`): all nondimensional in
+#: the paper's scaling (docs/model.md, "Parameters").
+PARAMETER_UNITS = {name: UNITS for name in ("c", "c1", "c3", "gamma", "dp", "eps", "St")}
+#: The units of a sensitivity to a parameter whose units are not known here.
+UNKNOWN_SENSITIVITY_UNITS = "field units per parameter unit"
+#: The fields a sensitivity variable may hold, and its name: ``d_R_d_c`` for dR/dc.
+SENSITIVITY_FIELDS = (*FIELDS, "u_midpoints")
+_SENSITIVITY_NAME = re.compile(r"^d_(u_midpoints|u|R|S|p)_d_(\w+)$")
 #: How :func:`to_dataframe` picks values at positions between nodes.
 X_METHODS = ("nearest", "linear")
 
@@ -129,6 +144,35 @@ def _variable_attrs(name: str) -> dict[str, str]:
     return {"long_name": LONG_NAMES[name], "units": UNITS}
 
 
+def sensitivity_variable(param: str, field: str) -> str:
+    """The Dataset's name of d(field)/d(param): ``d_R_d_c`` for ("c", "R")."""
+    return f"d_{field}_d_{param}"
+
+
+def sensitivity_units(param: str, field: str) -> str:
+    """The units of d(field)/d(param): the field's units over the parameter's.
+
+    "nondimensional" for every field and parameter of the model (all are nondimensional
+    in the paper's scaling); :data:`UNKNOWN_SENSITIVITY_UNITS` for a parameter not in
+    :data:`PARAMETER_UNITS`.
+    """
+    if field not in SENSITIVITY_FIELDS:
+        raise ValueError(f"field = {field!r} is not known; admissible: "
+                         f"{', '.join(SENSITIVITY_FIELDS)}")
+    units = PARAMETER_UNITS.get(param)
+    if units is None:
+        return UNKNOWN_SENSITIVITY_UNITS
+    return UNITS if units == UNITS else f"{UNITS} / {units}"
+
+
+def _sensitivity_attrs(param: str, field: str) -> dict[str, str]:
+    return {"long_name": f"d{field}/d{param}",
+            "units": sensitivity_units(param, field),
+            "description": f"forward sensitivity of the {LONG_NAMES[field]} to the "
+                           f"parameter {param} (docs/sensitivities.md)",
+            "sensitivity_field": field, "sensitivity_parameter": param}
+
+
 def to_xarray(sol: Solution) -> xarray.Dataset:
     """The solution as an xarray Dataset (layout, names and attributes: see the module).
 
@@ -151,6 +195,11 @@ def to_xarray(sol: Solution) -> xarray.Dataset:
     for name, rate in (sol.rates or {}).items():
         dims = ("t", "x_mid") if name == "u_midpoints" else ("t", "x")
         data[f"{name}_t"] = (dims, rate.copy(), _variable_attrs(f"{name}_t"))
+    for param, fields in (sol.sensitivities or {}).items():
+        for name, values in fields.items():
+            dims = ("t", "x_mid") if name == "u_midpoints" else ("t", "x")
+            data[sensitivity_variable(param, name)] = (dims, values.copy(),
+                                                       _sensitivity_attrs(param, name))
     return xr.Dataset(data, coords=coords, attrs=attributes(sol.meta()))
 
 
@@ -210,11 +259,25 @@ def solution_fields(ds: xarray.Dataset) -> dict[str, Any]:
             raise ValueError(f"ds[{name!r}] has dimensions {ds[name].dims}, not {dims}; "
                              f"{admissible}")
         arrays[name] = np.array(ds[name].values, dtype=float)
+    sensitivities: dict[str, dict[str, np.ndarray]] = {}
+    for name in ds.data_vars:
+        found = _SENSITIVITY_NAME.match(str(name))
+        if found is None:
+            continue
+        field, param = found.groups()
+        dims = ("t", "x_mid") if field == "u_midpoints" else ("t", "x")
+        if field == "u_midpoints" and "u_midpoints" not in ds:
+            raise ValueError(f"ds has {name!r} but no variable 'u_midpoints'; {admissible}")
+        if ds[name].dims != dims:
+            raise ValueError(f"ds[{name!r}] has dimensions {ds[name].dims}, not {dims}; "
+                             f"{admissible}")
+        sensitivities.setdefault(param, {})[field] = np.array(ds[name].values, dtype=float)
     grid = GridParameters(**meta["grid"])
     if arrays["x"].shape != (grid.n + 1,):
         raise ValueError(f"ds has {arrays['x'].size} nodes for n = {grid.n}; {admissible}")
     rates = {k[:-2]: arrays.pop(k) for k in list(arrays) if k.endswith("_t") and k != "t"}
-    return dict(**arrays, **{**solution_metadata(meta), "grid": grid}, rates=rates or None)
+    return dict(**arrays, **{**solution_metadata(meta), "grid": grid}, rates=rates or None,
+                sensitivities=sensitivities or None)
 
 
 def to_dataframe(

@@ -20,6 +20,7 @@ from artery_dae import (
     simulate,
 )
 from artery_dae.config import versions as run_versions
+from artery_dae.solvers.sensitivity import SENSITIVITY_PARAMETERS
 
 xr = pytest.importorskip("xarray")
 pd = pytest.importorskip("pandas")
@@ -170,3 +171,86 @@ def test_a_targeted_runs_estimate_is_in_the_json_attribute_not_flattened(sol, tm
     assert json.loads(attrs[export.META_ATTR])["chosen"] == targeted.chosen
     again = Solution.load_netcdf(targeted.to_netcdf(tmp_path / "targeted.nc"))
     assert again == targeted and again.error_estimate == targeted.error_estimate
+
+
+@pytest.fixture(scope="module")
+def with_sens():
+    return simulate(PhysicalParameters(c=20.0, gamma=3.0), GridParameters(n=16),
+                    Scenario(dp=2.0), t_end=0.3, dt_out=0.05, sensitivities=("c", "gamma"))
+
+
+@pytest.fixture(scope="module")
+def paper_with_sens():
+    return simulate(PhysicalParameters(), GridParameters(n=8, layout="paper"),
+                    Scenario("forced", eps=0.5, St=2.0), t_end=0.1, dt_out=0.05,
+                    method="trapezoid", options=TrapezoidOptions(dt=0.01),
+                    sensitivities=("St",))
+
+
+def test_the_sensitivities_are_variables_named_and_described(with_sens):
+    ds = with_sens.to_xarray()
+    names = {f"d_{f}_d_{p}" for p in ("c", "gamma") for f in ("u", "R", "S", "p",
+                                                                "u_midpoints")}
+    assert {k for k in ds.data_vars if k.startswith("d_")} == names
+    for param in ("c", "gamma"):
+        for field in ("u", "R", "S", "p", "u_midpoints"):
+            var = ds[export.sensitivity_variable(param, field)]
+            assert var.dims == (("t", "x_mid") if field == "u_midpoints" else ("t", "x"))
+            np.testing.assert_array_equal(var.values, with_sens.sensitivity(param, field))
+            assert var.attrs["long_name"] == f"d{field}/d{param}"
+            assert var.attrs["units"] == "nondimensional"
+            assert var.attrs["sensitivity_field"] == field
+            assert var.attrs["sensitivity_parameter"] == param
+    assert ds["d_R_d_c"].attrs["long_name"] == "dR/dc"
+    assert "wall radius to the parameter c" in ds["d_R_d_c"].attrs["description"]
+    np.testing.assert_array_equal(ds["d_R_d_gamma"].sel(x=1.0),
+                                  with_sens.sensitivity("gamma", "R_mid"))
+    assert np.abs(ds["d_R_d_c"].values).max() > 0  # not trivially zero
+
+
+def test_sensitivities_survive_a_netcdf_round_trip(with_sens, paper_with_sens, tmp_path):
+    for s, name in ((with_sens, "staggered.nc"), (paper_with_sens, "paper.nc")):
+        back = Solution.load_netcdf(s.to_netcdf(tmp_path / name))
+        assert back == s and back.sensitivities is not None
+        assert list(back.sensitivities) == list(s.sensitivities)
+        for param, fields in s.sensitivities.items():
+            assert back.sensitivities[param].keys() == fields.keys()
+            for field, values in fields.items():
+                np.testing.assert_array_equal(back.sensitivities[param][field], values)
+    assert set(Solution.load_netcdf(tmp_path / "paper.nc").sensitivities["St"]) == {
+        "u", "R", "S", "p"}
+    # A changed sensitivity is seen (== compares them), and a dropped one too.
+    ds = with_sens.to_xarray()
+    ds["d_p_d_gamma"].values[3, 4] += 1e-9
+    assert Solution.from_xarray(ds) != with_sens
+    assert Solution.from_xarray(with_sens.to_xarray().drop_vars("d_S_d_c")) != with_sens
+
+
+def test_a_solution_without_sensitivities_writes_none(sol, tmp_path):
+    assert sol.sensitivities is None
+    ds = sol.to_xarray()
+    assert not any(str(k).startswith("d_") for k in ds.data_vars)
+    assert not any("sensitivity_field" in ds[k].attrs for k in ds.data_vars)
+    back = Solution.load_netcdf(sol.to_netcdf(tmp_path / "plain.nc"))
+    assert back.sensitivities is None and back == sol
+
+
+def test_sensitivity_variables_that_do_not_fit_are_refused(with_sens, paper):
+    ds = with_sens.to_xarray()
+    with pytest.raises(ValueError, match=r"ds\['d_R_d_c'\] has dimensions \('x', 't'\)"):
+        Solution.from_xarray(ds.assign(d_R_d_c=ds.d_R_d_c.transpose()))
+    bare = paper.to_xarray()
+    bare["d_u_midpoints_d_c"] = (("t", "x_mid"), np.zeros((bare.sizes["t"], 8)))
+    with pytest.raises(ValueError, match="ds has 'd_u_midpoints_d_c' but no variable "
+                       "'u_midpoints'"):
+        Solution.from_xarray(bare)
+
+
+def test_sensitivity_names_and_units():
+    assert tuple(export.PARAMETER_UNITS) == SENSITIVITY_PARAMETERS
+    assert export.sensitivity_variable("gamma", "u_midpoints") == "d_u_midpoints_d_gamma"
+    assert export.sensitivity_units("St", "p") == "nondimensional"
+    assert export.sensitivity_units("mu", "R") == "field units per parameter unit"
+    with pytest.raises(ValueError, match="field = 'Q' is not known; admissible: u, R, S, p, "
+                       "u_midpoints"):
+        export.sensitivity_units("c", "Q")
