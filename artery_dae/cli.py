@@ -31,12 +31,13 @@ from pathlib import Path
 from typing import Any
 
 from . import analysis
-from .config import FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
+from .config import FOLDER_CHOICES, FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
 from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
 from .params import shown
 from .problem import InitialStateError
 from .provenance import package_version
 from .solution import RunInterrupted, Solution, SolverFailure
+from .solvers.sensitivity import check_sensitivities
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info
 from .targeted import check_target_error, solve_to
@@ -75,6 +76,10 @@ def _add_field(parser: argparse.ArgumentParser, info) -> None:
     names = [info.flag] + ["--" + alias.replace("_", "-") for alias in info.aliases]
     if info.kind is bool:
         parser.add_argument(*names, dest=info.name, action="store_true", help=info.help)
+        return
+    if info.kind is tuple:  # one or more names: --sensitivities c gamma
+        parser.add_argument(*names, dest=info.name, nargs="+", default=info.default,
+                            choices=info.choices, metavar="NAME", help=info.help)
         return
     parser.add_argument(*names, dest=info.name, type=info.kind, default=info.default,
                         choices=info.choices, help=info.help)
@@ -121,7 +126,8 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     )
     _add_spec_fields(run, GROUPS)
     for name, (kind, default, help_text) in FOLDER_OPTIONS.items():
-        _add_field(run, FieldInfo(name, kind, default, "folder", help_text))
+        _add_field(run, FieldInfo(name, kind, default, "folder", help_text,
+                                  FOLDER_CHOICES.get(name)))
     run.add_argument("--config", metavar="FILE.toml", default=None,
                      help="read these options from a TOML file (keys as the flags, with "
                      "underscores: t_end = 5.0); flags given here override it")
@@ -216,7 +222,7 @@ def _fit_parser(sub) -> argparse.ArgumentParser:
     _add_spec_fields(parser, tuple(g for g in GROUPS if g != "output"))
     for option, (kind, default, text) in FOLDER_OPTIONS.items():
         _add_field(parser, FieldInfo(option, kind, "artery-dae-fit" if option == "out"
-                                  else default, "folder", text))
+                                  else default, "folder", text, FOLDER_CHOICES.get(option)))
     parser.add_argument("--config", metavar="FILE.toml", default=None,
                      help="read the case options from a TOML file (as for run); flags "
                      "given here override it")
@@ -232,7 +238,7 @@ def _study_parser(sub, name: str, help_text: str, description: str,
     _add_spec_fields(study, GROUPS)
     for option, (kind, default, text) in FOLDER_OPTIONS.items():
         _add_field(study, FieldInfo(option, kind, out if option == "out" else default,
-                                    "folder", text))
+                                    "folder", text, FOLDER_CHOICES.get(option)))
     study.add_argument("--config", metavar="FILE.toml", default=None,
                        help="read the case options from a TOML file (as for run); flags "
                        "given here override it")
@@ -455,10 +461,55 @@ def _refuse_target_error(args: argparse.Namespace) -> None:
     warn(f"config file {args.config}: {text}; it is ignored")
 
 
+def _refuse_sensitivities(args: argparse.Namespace) -> None:
+    """``converge``, ``compare`` and ``fit`` save no solution to carry sensitivities:
+    --sensitivities is refused (ValueError); from a config file it is a warning."""
+    if args.sensitivities is None:
+        return
+    text = (f"sensitivities = {shown(args.sensitivities)} is an option of artery-dae run "
+            f"only; {args.command} saves no solution to carry them")
+    if "sensitivities" in args.given:
+        raise ValueError(f"{text}; admissible: leave out --sensitivities, or artery-dae run "
+                         "--sensitivities")
+    warn(f"config file {args.config}: {text}; they are ignored")
+
+
+def _sensitivities(args: argparse.Namespace, run, target: float | None) -> tuple[str, ...]:
+    """``run``'s --sensitivities, checked for the run (ValueError: with --target-error, an
+    unknown or repeated name, eps or St in a relaxation run, gamma at gamma = 0)."""
+    names = tuple(args.sensitivities or ())
+    if names and target is not None:
+        raise ValueError(
+            f"--sensitivities {' '.join(names)} with --target-error, which chooses n and "
+            "rtol for R, not for its sensitivities; admissible: leave out --sensitivities, "
+            "or --target-error")
+    return check_sensitivities(names, run.physics, run.scenario)
+
+
+def _sensitivity_summary(sol: Solution) -> dict[str, Any]:
+    """summary.json's ``sensitivities``: the names and, per name, max over the output times
+    of |dR(L/2, t)/dtheta| and |dp(L/2, t)/dtheta|."""
+    names = list(sol.sensitivities or ())
+    return {"names": names, **{
+        f"max_abs_d{q[0]}_mid": {k: float(abs(sol.sensitivity(k, q)).max()) for k in names}
+        for q in ("R_mid", "p_mid")}}
+
+
+def _sensitivity_line(summary: dict) -> str:
+    """The text summary's line of the sensitivities (empty for a run without)."""
+    sens = summary.get("sensitivities")
+    if not sens:
+        return ""
+    parts = [f"|dR/d{k}| {sens['max_abs_dR_mid'][k]:.4g}, |dp/d{k}| "
+             f"{sens['max_abs_dp_mid'][k]:.4g}" for k in sens["names"]]
+    return f"sensitivities at x = L/2, max over t: {'; '.join(parts)}\n"
+
+
 def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     spec = _case_spec(args)
     run = spec.build()
     target = _target_error(args)
+    sensitivities = _sensitivities(args, run, target)
     out = _output_folder(args.out)
     record = _Record(args, argv, out)
     progress = _Progress()
@@ -475,7 +526,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         try:
             with _warnings_as_lines():
                 if target is None:
-                    sol = run.integrate(problem, progress)
+                    sol = run.integrate(problem, progress, sensitivities=sensitivities)
                 else:
                     sol = solve_to(spec, target)
         except (SolverFailure, RunInterrupted) as exc:
@@ -496,6 +547,8 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
                        t_reached=failure.t_reached,
                        t_last_output=float(sol.t[-1]) if sol.t.size else None,
                        steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
+    if sol.sensitivities and sol.t.size:
+        summary["sensitivities"] = _sensitivity_summary(sol)
     for line in summary.get("warnings", []):
         warn(line)
     files.update(summary=str(out / "summary.json"), run=str(out / "run.json"),
@@ -517,6 +570,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             f"max lambda1 = {summary['max_lambda1']:.5f}, "
             f"max lambda2 = {summary['max_lambda2']:.5f}\n"
             + _oscillation_line(summary) + _target_line(summary) +
+            _sensitivity_line(summary) +
             f"Wrote {', '.join(files.values())}"
         )
     if interrupted:
@@ -541,6 +595,7 @@ def _fmt(value: Any) -> str:
 
 def _converge(args: argparse.Namespace) -> int:
     _refuse_target_error(args)  # before the slow imports
+    _refuse_sensitivities(args)
     # Imported for this subcommand only (start-up time: the studies load matplotlib and
     # scipy.integrate); allowed in tests/test_imports.py's START_UP_IMPORTS.
     from . import studies
@@ -580,6 +635,7 @@ def _converge(args: argparse.Namespace) -> int:
 
 def _compare(args: argparse.Namespace) -> int:
     _refuse_target_error(args)  # before the slow imports
+    _refuse_sensitivities(args)
     # Imported for this subcommand only (start-up time); see _converge.
     from . import studies
 
@@ -640,6 +696,7 @@ def _fit(args: argparse.Namespace) -> int:
     from .fitting import charts
 
     _refuse_target_error(args)
+    _refuse_sensitivities(args)
     _check_method_options(args)
     spec = _spec(args, tuple(g for g in GROUPS if g != "output"))
     try:

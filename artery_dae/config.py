@@ -14,6 +14,7 @@ file. Example::
     method = "trapezoid"
     dt = 1e-3
     no_plots = true
+    sensitivities = ["c", "gamma"]
 
 The accepted keys, their types and their choices are the fields of the run
 specification (:class:`artery_dae.spec.RunSpec`) and the options of the run
@@ -36,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from .provenance import versions as provenance_versions
+from .solvers.sensitivity import SENSITIVITY_PARAMETERS
 from .spec import field_info
 
 #: Parser destinations that are not run options (never read from a file).
@@ -50,10 +52,11 @@ class Option:
     ----------
     name : str
         The key (the flag's destination: ``t_end`` for ``--t-end``).
-    kind : {bool, int, float, str}
-        Its type; an integer is accepted for a float, a bool for nothing else.
+    kind : {bool, int, float, str, tuple}
+        Its type; an integer is accepted for a float, a bool for nothing else. tuple: a
+        list of names (a TOML array of strings, a flag taking one or more values).
     choices : tuple or None
-        The admissible values, if the flag has choices.
+        The admissible values (of each name, for a tuple), if the flag has choices.
     """
 
     name: str
@@ -62,6 +65,10 @@ class Option:
 
     def describe(self) -> str:
         """The admissible values in words."""
+        if self.kind is tuple:
+            names = "" if self.choices is None else " from " + ", ".join(
+                repr(c) for c in self.choices)
+            return f"an array of strings{names}"
         if self.choices is not None:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
@@ -79,14 +86,22 @@ FOLDER_OPTIONS = {
                      "with it) so that the estimated max over nodes and output times of "
                      "|R - R_exact| is at most this; the summary gets error_estimate and "
                      "chosen (artery_dae.targeted)"),
+    "sensitivities": (tuple, None, "run only (converge, compare and fit refuse it; not with "
+                      "--target-error): also integrate the forward sensitivities to these "
+                      "parameters; solution.npz holds them and summary.json gets max over t "
+                      "of |dR(L/2, t)/dtheta| and |dp(L/2, t)/dtheta| "
+                      "(docs/sensitivities.md)"),
 }
+#: The admissible values of the folder options that have choices.
+FOLDER_CHOICES = {"sensitivities": SENSITIVITY_PARAMETERS}
 
 
 def run_options() -> dict[str, Option]:
     """What a config file may set: the fields of the run specification, then the folder's
     options (:data:`FOLDER_OPTIONS`)."""
     options = {name: Option(name, f.kind, f.choices) for name, f in field_info().items()}
-    options.update({name: Option(name, kind) for name, (kind, _, _) in FOLDER_OPTIONS.items()})
+    options.update({name: Option(name, kind, FOLDER_CHOICES.get(name))
+                    for name, (kind, _, _) in FOLDER_OPTIONS.items()})
     return options
 
 
@@ -99,8 +114,9 @@ def aliases() -> dict[str, str]:
 def options_from_parser(parser: argparse.ArgumentParser) -> dict[str, Option]:
     """The options of an argparse parser, by destination.
 
-    ``store_true``/``store_false`` flags are bool; other flags take their
-    ``type`` (int, float, or str when none is given) and ``choices``.
+    ``store_true``/``store_false`` flags are bool; a flag of one or more strings
+    (``nargs="+"``) is tuple; other flags take their ``type`` (int, float, or str when
+    none is given) and ``choices``.
 
     Raises
     ------
@@ -116,8 +132,11 @@ def options_from_parser(parser: argparse.ArgumentParser) -> dict[str, Option]:
             kind = bool
         else:
             kind = action.type or str
-        if kind not in (bool, int, float, str):
-            raise TypeError(f"option --{action.dest} has type {kind!r}, not bool/int/float/str")
+        if action.nargs in ("+", "*") and kind is str:
+            kind = tuple
+        if kind not in (bool, int, float, str, tuple):
+            raise TypeError(f"option --{action.dest} has type {kind!r}, not bool/int/float/str "
+                            "(or strings, nargs=\"+\")")
         choices = tuple(action.choices) if action.choices is not None else None
         options[action.dest] = Option(action.dest, kind, choices)
     return options
@@ -198,6 +217,8 @@ def _show(value: Any) -> str:
 def _value(where: str, key: str, value: Any, option: Option) -> Any:
     """``value`` as the option's type, or a ValueError naming key, value and admissible."""
     kind = option.kind
+    if kind is tuple:
+        return _names(where, key, value, option)
     if isinstance(value, bool):
         ok = kind is bool
     elif kind is float:
@@ -221,6 +242,18 @@ def _value(where: str, key: str, value: Any, option: Option) -> Any:
     return value
 
 
+def _names(where: str, key: str, value: Any, option: Option) -> list[str]:
+    """An array of strings among the option's choices, or a ValueError."""
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ValueError(f"{where}: {key} = {_show(value)} is not an array of strings; "
+                         f"admissible: {option.describe()}")
+    for v in value:
+        if option.choices is not None and v not in option.choices:
+            raise ValueError(f"{where}: {key} = {_show(value)} has {v!r}, which is not "
+                             f"known; admissible: {option.describe()}")
+    return list(value)
+
+
 def _toml_type(value: Any) -> str:
     """The TOML type of a value, with its article ("an integer")."""
     if isinstance(value, bool):
@@ -236,7 +269,8 @@ _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def dump_toml(config: Mapping[str, Any], header: str = "") -> str:
-    """Flat scalars as TOML text that :mod:`tomllib` reads back to the same values.
+    """Flat scalars (and lists of strings) as TOML text that :mod:`tomllib` reads back to
+    the same values (a tuple of strings as a list).
 
     ``None`` values are left out (TOML has no null: the option keeps its
     default). ``header`` becomes comment lines at the top.
@@ -244,7 +278,7 @@ def dump_toml(config: Mapping[str, Any], header: str = "") -> str:
     Raises
     ------
     ValueError
-        A value that is not a bool, int, float, str or None.
+        A value that is not a bool, int, float, str, None, or a list or tuple of strings.
     """
     lines = [f"# {line}".rstrip() for line in header.splitlines()]
     for key, value in config.items():
@@ -271,9 +305,11 @@ def _toml_value(key: str, value: Any) -> str:
         return repr(value)
     if isinstance(value, str):
         return _toml_string(value)
+    if isinstance(value, list | tuple) and all(isinstance(v, str) for v in value):
+        return "[" + ", ".join(_toml_string(v) for v in value) + "]"
     raise ValueError(
-        f"{key} = {value!r:.80} cannot be written to TOML; admissible: bool, int, float, str "
-        "or None"
+        f"{key} = {value!r:.80} cannot be written to TOML; admissible: bool, int, float, str, "
+        "None, or a list of strings"
     )
 
 

@@ -1,13 +1,15 @@
+import argparse
 import json
 import signal
 import subprocess
 import sys
+import tomllib
 
 import numpy as np
 import pytest
 from test_config import BAD_FILES
 
-from artery_dae import Solution
+from artery_dae import RunSpec, Solution, cli
 from artery_dae.cli import main
 
 BAD_INPUTS = [
@@ -325,3 +327,111 @@ def test_a_resistance_without_its_value_is_one_line(tmp_path, capsys):
     line = _one_error_line(main(["run", "--outflow", "resistance", "--out", str(tmp_path)]),
                            capsys)
     assert "r_out = None is not set" in line
+
+
+SENS_CASE = ["--n", "16", "--t-end", "0.2", "--c", "30", "--gamma", "3", "--no-plots"]
+
+
+def test_a_run_with_sensitivities_saves_and_summarises_them(tmp_path, capsys):
+    first, second = tmp_path / "first", tmp_path / "second"
+    assert main(["run", *SENS_CASE, "--sensitivities", "c", "gamma", "--json",
+                 "--out", str(first)]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    sol = Solution.load(first / "solution.npz")
+    # The flag reaches the run: the library's own run with the same names gives the same.
+    expected = RunSpec(n=16, t_end=0.2, c=30.0, gamma=3.0).build().solve(
+        sensitivities=("c", "gamma"))
+    assert list(sol.sensitivities) == ["c", "gamma"]
+    for param in ("c", "gamma"):
+        for field in ("u", "R", "S", "p", "u_midpoints"):
+            np.testing.assert_array_equal(sol.sensitivity(param, field),
+                                          expected.sensitivity(param, field))
+    sens = summary["sensitivities"]
+    assert sens["names"] == ["c", "gamma"]
+    for param in ("c", "gamma"):
+        assert sens["max_abs_dR_mid"][param] == np.abs(sol.sensitivity(param, "R_mid")).max()
+        assert sens["max_abs_dp_mid"][param] == np.abs(sol.sensitivity(param, "p_mid")).max()
+        assert sens["max_abs_dR_mid"][param] > 0 and sens["max_abs_dp_mid"][param] > 0
+    assert json.loads((first / "summary.json").read_text())["sensitivities"] == sens
+    # config.toml records them, and rerunning it gives the same summary.
+    assert tomllib.loads((first / "config.toml").read_text())["sensitivities"] == [
+        "c", "gamma"]
+    assert main(["run", "--config", str(first / "config.toml"), "--json",
+                 "--out", str(second)]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["sensitivities"] == sens and again["R_mid_final"] == summary["R_mid_final"]
+
+
+def test_a_run_without_sensitivities_has_no_such_entry(tmp_path, capsys):
+    assert main(["run", *SENS_CASE, "--json", "--out", str(tmp_path)]) == 0
+    assert "sensitivities" not in json.loads(capsys.readouterr().out)
+    assert Solution.load(tmp_path / "solution.npz").sensitivities is None
+    assert "sensitivities" not in tomllib.loads((tmp_path / "config.toml").read_text())
+
+
+def test_a_forced_trapezoid_run_with_sensitivities_in_the_text_summary(tmp_path, capsys):
+    assert main(["run", "--n", "12", "--t-end", "0.2", "--method", "trapezoid", "--dt",
+                 "2e-3", "--scenario", "forced", "--St", "2", "--eps", "0.5",
+                 "--sensitivities", "eps", "St", "--no-plots", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    sol = Solution.load(tmp_path / "solution.npz")
+    assert list(sol.sensitivities) == ["eps", "St"] and sol.method == "trapezoid"
+    line = next(ln for ln in out.splitlines() if ln.startswith("sensitivities at x = L/2"))
+    d = {k: np.abs(sol.sensitivity(k, q)).max() for k, q in (("eps", "R_mid"),
+                                                              ("St", "p_mid"))}
+    assert f"|dR/deps| {d['eps']:.4g}," in line and f"|dp/dSt| {d['St']:.4g}" in line
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["--sensitivities", "mu"], "argument --sensitivities: invalid choice: 'mu'"),
+    (["--sensitivities"], "argument --sensitivities: expected at least one argument"),
+    (["--sensitivities", "eps"], "sensitivities: 'eps' does not enter a relaxation run"),
+    (["--sensitivities", "c", "St"], "sensitivities: 'St' does not enter a relaxation run"),
+    (["--gamma", "0", "--sensitivities", "gamma"], "'gamma' at gamma = 0 is refused"),
+    (["--sensitivities", "c", "c"], "sensitivities = ('c', 'c') repeats a name"),
+    (["--sensitivities", "c", "gamma", "--target-error", "1e-4"],
+     "--sensitivities c gamma with --target-error, which chooses n and rtol for R, not for "
+     "its sensitivities; admissible: leave out --sensitivities, or --target-error"),
+])
+def test_bad_sensitivities_are_one_line_and_exit_2(tmp_path, capsys, argv, words):
+    out = tmp_path / "o"
+    line = _one_error_line(main(["run", *argv, "--out", str(out)]), capsys)
+    assert words in line
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ('sensitivities = ["c", "mu"]', "sensitivities = ['c', 'mu'] has 'mu', which is not "
+     "known; admissible: an array of strings from 'c', 'c1'"),
+    ('sensitivities = "c"', "sensitivities = 'c' is not an array of strings"),
+    ("sensitivities = [1]", "sensitivities = [1] is not an array of strings"),
+    ('sensitivities = ["eps"]', "sensitivities: 'eps' does not enter a relaxation run"),
+])
+def test_bad_sensitivities_in_a_config_file(tmp_path, capsys, text, words):
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    out = tmp_path / "o"
+    line = _one_error_line(main(["run", "--config", str(path), "--out", str(out)]), capsys)
+    assert words in line
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [["converge"], ["compare"], ["fit", "data.csv"]])
+def test_the_studies_refuse_sensitivities(tmp_path, capsys, command):
+    line = _one_error_line(main([*command, "--sensitivities", "c", "--out",
+                                 str(tmp_path / "o")]), capsys)
+    assert line == (f"artery-dae: error: sensitivities = ['c'] is an option of artery-dae run "
+                    f"only; {command[0]} saves no solution to carry them; admissible: leave "
+                    "out --sensitivities, or artery-dae run --sensitivities")
+    assert not (tmp_path / "o").exists()
+
+
+def test_sensitivities_from_a_config_file_are_only_a_warning_for_a_study(capsys):
+    args = argparse.Namespace(sensitivities=["c"], given=set(), command="compare",
+                              config="case.toml")
+    cli._refuse_sensitivities(args)
+    assert capsys.readouterr().err == (
+        "artery-dae: warning: config file case.toml: sensitivities = ['c'] is an option of "
+        "artery-dae run only; compare saves no solution to carry them; they are ignored\n")
+    cli._refuse_sensitivities(argparse.Namespace(**{**vars(args), "sensitivities": None}))
+    assert capsys.readouterr().err == ""

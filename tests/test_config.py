@@ -300,3 +300,23 @@ def test_one_list_of_versions_for_run_json_and_exports():
     assert {k: v for k, v in found.items() if k != "xarray"} == versions()
     assert provenance.versions(("no-such-distribution",))["no-such-distribution"] == \
         "not installed"
+
+
+def test_a_list_of_names_is_a_toml_array_of_strings(tmp_path):
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--names", nargs="+", choices=("a", "b"))
+    options = options_from_parser(parser)
+    assert options["names"] == Option("names", tuple, ("a", "b"))
+    assert options["names"].describe() == "an array of strings from 'a', 'b'"
+    text = dump_toml({"names": ("a", "b"), "other": ["x\"y"]})
+    assert tomllib.loads(text) == {"names": ["a", "b"], "other": ["x\"y"]}
+    assert load_config(write(tmp_path, 'names = ["b", "a"]'), options) == {"names": ["b", "a"]}
+    with pytest.raises(ValueError, match=r"names = \['a', 'c'\] has 'c', which is not known; "
+                       "admissible: an array of strings from 'a', 'b'"):
+        load_config(write(tmp_path, 'names = ["a", "c"]'), options)
+    with pytest.raises(ValueError, match="names = 'a' is not an array of strings"):
+        load_config(write(tmp_path, 'names = "a"'), options)
+    with pytest.raises(ValueError, match=r"^x = \['a', 1\] cannot be written to TOML"):
+        dump_toml({"x": ["a", 1]})
+    assert OPTIONS["sensitivities"] == Option("sensitivities", tuple, (
+        "c", "c1", "c3", "gamma", "dp", "eps", "St"))
