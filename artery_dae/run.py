@@ -10,7 +10,7 @@ one path from a case to a :class:`~artery_dae.solution.Solution`::
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -24,7 +24,7 @@ from .solvers import METHODS
 from .solvers.base import ProgressCallback, WallClock, check_output_size, output_times
 from .solvers.sensitivity import check_sensitivities
 from .solvers.trapezoid import step_count
-from .targeted import N_MAX, choose_and_solve
+from .targeted import N_MAX, solve_run_to
 
 
 @dataclass(frozen=True)
@@ -191,13 +191,4 @@ def simulate(
         raise ValueError(f"sensitivities = {tuple(sensitivities)!r} with target_error; "
                          "admissible: one or the other (a targeted run chooses n and rtol "
                          "for R, not for its sensitivities)")
-    if run.method != "ida":
-        raise ValueError(f"method = {run.method!r} with target_error; admissible: 'ida'")
-
-    def solve_at(n: int, rtol: float) -> Solution:
-        trial = replace(run, grid=replace(run.grid, n=n),
-                        options=replace(run.options, rtol=rtol, atol=rtol / 100))
-        return trial.solve(progress, clock)
-
-    return choose_and_solve(solve_at, target_error, n_max=n_max,
-                            max_order=run.options.max_order)
+    return solve_run_to(run, target_error, progress=progress, clock=clock, n_max=n_max)

@@ -59,13 +59,16 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .orders import observed_orders
 from .solvers.ida import floor_at
 
 if TYPE_CHECKING:
+    from .run import Run
     from .solution import Solution
     from .spec import RunSpec
 
@@ -92,11 +95,6 @@ ASYMPTOTIC = (1.8, 2.3)
 NOT_ASYMPTOTIC_SAFETY = 2.0
 N_MAX = 8192
 MAX_REFINES = 3
-
-
-def _order(d1: float, d2: float) -> float:
-    """log2 of successive max differences of doubling grids (nan when undefined)."""
-    return math.log2(d1 / d2) if d1 > 0 and d2 > 0 else float("nan")
 
 
 def check_target_error(target_error: float) -> None:
@@ -175,7 +173,7 @@ def choose_and_solve(solve_at: Callable[[int, float], Solution], target_error: f
         diffs.append(float(difference(runs[pilots[-1], RTOL_PILOT],
                                       get(n, RTOL_PILOT, "pilot")).max()))
         pilots.append(n)
-        orders.append(_order(diffs[-2], diffs[-1]))
+        orders.append(float(observed_orders(diffs[-2:], 1.0 / np.array(pilots[-3:]))[0]))
         p_obs = orders[-1]
         p = min(2.0, p_obs) if math.isfinite(p_obs) and p_obs > 0.5 else 0.5
         C = diffs[-1] / (2.0**p - 1.0) * n**p
@@ -328,10 +326,22 @@ def solve_to(spec: RunSpec, target_error: float, *, n_max: int = N_MAX,
     if spec.method != "ida":
         raise ValueError(f"method = {spec.method!r} with target_error; admissible: 'ida' "
                          "(the trapezoid's dt is not chosen)")
-    spec.build()  # every bad field before any run
+    return solve_run_to(spec.build(), target_error, n_max=n_max, pilot_n=pilot_n)
+
+
+def solve_run_to(run: Run, target_error: float, *, progress=None, clock=None,
+                 n_max: int = N_MAX, pilot_n: int = PILOT_N) -> Solution:
+    """:func:`solve_to` for a built :class:`~artery_dae.run.Run` (IDA): its trials are the
+    run with n, rtol and atol = rtol / 100 replaced, each solved with ``progress`` and
+    ``clock`` (``simulate(..., target_error=...)``)."""
+    if run.method != "ida":
+        raise ValueError(f"method = {run.method!r} with target_error; admissible: 'ida' "
+                         "(the trapezoid's dt is not chosen)")
 
     def solve_at(n: int, rtol: float) -> Solution:
-        return spec.replace(n=n, rtol=rtol, atol=rtol / 100).build().solve()
+        trial = replace(run, grid=replace(run.grid, n=n),
+                        options=replace(run.options, rtol=rtol, atol=rtol / 100))
+        return trial.solve(progress, clock)
 
     return choose_and_solve(solve_at, target_error, n_max=n_max, pilot_n=pilot_n,
-                            max_order=spec.max_order)
+                            max_order=run.options.max_order)

@@ -21,7 +21,7 @@ from artery_dae import (
     cli,
     simulate,
 )
-from artery_dae.targeted import check_target_error, choose_and_solve, solve_to
+from artery_dae.targeted import check_target_error, choose_and_solve, solve_run_to, solve_to
 
 SPEC = RunSpec(c=100, gamma=4, t_end=0.5, dt_out=0.05)
 FORCED = RunSpec(c=50, scenario="forced", St=6, t_end=0.3, dt_out=0.05)
@@ -112,6 +112,17 @@ def test_simulate_with_a_target_error_is_the_targeted_run():
         simulate(t_end=0.5, method="trapezoid", target_error=1e-3)
     with pytest.raises(ValueError, match=r"sensitivities = \('c',\) with target_error"):
         simulate(t_end=0.5, target_error=1e-3, sensitivities=("c",))
+
+
+def test_solve_run_to_is_solve_to_for_a_built_run_with_its_progress_and_clock():
+    calls = []
+    ticks = itertools.count(step=100)  # every step is 100 s late: progress reports each
+    sol = solve_run_to(SPEC.build(), 1e-3, clock=lambda: float(next(ticks)),
+                       progress=lambda t, t_end, steps: calls.append(t_end))
+    assert sol.chosen["n"] == solve_to(SPEC, 1e-3).chosen["n"]
+    assert calls and set(calls) == {SPEC.t_end}
+    with pytest.raises(ValueError, match="'trapezoid' with target_error"):
+        solve_run_to(SPEC.replace(method="trapezoid").build(), 1e-3)
 
 
 def test_the_estimate_and_choice_survive_save_and_load(tmp_path):
