@@ -227,7 +227,7 @@ def test_trapezoid_sensitivities_with_a_refreshed_factorisation_agree(monkeypatc
 
 @pytest.mark.parametrize(("layout", "physics", "names", "diagonal"), [
     ("staggered", PHYSICS, ("c", "gamma"), True),
-    ("paper", PHYSICS, ("c", "gamma"), None),
+    ("paper", PHYSICS, ("c", "gamma"), True),
     # gamma = 0: S is algebraic too, coupled to its neighbours through (X): F_aa is banded.
     ("staggered", ad.PhysicalParameters(gamma=0.0), ("c",), False),
 ])
@@ -235,14 +235,13 @@ def test_projection_makes_the_algebraic_rows_of_s_hold(layout, physics, names, d
     problem = build_problem(physics, ad.GridParameters(n=12, layout=layout), RELAX)
     model = problem.model
     system = SensitivitySystem(problem, names)
-    if diagonal is not None:
-        assert (system.algebraic_diagonal is not None) == diagonal
     rng = np.random.default_rng(3)
     y, yp = random_state(model, rng)
     S = rng.standard_normal((system.p, model.size))
     SP = rng.standard_normal((system.p, model.size))
     before = S.copy()
     a = model.algebraic_idx
+    assert (system.algebraic_diagonal is not None) == diagonal
     scale = np.abs(system.residuals(0.3, y, yp, S, SP)[:, a]).max()
     system.project_algebraic(0.3, y, yp, S, SP)
     after = system.residuals(0.3, y, yp, S, SP)[:, a]
