@@ -48,9 +48,9 @@ def solution():
     return _solution()
 
 
-#: The tolerances of the fit to R_mid and p_mid: on this tiny grid (n = 8) the
-#: sensitivities of p at rtol 1e-6 are 20 % off for gamma (docs/fitting.md), which stops
-#: the least squares short of the exact minimum; at rtol 1e-8 they are good to 1e-3.
+#: The tolerances of the noiseless fit to R_mid and p_mid: at rtol 1e-6 the fit's runs
+#: (with sensitivities: other steps than the record's run) differ from the record by
+#: their own error, which moves the minimum by more than the 1e-5 asserted below.
 TIGHT = {"rtol": 1e-8, "atol": 1e-10}
 
 

@@ -265,3 +265,21 @@ def test_ida_sensitivities_of_p_are_as_accurate_as_those_of_r():
             errors[field] = np.abs(sol.sensitivity(name, field) - s_ref).max() / np.abs(
                 s_ref).max()
         assert errors["p_mid"] <= 5 * max(errors["R_mid"], 1e-5), (name, errors)
+
+
+def test_a_larger_sensitivity_atol_factor_buys_steps_with_sensitivity_accuracy_only():
+    def run(factor, names=("c", "gamma")):
+        return ad.simulate(PHYSICS, GRID, RELAX, t_end=0.5, dt_out=0.01, sensitivities=names,
+                           options=dataclasses.replace(IDA, sensitivity_atol_factor=factor))
+
+    default, loose, plain = run(1.0), run(100.0), run(1.0, ())
+    assert loose.stats["steps"] < default.stats["steps"]
+    # The state keeps its own tolerances: as close to the plain run as the default is.
+    assert np.abs(loose.R_mid - plain.R_mid).max() <= 1e-5
+    for name in ("c", "gamma"):
+        s, s_default = loose.sensitivity(name, "R_mid"), default.sensitivity(name, "R_mid")
+        err = np.abs(s - s_default).max() / np.abs(s_default).max()
+        assert 0.0 < err < 1e-2, (name, err)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="sensitivity_atol_factor"):
+            ad.IDAOptions(sensitivity_atol_factor=bad)

@@ -201,6 +201,8 @@ def _fit_case(args) -> dict[str, Any]:
     case = {} if args.fit_n is None else {"n": args.fit_n}
     if args.fit_rtol is not None:
         case.update(rtol=args.fit_rtol, atol=args.fit_rtol / 100)
+    if args.sensitivity_atol_factor is not None:
+        case["sensitivity_atol_factor"] = args.sensitivity_atol_factor
     return case
 
 
@@ -269,6 +271,9 @@ def main() -> None:
     parser.add_argument("--fit-rtol", type=float, default=None,
                         help=f"the fit's IDA rtol, atol = rtol / 100 (default "
                         f"{FIT_DEFAULTS['rtol']:g})")
+    parser.add_argument("--sensitivity-atol-factor", type=float, default=None,
+                        help="fits study: IDA's sensitivity_atol_factor in the sensitivity "
+                        "Jacobian's runs (default: the fit's)")
     parser.add_argument("--grids", type=int, nargs="+", default=[50, 100, 200])
     parser.add_argument("--rtols", type=float, nargs="+", default=[1e-6, 1e-7])
     parser.add_argument("--jacobian", choices=("fd", "sensitivities"),

@@ -27,8 +27,9 @@ max_t |R(1, t) - R_ref(1, t)| against a plain run at rtol 1e-10, atol 1e-12.
 ``--methods`` also takes "ida-noerrcon": IDA with ``sensitivity_error_control=False``
 (the sensitivities out of the error test, as IDAS's ``IDASetSensErrCon(FALSE)``), and
 "ida-order4" (IDA with ``max_order=4``) and "ida-order4-rtol1e-7" (``max_order=4``,
-rtol 1e-7), whose cost ratios are taken against the default plain run (max_order 5,
-rtol 1e-6), the run they replace.
+rtol 1e-7), and "ida-atol10", "ida-atol100" (``sensitivity_atol_factor`` 10, 100: the
+sensitivities' atol that many times IDAS's estimated one), whose cost ratios are taken
+against the default plain run (max_order 5, rtol 1e-6), the run they replace.
 
 The machine is shared (2 cores): CPU medians of interleaved runs are what to quote.
 Writes ``validation/out/sensitivities.csv``.
@@ -58,7 +59,9 @@ OPTIONS = {"ida": ad.IDAOptions(rtol=1e-6, atol=1e-8), "trapezoid": ad.Trapezoid
            "ida-noerrcon": ad.IDAOptions(rtol=1e-6, atol=1e-8,
                                          sensitivity_error_control=False),
            "ida-order4": ad.IDAOptions(rtol=1e-6, atol=1e-8, max_order=4),
-           "ida-order4-rtol1e-7": ad.IDAOptions(rtol=1e-7, atol=1e-8, max_order=4)}
+           "ida-order4-rtol1e-7": ad.IDAOptions(rtol=1e-7, atol=1e-8, max_order=4),
+           "ida-atol10": ad.IDAOptions(rtol=1e-6, atol=1e-8, sensitivity_atol_factor=10.0),
+           "ida-atol100": ad.IDAOptions(rtol=1e-6, atol=1e-8, sensitivity_atol_factor=100.0)}
 #: The plain run each method's cost is measured against: the default one for IDA's variants.
 PLAIN_OPTIONS = {"trapezoid": OPTIONS["trapezoid"]}
 FD_IDA = ad.IDAOptions(rtol=1e-10, atol=1e-12)

@@ -28,7 +28,7 @@ from ..solution import SolverFailure
 from ..spec import RunSpec
 from ..threads import passive_openmp
 from .least_squares import Objective, correlation, covariance, solve_start
-from .model import STEP_BUDGET, ModelEvaluation
+from .model import SENSITIVITY_ATOL_FACTOR, STEP_BUDGET, ModelEvaluation
 from .parameters import Coordinates
 from .record import Record, as_record
 
@@ -216,6 +216,7 @@ def fit(
     executor: Executor | None = None,
     jacobian: str = "sensitivities",
     max_nfev: int = MAX_NFEV,
+    sensitivity_atol_factor: float = SENSITIVITY_ATOL_FACTOR,
     **case: Any,
 ) -> FitResult:
     """Least squares of the model against a measured record.
@@ -256,6 +257,9 @@ def fit(
         central finite differences of whole runs (two per parameter), a cross-check.
     max_nfev : int
         Most least-squares evaluations per start.
+    sensitivity_atol_factor : float
+        IDA's ``sensitivity_atol_factor`` in the sensitivity Jacobian's runs (default
+        :data:`~artery_dae.fitting.model.SENSITIVITY_ATOL_FACTOR`, docs/fitting.md).
 
     Returns
     -------
@@ -278,7 +282,8 @@ def fit(
     coords = Coordinates.of(params, base, bounds)
     check_duration(record, base)
     given = _check_noise(noise, record)
-    model = ModelEvaluation(base, record, coords, jacobian)
+    model = ModelEvaluation(base, record, coords, jacobian,
+                            sensitivity_atol_factor=sensitivity_atol_factor)
     start_values, notes = _starts(starts, coords, model, record)
     runs = model.runs  # the matched start's; then those of each step, counted as deltas
     z_starts = [coords.start_z(s) for s in start_values]

@@ -18,7 +18,7 @@ gamma) in one of two ways (``jacobian``):
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,6 +38,11 @@ STEP_BUDGET = 30
 #: Central-difference step in z of a fixed-step method (the trapezoid), whose runs
 #: are smooth in the parameters.
 FD_STEP = 1e-3
+#: IDA's sensitivity_atol_factor in the runs of the sensitivity Jacobian: their
+#: sensitivities good to about 1e-3 of their size instead of 1e-4, at 1.2 times a plain
+#: run's steps instead of 2.5 to 3.2; the fit table's estimates moved by at most 0.05
+#: of their standard deviations, its slowest fits took 2.5 times less (docs/fitting.md).
+SENSITIVITY_ATOL_FACTOR = 100.0
 
 
 def fd_step(rtol: float) -> float:
@@ -68,6 +73,10 @@ class ModelEvaluation:
     jacobian : {"fd", "sensitivities"}
     step : float, optional
         Central-difference step in z (default :func:`fd_step` of the spec's rtol).
+    sensitivity_atol_factor : float
+        IDA's ``sensitivity_atol_factor`` in the runs with sensitivities (default
+        :data:`SENSITIVITY_ATOL_FACTOR`): the Jacobian's accuracy against its cost; the
+        model's values keep the case's tolerances.
 
     Attributes
     ----------
@@ -89,6 +98,7 @@ class ModelEvaluation:
     coordinates: Coordinates
     jacobian: str = "sensitivities"
     step: float | None = None
+    sensitivity_atol_factor: float = SENSITIVITY_ATOL_FACTOR
     runs: int = 0
     failed_runs: int = 0
     budget: int | None = None
@@ -109,8 +119,11 @@ class ModelEvaluation:
         spec = self.spec.replace(**values, t_end=float(self.record.t[-1]), dt_out=None)
         if self.budget is not None and spec.max_steps is None:
             spec = spec.replace(max_steps=self.budget)
+        options = spec.options()
+        if spec.method == "ida":  # the factor acts in the runs with sensitivities only
+            options = replace(options, sensitivity_atol_factor=self.sensitivity_atol_factor)
         return Run(spec.physics(), spec.grid(), spec.scenario_parameters(), spec.method,
-                   spec.options(), float(self.record.t[-1]), t_eval=self.record.t)
+                   options, float(self.record.t[-1]), t_eval=self.record.t)
 
     def solve(self, values: dict[str, float], sensitivities: Sequence[str] = ()) -> Solution:
         """Run the case with ``values`` (and forward sensitivities, if asked for)."""

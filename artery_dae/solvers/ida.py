@@ -111,6 +111,13 @@ class IDAOptions:
         Newton convergence test, which reads the same weights in IDA): the steps are
         then nearly the plain run's, and the sensitivities only as accurate as that
         step sequence and the state's Newton iterations make them.
+    sensitivity_atol_factor : float
+        With sensitivities: their absolute tolerances are this factor times IDAS's
+        estimated ones, atol / |theta_i| (as ``IDASensSVtolerances`` would set them), > 0.
+        Default 1. A larger factor buys steps with accuracy of the sensitivities
+        only (the state's tolerances are unchanged): 100 brings the default case's
+        steps to within 20 % of the plain run's, the sensitivities then good to about
+        1e-3 of their size (``docs/sensitivities.md``).
     """
 
     rtol: float = 1e-6
@@ -123,6 +130,7 @@ class IDAOptions:
     output_mode: str = "normal"
     algebraic_atol: str | float = "auto"
     sensitivity_error_control: bool = True
+    sensitivity_atol_factor: float = 1.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 1e-14, 1e-2))
@@ -134,6 +142,8 @@ class IDAOptions:
                 self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
             )
         check_bool("sensitivity_error_control", self.sensitivity_error_control)
+        object.__setattr__(self, "sensitivity_atol_factor", check_range(
+            "sensitivity_atol_factor", self.sensitivity_atol_factor, 0.0, low_open=True))
         if isinstance(self.algebraic_atol, str):
             if self.algebraic_atol not in ("auto", "same"):
                 raise ValueError(f"algebraic_atol = {self.algebraic_atol!r} is not known; "
@@ -394,7 +404,8 @@ class IDAStepper(Stepper):
                     raise NonFiniteError(f"non-finite residual at t = {t:.6g}")
 
             base = np.broadcast_to(np.asarray(atol, dtype=float), (N,))
-            atol = np.concatenate([base, *(base / b for b in sens.pbar)])
+            factor = self.options.sensitivity_atol_factor
+            atol = np.concatenate([base, *(factor * base / b for b in sens.pbar)])
             # The algebraic sensitivities (of p, and of S at gamma = 0) out of the error
             # test, as IDASetSuppressAlg would take them out (docs/sensitivities.md):
             # with them in, the test failed at every step size near t = 0.
