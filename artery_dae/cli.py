@@ -447,31 +447,27 @@ def _target_error(args: argparse.Namespace) -> float | None:
     return target
 
 
-def _refuse_target_error(args: argparse.Namespace) -> None:
-    """``converge``, ``compare`` and ``fit`` choose their own grids and tolerances:
-    --target-error is refused (ValueError); from a config file (a run's config.toml) it
-    is a warning."""
-    if args.target_error is None:
-        return
-    text = (f"target_error = {shown(args.target_error)} is an option of artery-dae run only; "
-            f"{args.command} sets its own grids and tolerances")
-    if "target_error" in args.given:
-        raise ValueError(f"{text}; admissible: leave out --target-error, or artery-dae run "
-                         "--target-error")
-    warn(f"config file {args.config}: {text}; it is ignored")
+#: The options of ``run`` only, refused by ``converge``, ``compare`` and ``fit``: why, and
+#: how the warning from a config file names what is ignored.
+RUN_ONLY = {"target_error": ("sets its own grids and tolerances", "it is"),
+            "sensitivities": ("saves no solution to carry them", "they are")}
 
 
-def _refuse_sensitivities(args: argparse.Namespace) -> None:
-    """``converge``, ``compare`` and ``fit`` save no solution to carry sensitivities:
-    --sensitivities is refused (ValueError); from a config file it is a warning."""
-    if args.sensitivities is None:
-        return
-    text = (f"sensitivities = {shown(args.sensitivities)} is an option of artery-dae run "
-            f"only; {args.command} saves no solution to carry them")
-    if "sensitivities" in args.given:
-        raise ValueError(f"{text}; admissible: leave out --sensitivities, or artery-dae run "
-                         "--sensitivities")
-    warn(f"config file {args.config}: {text}; they are ignored")
+def _refuse_run_only(args: argparse.Namespace) -> None:
+    """``converge``, ``compare`` and ``fit`` choose their own grids and tolerances and save
+    no solution: --target-error and --sensitivities are refused (ValueError); from a
+    config file (a run's config.toml) they are a warning."""
+    for name, (why, ignored) in RUN_ONLY.items():
+        value = getattr(args, name)
+        if value is None:
+            continue
+        flag = "--" + name.replace("_", "-")
+        text = (f"{name} = {shown(value)} is an option of artery-dae run only; "
+                f"{args.command} {why}")
+        if name in args.given:
+            raise ValueError(f"{text}; admissible: leave out {flag}, or artery-dae run "
+                             f"{flag}")
+        warn(f"config file {args.config}: {text}; {ignored} ignored")
 
 
 def _sensitivities(args: argparse.Namespace, run, target: float | None) -> tuple[str, ...]:
@@ -594,8 +590,7 @@ def _fmt(value: Any) -> str:
 
 
 def _converge(args: argparse.Namespace) -> int:
-    _refuse_target_error(args)  # before the slow imports
-    _refuse_sensitivities(args)
+    _refuse_run_only(args)  # before the slow imports
     # Imported for this subcommand only (start-up time: the studies load matplotlib and
     # scipy.integrate); allowed in tests/test_imports.py's START_UP_IMPORTS.
     from . import studies
@@ -634,8 +629,7 @@ def _converge(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    _refuse_target_error(args)  # before the slow imports
-    _refuse_sensitivities(args)
+    _refuse_run_only(args)  # before the slow imports
     # Imported for this subcommand only (start-up time); see _converge.
     from . import studies
 
@@ -695,8 +689,7 @@ def _fit(args: argparse.Namespace) -> int:
     # Imported for this subcommand only (matplotlib); allowed in tests/test_imports.py.
     from .fitting import charts
 
-    _refuse_target_error(args)
-    _refuse_sensitivities(args)
+    _refuse_run_only(args)
     _check_method_options(args)
     spec = _spec(args, tuple(g for g in GROUPS if g != "output"))
     try:

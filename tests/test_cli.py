@@ -106,6 +106,11 @@ def _one_error_line(code, capsys) -> str:
     ("c = 1.0", "c = 1.0 is below the paper's admissible range"),
     ("n = 7", "n = 7 is odd"),
     ('method = "trapezoid"\ndt = 5.0\nt_end = 1.0', "dt = 5.0 is out of range"),
+    ('sensitivities = ["c", "mu"]', "sensitivities = ['c', 'mu'] has 'mu', which is not "
+     "known; admissible: an array of strings from 'c', 'c1'"),
+    ('sensitivities = "c"', "sensitivities = 'c' is not an array of strings"),
+    ("sensitivities = [1]", "sensitivities = [1] is not an array of strings"),
+    ('sensitivities = ["eps"]', "sensitivities: 'eps' does not enter a relaxation run"),
 ])
 def test_bad_config_file_is_one_line_and_exit_2(tmp_path, capsys, text, words):
     path = tmp_path / "case.toml"
@@ -400,22 +405,6 @@ def test_bad_sensitivities_are_one_line_and_exit_2(tmp_path, capsys, argv, words
     assert not out.exists()
 
 
-@pytest.mark.parametrize(("text", "words"), [
-    ('sensitivities = ["c", "mu"]', "sensitivities = ['c', 'mu'] has 'mu', which is not "
-     "known; admissible: an array of strings from 'c', 'c1'"),
-    ('sensitivities = "c"', "sensitivities = 'c' is not an array of strings"),
-    ("sensitivities = [1]", "sensitivities = [1] is not an array of strings"),
-    ('sensitivities = ["eps"]', "sensitivities: 'eps' does not enter a relaxation run"),
-])
-def test_bad_sensitivities_in_a_config_file(tmp_path, capsys, text, words):
-    path = tmp_path / "case.toml"
-    path.write_text(text)
-    out = tmp_path / "o"
-    line = _one_error_line(main(["run", "--config", str(path), "--out", str(out)]), capsys)
-    assert words in line
-    assert not out.exists()
-
-
 @pytest.mark.parametrize("command", [["converge"], ["compare"], ["fit", "data.csv"]])
 def test_the_studies_refuse_sensitivities(tmp_path, capsys, command):
     line = _one_error_line(main([*command, "--sensitivities", "c", "--out",
@@ -427,11 +416,11 @@ def test_the_studies_refuse_sensitivities(tmp_path, capsys, command):
 
 
 def test_sensitivities_from_a_config_file_are_only_a_warning_for_a_study(capsys):
-    args = argparse.Namespace(sensitivities=["c"], given=set(), command="compare",
-                              config="case.toml")
-    cli._refuse_sensitivities(args)
+    args = argparse.Namespace(sensitivities=["c"], target_error=None, given=set(),
+                              command="compare", config="case.toml")
+    cli._refuse_run_only(args)
     assert capsys.readouterr().err == (
         "artery-dae: warning: config file case.toml: sensitivities = ['c'] is an option of "
         "artery-dae run only; compare saves no solution to carry them; they are ignored\n")
-    cli._refuse_sensitivities(argparse.Namespace(**{**vars(args), "sensitivities": None}))
+    cli._refuse_run_only(argparse.Namespace(**{**vars(args), "sensitivities": None}))
     assert capsys.readouterr().err == ""
