@@ -116,7 +116,7 @@ class IDAOptions:
         estimated ones, atol / |theta_i| (as ``IDASensSVtolerances`` would set them), > 0.
         Default 1. A larger factor buys steps with accuracy of the sensitivities
         only (the state's tolerances are unchanged): 100 brings the default case's
-        steps to within 20 % of the plain run's, the sensitivities then good to about
+        steps to within 25 % of the plain run's, the sensitivities then good to about
         1e-3 of their size (``docs/sensitivities.md``).
     """
 
