@@ -327,18 +327,30 @@ def warn(message: str) -> None:
 
 @contextlib.contextmanager
 def _warnings_as_lines() -> Iterator[None]:
-    """The package's own warnings (a step too long for the physics) as one line each on
-    stderr, without Python's file and line; any other warning as Python shows it."""
-    with warnings.catch_warnings(record=True) as caught:
+    """Every warning as one line ``artery-dae: warning: ...`` on stderr, as it is issued,
+    each distinct one once.
+
+    The package's own (a step too long for the physics, a tolerance below the floor) are
+    shown by their message alone; any other (numpy's overflow, say) with its category.
+    Python's ``showwarning`` is replaced for the block rather than recording the warnings:
+    a recorder that printed through ``showwarning`` inside its own ``catch_warnings`` would
+    append each printed warning to the list it loops over, and never return.
+    """
+    seen: set[tuple[type, str]] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        key = (category, str(message))
+        if key in seen:
+            return
+        seen.add(key)
+        text = " ".join(str(message).split())
+        own = category.__module__.split(".")[0] == "artery_dae"
+        warn(text if own else f"{category.__name__}: {text}")
+
+    with warnings.catch_warnings():
         warnings.simplefilter("always", StepWarning)
-        try:
-            yield
-        finally:
-            for w in caught:
-                if issubclass(w.category, StepWarning):
-                    warn(str(w.message))
-                else:
-                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        warnings.showwarning = show
+        yield
 
 
 def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dict[str, str]:

@@ -313,9 +313,9 @@ def check_tolerance(problem: Problem, options: IDAOptions) -> str | None:
     floor = tolerance_floor(problem, options)
     if options.rtol >= floor:
         return None
-    return (f"rtol = {options.rtol:.3g} is below IDA's round-off floor of about {floor:.2g} "
+    return (f"rtol = {options.rtol:.3g} is below IDA's round-off floor of about {floor:.3g} "
             f"at n = {problem.grid.n}: expect tens of times more steps for no gain in "
-            f"accuracy; use rtol >= {floor:.2g} (docs/performance.md, the round-off floor)")
+            f"accuracy; use rtol >= {floor:.3g} (docs/performance.md, the round-off floor)")
 
 
 def _linear_solver(options: IDAOptions, size: int) -> str:
