@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_int
 from ..dispersion import continuum_dispersion, natural_frequency_estimate
 from ..solution import SolverFailure
 from ..spec import RunSpec
@@ -270,9 +271,10 @@ def fit(
     ValueError
         Bad data (see :class:`Record`), a record shorter than one natural period of the
         starting model (1 / St* of the case's values), unknown parameters or series,
-        bad bounds, starts, noise or case fields.
+        bad bounds, starts, noise or case fields, max_nfev < 1.
     """
     clock = time.perf_counter()
+    max_nfev = check_int("max_nfev", max_nfev, 1)
     record = as_record(data)
     base = RunSpec(**FIT_DEFAULTS) if spec is None else spec
     if not isinstance(base, RunSpec):
