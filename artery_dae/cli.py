@@ -39,7 +39,7 @@ from .provenance import package_version
 from .solution import RunInterrupted, Solution, SolverFailure
 from .solvers.sensitivity import check_sensitivities
 from .solvers.trapezoid import StepWarning
-from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info
+from .spec import GROUPS, FieldInfo, RunSpec, field_info
 from .targeted import check_target_error, solve_to
 from .threads import passive_openmp
 
@@ -251,6 +251,12 @@ def _spec(args: argparse.Namespace, groups: tuple[str, ...] = GROUPS) -> RunSpec
                       if info.group in groups})
 
 
+def _args_spec(args: argparse.Namespace) -> RunSpec:
+    """The run specification of every field the subcommand has flags for (the others at
+    their defaults)."""
+    return RunSpec(**{name: getattr(args, name) for name in field_info() if hasattr(args, name)})
+
+
 def _modes(args: argparse.Namespace) -> int:
     # Imported for this subcommand only (start-up time: the eigensolver loads
     # scipy.sparse.linalg); allowed in tests/test_imports.py's START_UP_IMPORTS.
@@ -369,10 +375,11 @@ def _case_spec(args: argparse.Namespace) -> RunSpec:
     """The run specification of the flags (and the config file), with the method options
     checked (a flag of the other method is a ValueError); not yet built: ``build()``
     checks every field and combination."""
-    _check_method_options(args)
+    _check_unused_options(args)
     spec = _spec(args)
-    if spec.dt_out is not None and spec.t_end is not None:
-        # --dt-out is "at most t_end": a short run gets its end as the one output step.
+    if "dt_out" not in args.given | args.from_file and spec.t_end is not None:
+        # The default output step is "at most t_end": a short run gets its end as the
+        # one output step. A dt_out given is the user's, and a longer one is refused.
         spec = spec.replace(dt_out=min(spec.dt_out, spec.t_end))
     return spec
 
@@ -396,9 +403,11 @@ def _output_folder(path: str) -> Path:
 
 
 def _config(args: argparse.Namespace) -> dict[str, Any]:
-    """The resolved run options (file and flags merged), by option name, without those of
-    the method that did not run (a rerun from config.toml must not be warned about them)."""
-    unused = {n for m, names in METHOD_FIELDS.items() if m != args.method for n in names}
+    """The resolved run options (file and flags merged), by option name, without those
+    the case's choices leave unread (the other method's, the forcing's in a relaxation run:
+    a rerun from config.toml must not be warned about them)."""
+    spec = _args_spec(args)
+    unused = set(spec.unused_fields())
     return {k: v for k, v in vars(args).items() if k in run_options() and k not in unused}
 
 
@@ -702,7 +711,7 @@ def _fit(args: argparse.Namespace) -> int:
     from .fitting import charts
 
     _refuse_run_only(args)
-    _check_method_options(args)
+    _check_unused_options(args)
     spec = _spec(args, tuple(g for g in GROUPS if g != "output"))
     try:
         record = read_record(args.data)
@@ -794,24 +803,28 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
 _UNSET = object()
 
 
-def _check_method_options(args: argparse.Namespace) -> None:
-    """Refuse a flag of the other method (it would be ignored); warn for one from a file.
+def _check_unused_options(args: argparse.Namespace) -> None:
+    """Refuse a flag that the case's choices leave unread (``--eps`` without a forced
+    scenario, ``--dt`` with IDA, ``--r-out`` without a resistance outflow): it would be
+    ignored. From a config file it is only a warning, and the default is put back: a
+    file written by an earlier release may hold such options.
 
-    A config file written by an earlier ``run`` holds the options of both methods, so a
-    file value is only a warning, which keeps such files working.
+    Raises
+    ------
+    ValueError
+        One line naming the flag, the choice that would read it and the one made.
     """
+    spec = _args_spec(args)
     defaults = {name: info.default for name, info in field_info().items()}
-    for method, names in METHOD_FIELDS.items():
-        if method == args.method:
-            continue
-        for name in names:
-            text = (f"{name} = {shown(getattr(args, name))} is an option of --method {method}, "
-                    f"which --method {args.method} does not use")
-            if name in args.given:
-                raise ValueError(f"{text}; admissible: leave out --{name}, or --method {method}")
-            if name in args.from_file:
-                warn(f"config file {args.config}: {text}; it is ignored")
-                setattr(args, name, defaults[name])
+    for name, (chooser, choice) in spec.unused_fields().items():
+        flag = "--" + name.replace("_", "-")
+        text = (f"{name} = {shown(getattr(args, name))} is an option of --{chooser} {choice}, "
+                f"which --{chooser} {getattr(args, chooser)} does not use")
+        if name in args.given:
+            raise ValueError(f"{text}; admissible: leave out {flag}, or --{chooser} {choice}")
+        if name in args.from_file and getattr(args, name) != defaults[name]:
+            warn(f"config file {args.config}: {text}; it is ignored")
+            setattr(args, name, defaults[name])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -37,6 +37,14 @@ from .walls import WALL_LAWS
 
 #: The fields each method reads: a field of the other method must keep its default.
 METHOD_FIELDS = {"ida": ("rtol", "atol", "max_order"), "trapezoid": ("dt",)}
+#: The fields read only under one choice of another field: (choosing field, choice) ->
+#: the fields it reads. With another choice they must keep their defaults (they would be
+#: ignored). The method's fields are the first entries.
+CHOICE_FIELDS: dict[tuple[str, str], tuple[str, ...]] = {
+    **{("method", method): names for method, names in METHOD_FIELDS.items()},
+    ("scenario", "forced"): ("eps", "St", "end"),
+    ("outflow", "resistance"): ("r_out", "p_out"),
+}
 GROUPS = ("physics", "grid", "scenario", "solver", "output")
 
 
@@ -143,6 +151,31 @@ class RunSpec:
         ]
         return ",".join(parts)
 
+    def unused_fields(self) -> dict[str, tuple[str, str]]:
+        """The fields that this spec's choices leave unread: name -> (the choosing field,
+        the choice that would read it); e.g. ``eps`` -> ("scenario", "forced") in a
+        relaxation run (:data:`CHOICE_FIELDS`)."""
+        return {name: (chooser, choice) for (chooser, choice), names in CHOICE_FIELDS.items()
+                if getattr(self, chooser) != choice for name in names}
+
+    def check_unused(self) -> None:
+        """Refuse a field that this spec's choices leave unread but which is not at its
+        default: it would be ignored.
+
+        Raises
+        ------
+        ValueError
+            Naming the field, its value, the choice that reads it and the one made.
+        """
+        defaults = {f.name: f.default for f in fields(self)}
+        for name, (chooser, choice) in self.unused_fields().items():
+            value = getattr(self, name)
+            if value != defaults[name]:
+                raise ValueError(
+                    f"{name} = {shown(value)} is an option of {chooser} {choice!r}, which "
+                    f"{chooser} {getattr(self, chooser)!r} does not use; admissible: {name} "
+                    f"at its default {defaults[name]!r}, or {chooser} = {choice!r}")
+
     # ------------------------------------------------------------ validation
     def physics(self) -> PhysicalParameters:
         """The physical parameters (validated)."""
@@ -178,16 +211,7 @@ class RunSpec:
             names = METHOD_FIELDS[method] + ("max_steps", "max_wall_s")
             values = {name: getattr(self, name) for name in names}
             built[method] = options_type(**{k: v for k, v in values.items() if v is not None})
-        defaults = {f.name: f.default for f in fields(self)}
-        for method, names in METHOD_FIELDS.items():
-            for name in names:
-                value = getattr(self, name)
-                if method != self.method and value != defaults[name]:
-                    raise ValueError(
-                        f"{name} = {shown(value)} is an option of method {method!r}, which "
-                        f"method {self.method!r} does not use; admissible: {name} at its "
-                        f"default {defaults[name]!r}, or method = {method!r}"
-                    )
+        self.check_unused()
         return built[self.method]
 
     def build(self) -> Run:

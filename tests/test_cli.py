@@ -207,6 +207,54 @@ def test_options_of_the_other_method_are_checked_too(tmp_path, capsys, argv):
     assert argv[-2][2:] + " = " in line
 
 
+IGNORED_OPTIONS = [
+    (["run", "--eps", "0.5"], "eps = 0.5 is an option of --scenario forced, which --scenario "
+     "relaxation does not use; admissible: leave out --eps"),
+    (["run", "--St", "2"], "St = 2.0 is an option of --scenario forced"),
+    (["run", "--end", "left"], "end = 'left' is an option of --scenario forced"),
+    (["run", "--r-out", "2"], "r_out = 2.0 is an option of --outflow resistance, which "
+     "--outflow pressure does not use"),
+    (["run", "--p-out", "9"], "p_out = 9.0 is an option of --outflow resistance"),
+    (["run", "--method", "trapezoid", "--rtol", "1e-3"], "rtol = 0.001 is an option of "
+     "--method ida, which --method trapezoid does not use"),
+    (["run", "--dt-out", "5", "--t-end", "1"], "dt_out = 5.0 is out of range; admissible: "
+     "finite numbers in (0, 1]"),
+    (["converge", "--eps", "0.5"], "eps = 0.5 is an option of --scenario forced"),
+    (["compare", "--reference-rtol", "1e-2"], "reference_rtol = 0.01 is not below the "
+     "tightest tolerance it measures, rtol 1e-08"),
+    (["compare", "--rtols", "1e-4", "--reference-rtol", "1e-4"], "reference_rtol = 0.0001 "
+     "is not below the tightest tolerance it measures, rtol 0.0001"),
+]
+
+
+@pytest.mark.parametrize(("argv", "words"), IGNORED_OPTIONS,
+                         ids=[" ".join(a) for a, _ in IGNORED_OPTIONS])
+def test_options_that_would_be_ignored_are_refused(tmp_path, capsys, argv, words):
+    line = _one_error_line(main([*argv, "--out", str(tmp_path / "o"), "--no-plots"]), capsys)
+    assert words in line
+
+
+def test_fit_refuses_max_nfev_0_before_any_start(tmp_path, capsys):
+    data = tmp_path / "record.csv"
+    data.write_text("t,R_mid\n" + "".join(f"{0.1 * k:.1f},1.0\n" for k in range(20)))
+    line = _one_error_line(main(["fit", str(data), "--max-nfev", "0", "--out",
+                                 str(tmp_path / "o")]), capsys)
+    assert "max_nfev = 0 is out of range; admissible: integers >= 1" in line
+
+
+def test_an_ignored_option_from_a_config_file_is_a_warning_and_reset(tmp_path, capsys):
+    path = tmp_path / "case.toml"
+    path.write_text("eps = 0.5\nt_end = 0.01\nn = 8\n")
+    code = main(["run", "--config", str(path), "--out", str(tmp_path / "o"), "--no-plots",
+                 "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert ("eps = 0.5 is an option of --scenario forced, which --scenario relaxation does "
+            "not use; it is ignored") in err
+    config = tomllib.loads((tmp_path / "o" / "config.toml").read_text())
+    assert "eps" not in config and "St" not in config and "dt" not in config
+
+
 def test_bad_input_through_the_console(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "artery_dae", "run", "--c", "1"],
                           capture_output=True, text=True, cwd=tmp_path)

@@ -232,8 +232,10 @@ def test_run_folder_records_config_versions_and_timings(tmp_path, capsys):
     record = _run_json(out)
     assert record["status"] == "ok" and record["exit_code"] == 0
     assert record["command"] == ["artery-dae", "run", *QUICK, "--c", "30", "--out", str(out)]
-    # Every option but those of the method that did not run (the trapezoid's dt).
-    assert set(record["config"]) == set(OPTIONS) - {"dt"} and record["config"]["c"] == 30.0
+    # Every option but those the case leaves unread: the trapezoid's dt, the forcing's
+    # (a relaxation run), the resistance's (a prescribed outflow pressure).
+    unread = {"dt", "eps", "St", "end", "r_out", "p_out"}
+    assert set(record["config"]) == set(OPTIONS) - unread and record["config"]["c"] == 30.0
     assert record["versions"]["scikit-sundae"] == versions()["scikit-sundae"]
     timings = record["timings"]
     assert set(timings) == {"build_s", "solve_s", "write_s", "total_s"}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -111,3 +112,21 @@ def test_spec_and_simulate_give_the_same_solution():
     b = simulate(PhysicalParameters(c=20.0), GridParameters(n=8), t_end=0.1, dt_out=0.01)
     np.testing.assert_array_equal(a.R, b.R)
     assert a.stats["steps"] == b.stats["steps"]
+
+
+@pytest.mark.parametrize(("changes", "words"), [
+    ({"eps": 0.5}, "eps = 0.5 is an option of scenario 'forced', which scenario 'relaxation' "
+     "does not use"),
+    ({"St": 2.0}, "St = 2.0 is an option of scenario 'forced'"),
+    ({"method": "trapezoid", "rtol": 1e-3}, "rtol = 0.001 is an option of method 'ida'"),
+])
+def test_a_field_the_case_leaves_unread_is_refused(changes, words):
+    with pytest.raises(ValueError, match=re.escape(words)):
+        RunSpec(**changes).build()
+
+
+def test_unused_fields_follow_the_choices():
+    assert set(RunSpec().unused_fields()) == {"dt", "eps", "St", "end", "r_out", "p_out"}
+    forced = RunSpec(scenario="forced", outflow="resistance", r_out=1.0, end="left")
+    assert set(forced.unused_fields()) == {"dt"}
+    forced.build()  # reads every field it sets

@@ -264,6 +264,27 @@ def _run_ivp(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
     return ode.radius(r.t, r.y), None, {"cpu_s": cpu, "wall_s": wall, "steps": int(r.nfev)}
 
 
+def _check_reference_rtol(reference_rtol: Any, methods: Sequence[Method],
+                          reference: Solution | None) -> None:
+    """A reference run (when it is made here) tighter than every tolerance it measures: the
+    "error" of a point at a tighter tolerance than the reference's is the reference's own.
+
+    Raises
+    ------
+    ValueError
+        ``reference_rtol`` not below the smallest rtol of the IDA and solve_ivp points.
+    """
+    if reference is not None:
+        return
+    rtols = [m.setting for m in methods if m.kind != "trapezoid"]
+    if rtols and not (isinstance(reference_rtol, int | float)
+                      and reference_rtol < min(rtols)):
+        raise ValueError(
+            f"reference_rtol = {reference_rtol!r} is not below the tightest tolerance it "
+            f"measures, rtol {min(rtols):g}: each error would be the reference's own; "
+            f"admissible: reference_rtol < {min(rtols):g} (100 times smaller or more is advised)")
+
+
 def work_precision(
     spec: RunSpec,
     methods: Sequence[Method] | None = None,
@@ -313,7 +334,8 @@ def work_precision(
     Raises
     ------
     ValueError
-        A bad spec, method, limit or reference (checked before any run).
+        A bad spec, method, limit or reference, a reference_rtol not below every rtol
+        measured (checked before any run).
     InitialStateError
         The case has no consistent start.
     """
@@ -332,6 +354,7 @@ def work_precision(
     for m in methods:
         if m.kind in ("ida", "trapezoid"):
             _method_spec(spec, m, max_wall_s).build()
+    _check_reference_rtol(reference_rtol, methods, reference)
     base = reference_spec(spec, reference_rtol)
     run = base.build()
     if reference is not None and (not isinstance(reference, Solution)
