@@ -33,6 +33,7 @@ from typing import Any
 from . import analysis
 from .config import FOLDER_CHOICES, FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
 from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
+from .outputs import clear_earlier_outputs
 from .params import shown
 from .problem import InitialStateError
 from .provenance import package_version
@@ -384,8 +385,10 @@ def _case_spec(args: argparse.Namespace) -> RunSpec:
     return spec
 
 
-def _output_folder(path: str) -> Path:
-    """The output folder, created; ValueError if it cannot be (a file, no permission)."""
+def _output_folder(path: str, command: str) -> Path:
+    """The output folder, created, without the files an earlier ``command`` left there (a
+    folder used again must not mix two runs); ValueError if it cannot be used (a file, no
+    permission)."""
     out = Path(path)
     try:
         if out.exists() and not out.is_dir():
@@ -399,6 +402,7 @@ def _output_folder(path: str) -> Path:
             f"out = {path!r} cannot be used as the output folder ({why}); admissible: a "
             "writable folder, or a path where one can be created"
         ) from None
+    clear_earlier_outputs(out, command)
     return out
 
 
@@ -436,7 +440,9 @@ class _Record:
                         finished=datetime.now(UTC).isoformat(timespec="seconds"))
         (self.out / "run.json").write_text(json.dumps(self.doc, indent=2) + "\n")
         header = (f"artery-dae run configuration, written by artery_dae {package_version()} "
-                  f"on {self.started}.\nRerun: {PROG} run --config {self.out / 'config.toml'}")
+                  f"on {self.started}.\nRerun: {PROG} run --config {self.out / 'config.toml'} "
+                  "--out NEW_FOLDER\n(without --out the rerun writes into "
+                  f"{self.out}, replacing this run's files)")
         (self.out / "config.toml").write_text(dump_toml(self.doc["config"], header))
 
 
@@ -527,7 +533,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     run = spec.build()
     target = _target_error(args)
     sensitivities = _sensitivities(args, run, target)
-    out = _output_folder(args.out)
+    out = _output_folder(args.out, args.command)
     record = _Record(args, argv, out)
     progress = _Progress()
     failure: SolverFailure | RunInterrupted | None = None
@@ -620,7 +626,7 @@ def _converge(args: argparse.Namespace) -> int:
     refinements = {"grids": args.grids, "rtols": args.rtols, "dts": args.dts}
     if all(v is None for v in refinements.values()):
         refinements["grids"] = [50, 100, 200, 400]
-    out = _output_folder(args.out)
+    out = _output_folder(args.out, args.command)
     start = time.perf_counter()
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
@@ -657,9 +663,8 @@ def _compare(args: argparse.Namespace) -> int:
     spec = _case_spec(args)
     methods = studies.default_methods(ida_rtols=args.rtols, max_orders=args.max_orders,
                                       dts=args.dts, ivp_rtols=args.ivp_rtols)
-    out = _output_folder(args.out)
-    table = out / "work_precision.csv"
-    table.unlink(missing_ok=True)  # a new study: the points are appended as measured
+    out = _output_folder(args.out, args.command)
+    table = out / "work_precision.csv"  # cleared by _output_folder: appended as measured
     start = time.perf_counter()
 
     def shown_point(p: dict[str, Any]) -> None:
@@ -721,7 +726,7 @@ def _fit(args: argparse.Namespace) -> int:
     noise = {k: v for k, v in (("R_mid", args.noise_R), ("p_mid", args.noise_p))
              if v is not None}
     starts = None if args.starts is None else [_start(text) for text in args.starts]
-    out = _output_folder(args.out)
+    out = _output_folder(args.out, args.command)
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
             result = fit(record, args.params, spec, noise=noise, starts=starts,

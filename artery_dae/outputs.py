@@ -1,0 +1,54 @@
+"""The files each command writes into its output folder, and clearing an earlier run's.
+
+A folder used again must not mix two runs: an interrupted or a ``--no-plots`` run would
+leave the earlier run's solution and figures beside its own summary. Before a command
+writes, the files that the package itself writes for that command are removed (never
+anything else); :func:`clear_earlier_outputs`. ``tests/test_outputs.py`` checks that
+these names cover the figures and files the commands write.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+#: File names each command writes (any of them may be missing from a given run).
+COMMAND_FILES: dict[str, tuple[str, ...]] = {
+    "run": ("solution.npz", "partial_solution.npz", "R_mid.png", "p_mid.png",
+            "R_spacetime.png", "summary.json", "run.json", "config.toml"),
+    "converge": ("convergence.csv", "convergence.json", "convergence.png"),
+    "compare": ("work_precision.csv", "work_precision.json", "work_precision.png"),
+    "fit": ("fit.json", "fit.png"),
+}
+
+
+def clear_earlier_outputs(folder: str | os.PathLike, command: str) -> list[Path]:
+    """Remove from ``folder`` the files that ``command`` writes, left by an earlier run.
+
+    Parameters
+    ----------
+    folder : path
+        The output folder (it exists).
+    command : str
+        A key of :data:`COMMAND_FILES`.
+
+    Returns
+    -------
+    list of Path
+        The files removed.
+
+    Raises
+    ------
+    ValueError
+        An unknown command.
+    """
+    if command not in COMMAND_FILES:
+        raise ValueError(f"command = {command!r} is not known; admissible: "
+                         f"{', '.join(COMMAND_FILES)}")
+    removed = []
+    for name in COMMAND_FILES[command]:
+        path = Path(folder) / name
+        if path.is_file() or path.is_symlink():
+            path.unlink()
+            removed.append(path)
+    return removed
