@@ -33,7 +33,7 @@ from typing import Any
 from . import analysis
 from .config import FOLDER_CHOICES, FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
 from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
-from .outputs import clear_earlier_outputs
+from .folder import clear_earlier_outputs
 from .params import shown
 from .problem import InitialStateError
 from .provenance import package_version

@@ -3,7 +3,7 @@
 A folder used again must not mix two runs: an interrupted or a ``--no-plots`` run would
 leave the earlier run's solution and figures beside its own summary. Before a command
 writes, the files that the package itself writes for that command are removed (never
-anything else); :func:`clear_earlier_outputs`. ``tests/test_outputs.py`` checks that
+anything else); :func:`clear_earlier_outputs`. ``tests/test_folder.py`` checks that
 these names cover the figures and files the commands write.
 """
 

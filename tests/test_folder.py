@@ -7,7 +7,7 @@ import pytest
 
 from artery_dae import plots
 from artery_dae.cli import main
-from artery_dae.outputs import COMMAND_FILES, clear_earlier_outputs
+from artery_dae.folder import COMMAND_FILES, clear_earlier_outputs
 
 SHORT = ["--n", "8", "--t-end", "0.2"]
 
