@@ -93,6 +93,11 @@ def test_bad_input_is_one_line_and_exit_2(argv, capsys, tmp_path):
     assert not any(tmp_path.iterdir())  # nothing written for a refused run
 
 
+def _own_lines(err: str) -> list[str]:
+    """The lines ``artery-dae: ...`` of stderr, without the progress lines ``t = ...``."""
+    return [line for line in err.splitlines() if line.startswith("artery-dae: ")]
+
+
 def _one_error_line(code, capsys) -> str:
     out, err = capsys.readouterr()
     assert code == 2, err
@@ -297,7 +302,9 @@ def test_a_resonant_forced_run_is_warned_about(tmp_path, capsys):
     warnings = json.loads((out / "summary.json").read_text())["warnings"]
     assert len(warnings) == 1 and warnings[0].startswith("the transmural pressure falls to p = ")
     assert "below 0.1 p_ref = 1" in warnings[0]
-    assert err.splitlines() == [f"artery-dae: warning: {warnings[0]}"]
+    # Only the package's lines: a progress line joins them when the run lasts over 2 s
+    # (a loaded machine).
+    assert _own_lines(err) == [f"artery-dae: warning: {warnings[0]}"]
 
 
 def test_text_summary(tmp_path, capsys):

@@ -287,9 +287,11 @@ def test_an_option_of_the_other_method_in_a_file_is_a_warning(tmp_path, capsys):
     path.write_text('method = "trapezoid"\ndt = 0.01\nrtol = 1e-8\n')
     out = tmp_path / "o"
     assert main(["run", "--config", str(path), *QUICK, "--out", str(out)]) == 0
-    err = capsys.readouterr().err
-    assert err == (f"artery-dae: warning: config file {path}: rtol = 1e-08 is an option of "
-                   "--method ida, which --method trapezoid does not use; it is ignored\n")
+    # Only the package's lines: a progress line joins them when the run lasts over 2 s.
+    err = [line for line in capsys.readouterr().err.splitlines()
+           if line.startswith("artery-dae: ")]
+    assert err == [f"artery-dae: warning: config file {path}: rtol = 1e-08 is an option of "
+                   "--method ida, which --method trapezoid does not use; it is ignored"]
     written = tomllib.loads((out / "config.toml").read_text())
     assert "rtol" not in written and "atol" not in written and written["dt"] == 0.01
 

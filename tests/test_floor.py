@@ -82,7 +82,7 @@ def test_warning_rule(problem):
     assert check_tolerance(problem, IDAOptions()) is None
     assert check_tolerance(problem, IDAOptions(rtol=floor * 1.01, atol=1e-14)) is None
     text = check_tolerance(problem, IDAOptions(rtol=floor / 2, atol=1e-14))
-    assert text is not None and "n = 200" in text and f"{floor:.2g}" in text
+    assert text is not None and "n = 200" in text and f"{floor:.3g}" in text
 
 
 def test_solve_warns_before_stepping(problem):

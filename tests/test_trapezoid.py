@@ -221,6 +221,8 @@ def test_the_cli_warns_in_one_line(tmp_path, capsys):
 
     assert main(["run", "--method", "trapezoid", "--dt", "0.05", "--t-end", "0.1", "--n", "8",
                  "--no-plots", "--out", str(tmp_path)]) == 0
-    err = capsys.readouterr().err
-    assert err.startswith("artery-dae: warning: dt = 0.05 is longer than 1/10")
-    assert err.count("\n") == 1
+    # The package's lines only: a progress line joins them when a run lasts over 2 s.
+    err = [line for line in capsys.readouterr().err.splitlines()
+           if line.startswith("artery-dae: ")]
+    assert len(err) == 1 and err[0].startswith("artery-dae: warning: dt = 0.05 is longer "
+                                               "than 1/10")
