@@ -15,9 +15,10 @@ Quick use::
 
 from __future__ import annotations
 
+from .constants import T0
 from .fitting import FitResult, fit
 from .params import GridParameters, PhysicalParameters
-from .problem import T0, InitialStateError, Problem, build_problem
+from .problem import InitialStateError, Problem, build_problem
 from .run import Run, simulate
 from .scenarios import Scenario
 from .solution import RunInterrupted, Solution, SolverFailure

@@ -48,7 +48,7 @@ if TYPE_CHECKING:
     import pandas
     import xarray
 
-    from .solution import Solution
+    from .outputs import Outputs
 
 #: How to install the optional dependencies of this module.
 INSTALL_HINT = "pip install 'artery_dae[export]'"
@@ -173,7 +173,7 @@ def _sensitivity_attrs(param: str, field: str) -> dict[str, str]:
             "sensitivity_field": field, "sensitivity_parameter": param}
 
 
-def to_xarray(sol: Solution) -> xarray.Dataset:
+def to_xarray(sol: Outputs) -> xarray.Dataset:
     """The solution as an xarray Dataset (layout, names and attributes: see the module).
 
     The Dataset holds copies of the arrays: changing one changes not the other.
@@ -203,7 +203,7 @@ def to_xarray(sol: Solution) -> xarray.Dataset:
     return xr.Dataset(data, coords=coords, attrs=attributes(sol.meta()))
 
 
-def to_netcdf(sol: Solution, path: str | os.PathLike, engine: str = "scipy") -> Path:
+def to_netcdf(sol: Outputs, path: str | os.PathLike, engine: str = "scipy") -> Path:
     """Write :func:`to_xarray`'s Dataset to a netCDF file.
 
     Parameters
@@ -281,7 +281,7 @@ def solution_fields(ds: xarray.Dataset) -> dict[str, Any]:
 
 
 def to_dataframe(
-    sol: Solution,
+    sol: Outputs,
     points: Iterable[float] | None = None,
     fields: Iterable[str] = FIELDS,
     x_method: str = "nearest",

@@ -26,10 +26,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .checks import shown
-from .problem import T0
+from .constants import T0
 
 if TYPE_CHECKING:
-    from .solution import Solution
+    from .outputs import Outputs
 
 #: Interpolation kinds of :func:`fields_at`.
 KINDS = ("hermite", "linear")
@@ -37,7 +37,7 @@ KINDS = ("hermite", "linear")
 INTERPOLATED = ("u", "R", "S", "p", "u_midpoints")
 
 
-def check_times(sol: Solution, t) -> np.ndarray:
+def check_times(sol: Outputs, t) -> np.ndarray:
     """``t`` as a float array, checked to lie within the solution's output times.
 
     Raises
@@ -62,12 +62,13 @@ def check_times(sol: Solution, t) -> np.ndarray:
     return times
 
 
-def fields_at(sol: Solution, t, kind: str = "hermite") -> dict[str, np.ndarray]:
+def fields_at(sol: Outputs, t, kind: str = "hermite") -> dict[str, np.ndarray]:
     """The fields of ``sol`` at times ``t`` within its output times.
 
     Parameters
     ----------
-    sol : Solution
+    sol : Outputs
+        A :class:`~artery_dae.solution.Solution`, or any object with its outputs.
     t : float or array of floats
         Times (nondimensional, as ``sol.t``) within [sol.t[0], sol.t[-1]], in any order.
     kind : {"hermite", "linear"}

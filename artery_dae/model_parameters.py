@@ -34,14 +34,31 @@ import dataclasses
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from .ends import Ends, PrescribedPressure
 
 if TYPE_CHECKING:
-    from .model import SemiDiscreteDAE
+    from .params import PhysicalParameters
+    from .walls import WallLaw
+
+
+@runtime_checkable
+class SemiDiscreteModel(Protocol):
+    """What this module reads and sets of a model (:class:`~artery_dae.model.SemiDiscreteDAE`
+    is one; a protocol, since that class imports this module for its parameter methods)."""
+
+    physics: PhysicalParameters
+    wall: WallLaw
+    ends: Ends
+    size: int
+
+    def residual(self, t: float, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
+        """F(t, y, y') of the DAE (3.1)-(3.5)."""
+        ...
+
 
 WALL_PARAMETERS = ("c", "c1", "c3", "gamma")
 FORCING_PARAMETERS = ("eps", "St")
@@ -64,7 +81,7 @@ def forced_side(ends: Ends) -> int | None:
     return None
 
 
-def enters(model: SemiDiscreteDAE, name: str) -> bool:
+def enters(model: SemiDiscreteModel, name: str) -> bool:
     """Whether the model's residual depends on parameter ``name``.
 
     The wall's c, c1, c3 always; gamma only on a viscoelastic wall (gamma > 0: at
@@ -82,7 +99,7 @@ def enters(model: SemiDiscreteDAE, name: str) -> bool:
     return isinstance(model.ends.left, PrescribedPressure)
 
 
-def parameter_values(model: SemiDiscreteDAE) -> dict[str, float]:
+def parameter_values(model: SemiDiscreteModel) -> dict[str, float]:
     """The current values of the model's parameters that enter it (see :func:`enters`;
     gamma is listed also at gamma = 0)."""
     wall = model.wall
@@ -96,7 +113,7 @@ def parameter_values(model: SemiDiscreteDAE) -> dict[str, float]:
     return values
 
 
-def _changed(model: SemiDiscreteDAE, values: dict[str, Any], strict: bool):
+def _changed(model: SemiDiscreteModel, values: dict[str, Any], strict: bool):
     """The wall law and end conditions with ``values`` in place of the model's own.
 
     ``strict``: validate as a user's input (the paper's admissible c unless the
@@ -136,7 +153,7 @@ def _changed(model: SemiDiscreteDAE, values: dict[str, Any], strict: bool):
     return wall, ends
 
 
-def set_parameters(model: SemiDiscreteDAE, **values: float) -> None:
+def set_parameters(model: SemiDiscreteModel, **values: float) -> None:
     """Change parameters of ``model`` in place (names of :data:`MODEL_PARAMETERS`).
 
     The residual and Jacobian read them from then on; ``model.physics`` follows
@@ -157,7 +174,7 @@ def set_parameters(model: SemiDiscreteDAE, **values: float) -> None:
 
 
 @contextmanager
-def with_parameters(model: SemiDiscreteDAE, **values: float) -> Iterator[SemiDiscreteDAE]:
+def with_parameters(model: SemiDiscreteModel, **values: float) -> Iterator[SemiDiscreteModel]:
     """Context in which ``model`` has the parameters ``values``; restored on exit."""
     saved = (model.physics, model.wall, model.ends)
     set_parameters(model, **values)
@@ -169,7 +186,7 @@ def with_parameters(model: SemiDiscreteDAE, **values: float) -> Iterator[SemiDis
 
 
 @contextmanager
-def perturbed(model: SemiDiscreteDAE, name: str, value: float) -> Iterator[None]:
+def perturbed(model: SemiDiscreteModel, name: str, value: float) -> Iterator[None]:
     """Context in which one parameter has ``value`` (a difference step: no range check of
     c's admissibility); the model's wall and ends are restored on exit."""
     wall, ends = _changed(model, {name: value}, strict=False)
@@ -231,13 +248,14 @@ def end_pressure_derivatives(ends: Ends, name: str, t: float) -> tuple[float, fl
 
 
 def parameter_derivative(
-    model: SemiDiscreteDAE, t: float, y: np.ndarray, yp: np.ndarray, name: str
+    model: SemiDiscreteModel, t: float, y: np.ndarray, yp: np.ndarray, name: str
 ) -> np.ndarray:
     """dF/dtheta at (t, y, y') for a model parameter theta (see the module's text).
 
     Parameters
     ----------
-    model : SemiDiscreteDAE
+    model : SemiDiscreteModel
+        A :class:`~artery_dae.model.SemiDiscreteDAE`.
     t : float
     y, yp : arrays, shape (size,)
     name : str

@@ -18,7 +18,6 @@ from .checks import (  # noqa: F401  (re-exported: imported from here by the who
     check_range,
     shown,
 )
-from .layouts import LAYOUTS
 from .walls import (  # noqa: F401  (C_ADMISSIBLE_*, GAMMA_MIN_POSITIVE: re-exported)
     C_ADMISSIBLE_MAX,
     C_ADMISSIBLE_MIN,
@@ -29,6 +28,11 @@ from .walls import (  # noqa: F401  (C_ADMISSIBLE_*, GAMMA_MIN_POSITIVE: re-expo
 
 #: Largest number of cells: beyond it memory, not the model, is the limit.
 N_MAX = 1_000_000
+
+#: The names ``GridParameters(layout=...)`` accepts, the default first. A registry that
+#: :mod:`artery_dae.layouts` fills (its layouts, and each ``register_layout``), so that the
+#: parameters at the bottom of the import graph know nothing of the layouts' models.
+LAYOUT_NAMES: list[str] = []
 
 
 @dataclass(frozen=True)
@@ -150,9 +154,9 @@ class GridParameters:
                 "(x = L/2 must be a grid node)"
             )
         object.__setattr__(self, "n", n)
-        if not isinstance(self.layout, str) or self.layout not in LAYOUTS:
+        if not isinstance(self.layout, str) or self.layout not in LAYOUT_NAMES:
             raise ValueError(
-                f"layout = {self.layout!r} is not known; admissible: {', '.join(LAYOUTS)}"
+                f"layout = {self.layout!r} is not known; admissible: {', '.join(LAYOUT_NAMES)}"
             )
 
     def to_dict(self) -> dict[str, Any]:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .constants import T0
 from .ends import EndPressures, Ends, PrescribedPressure
 from .layouts import make_model
 from .model import SemiDiscreteDAE
@@ -24,9 +25,6 @@ from .newton import newton
 from .params import GridParameters, PhysicalParameters, check_instance
 from .scenarios import Scenario
 from .threads import one_blas_thread
-
-#: Start time of every run.
-T0 = 0.0
 
 
 class InitialStateError(RuntimeError):

@@ -15,9 +15,10 @@ from typing import Any
 
 import numpy as np
 
+from .constants import T0
 from .layouts import make_layout
 from .params import GridParameters, PhysicalParameters, check_instance
-from .problem import T0, Problem, build_problem
+from .problem import Problem, build_problem
 from .scenarios import Scenario
 from .solution import Solution
 from .solvers import METHODS

@@ -9,6 +9,7 @@ from helpers import make_model, random_state
 from artery_dae.ends import EndPressures, Ends, PrescribedPressure, ResistanceOutflow
 from artery_dae.model_parameters import (
     MODEL_PARAMETERS,
+    SemiDiscreteModel,
     end_pressure_derivatives,
     enters,
     parameter_derivative,
@@ -87,6 +88,13 @@ def test_set_parameters_gives_the_residual_of_a_model_built_so():
     J, Jf = m.jacobian_values(0.3, y, yp), fresh.jacobian_values(0.3, y, yp)
     assert np.array_equal(J[0], Jf[0]) and np.array_equal(J[1], Jf[1])
     assert m.physics.c == 80.0 and m.parameters["St"] == 1.7
+
+
+def test_a_model_is_what_the_parameter_functions_read():
+    """model_parameters reads a model through its protocol (it cannot import the model)."""
+    m = make_model(n=10, pressures=FORCED_RIGHT, gamma=2.0)
+    assert isinstance(m, SemiDiscreteModel)
+    assert not isinstance(object(), SemiDiscreteModel)
 
 
 def test_with_parameters_and_perturbed_restore_the_model():

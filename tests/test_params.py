@@ -239,6 +239,31 @@ def test_grid_layout_is_checked():
         GridParameters(layout="mid")
 
 
+def test_a_registered_layout_is_a_name_the_grid_accepts():
+    """The parameters check a layout's name against LAYOUT_NAMES, which artery_dae.layouts
+    fills (its layouts, then each register_layout): params imports no layout."""
+    from artery_dae.layouts import LAYOUTS, StaggeredDAE, register_layout
+    from artery_dae.params import LAYOUT_NAMES
+
+    assert LAYOUT_NAMES == list(LAYOUTS) == ["staggered", "paper"]
+    with pytest.raises(ValueError, match="^layout = 'variant' is not known"):
+        GridParameters(layout="variant")
+
+    class Variant(StaggeredDAE):
+        pass
+
+    register_layout("variant", Variant)
+    try:
+        assert GridParameters(layout="variant").layout == "variant"
+        assert LAYOUT_NAMES == list(LAYOUTS) == ["staggered", "paper", "variant"]
+        with pytest.raises(ValueError, match="^name = 'variant' is taken"):
+            register_layout("variant", Variant)
+        assert LAYOUT_NAMES.count("variant") == 1
+    finally:
+        del LAYOUTS["variant"]
+        LAYOUT_NAMES.remove("variant")
+
+
 def test_validation_helpers_are_reexported_from_params():
     """artery_dae.checks is the bottom module; params keeps the old import path working."""
     from artery_dae import checks, params

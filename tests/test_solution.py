@@ -37,6 +37,22 @@ def test_save_and_load_round_trip(sol, tmp_path):
     assert back.success and back.message == sol.message
 
 
+def test_interpolation_and_export_need_only_the_outputs_protocol(sol):
+    """They read a Solution as artery_dae.outputs.Outputs, so they need not import it."""
+    from types import SimpleNamespace
+
+    from artery_dae.interpolation import fields_at
+    from artery_dae.outputs import Outputs
+
+    assert isinstance(sol, Outputs) and not isinstance(object(), Outputs)
+    names = ("t", "x", "u", "R", "S", "p", "u_midpoints", "rates", "sensitivities")
+    stand_in = SimpleNamespace(**{k: getattr(sol, k) for k in names}, meta=sol.meta)
+    assert isinstance(stand_in, Outputs)
+    t = np.linspace(0.0, 0.3, 7)
+    for name, values in fields_at(stand_in, t).items():
+        np.testing.assert_array_equal(values, sol.at(t)[name])
+
+
 def test_a_targeted_runs_estimate_and_choice_are_saved_and_loaded(sol, tmp_path):
     # as artery_dae.targeted sets them: nested lists and dicts of plain numbers
     targeted = dataclasses.replace(

@@ -7,8 +7,10 @@ two-cell modes that hold IDA's step near 5e-5.
 
 :data:`LAYOUTS` is the one registry of layouts (the names
 ``GridParameters(layout=...)`` accepts); :func:`register_layout` adds one
-(a study variant of ``validation/``, say). This package imports nothing that
-imports it back: the grid, the model base class and the wall laws.
+(a study variant of ``validation/``, say), and each name goes into
+:data:`artery_dae.params.LAYOUT_NAMES`, the names the parameters check against.
+This package imports nothing that imports it back: the grid, the parameters,
+the model base class and the wall laws.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..grid import Layout
 from ..model import SemiDiscreteDAE
+from ..params import LAYOUT_NAMES
 from .paper import PaperDAE, PaperLayout
 from .staggered import StaggeredDAE, StaggeredLayout
 
@@ -29,6 +32,7 @@ LAYOUTS: dict[str, tuple[type[Layout], type[SemiDiscreteDAE]]] = {
     "staggered": (StaggeredLayout, StaggeredDAE),
     "paper": (PaperLayout, PaperDAE),
 }
+LAYOUT_NAMES.extend(LAYOUTS)  # the names the parameters accept
 
 
 def register_layout(name: str, model_class: type[SemiDiscreteDAE]) -> None:
@@ -46,6 +50,7 @@ def register_layout(name: str, model_class: type[SemiDiscreteDAE]) -> None:
         raise ValueError(f"name = {name!r} is taken; admissible: a name not in "
                          f"{', '.join(LAYOUTS)}")
     LAYOUTS[name] = (model_class.layout_class, model_class)
+    LAYOUT_NAMES.append(name)
 
 
 def make_layout(name: str, n: int, L: float) -> Layout:

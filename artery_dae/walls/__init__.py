@@ -11,7 +11,7 @@ that :mod:`artery_dae.params` can build the law of its parameters.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from .base import (
     C_ADMISSIBLE_MAX,
@@ -24,9 +24,6 @@ from .base import (
 )
 from .exponential import ExponentialWall
 from .linear import LinearWall
-
-if TYPE_CHECKING:
-    from ..params import PhysicalParameters
 
 #: name -> wall-law class; the default first.
 WALL_LAWS: dict[str, type[WallLaw]] = {
@@ -50,7 +47,19 @@ def wall_class(wall: object) -> type[WallLaw]:
     return WALL_LAWS[wall]
 
 
-def make_wall(physics: PhysicalParameters) -> WallLaw:
+class WallParameters(Protocol):
+    """What :func:`make_wall` reads (:class:`~artery_dae.params.PhysicalParameters` is one;
+    a protocol, since the parameters import this package)."""
+
+    wall: str
+    c: float
+    gamma: float
+    c1: float
+    c3: float
+    allow_inadmissible_c: bool
+
+
+def make_wall(physics: WallParameters) -> WallLaw:
     """The wall law of ``physics``: its ``wall`` name with its c, gamma, c1 and c3.
 
     Raises
@@ -65,5 +74,5 @@ def make_wall(physics: PhysicalParameters) -> WallLaw:
 
 
 __all__ = ["C_ADMISSIBLE_MAX", "C_ADMISSIBLE_MIN", "ExponentialWall", "GAMMA_MIN_POSITIVE",
-           "LinearWall", "Tensions", "WALL_LAWS", "WallLaw", "check_c", "check_gamma", "make_wall",
-           "wall_class"]
+           "LinearWall", "Tensions", "WALL_LAWS", "WallLaw", "WallParameters", "check_c",
+           "check_gamma", "make_wall", "wall_class"]
