@@ -60,7 +60,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -68,9 +68,9 @@ from .orders import observed_orders
 from .solvers.ida import floor_at
 
 if TYPE_CHECKING:
-    from .run import Run
+    from .params import GridParameters
     from .solution import Solution
-    from .spec import RunSpec
+    from .solvers.ida import IDAOptions
 
 #: The candidate rtols, the pilots' first and decades down (each probed against the next).
 RTOLS = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
@@ -95,6 +95,36 @@ ASYMPTOTIC = (1.8, 2.3)
 NOT_ASYMPTOTIC_SAFETY = 2.0
 N_MAX = 8192
 MAX_REFINES = 3
+
+
+@runtime_checkable
+class TargetedRun(Protocol):
+    """What :func:`solve_run_to` reads of a run: a dataclass (its trials are
+    ``dataclasses.replace`` copies) with these fields and :meth:`solve`.
+
+    :class:`artery_dae.run.Run` is one; a protocol, since :mod:`artery_dae.run` imports
+    this module for ``simulate(..., target_error=...)``.
+    """
+
+    method: str
+    grid: GridParameters
+    options: IDAOptions
+
+    def solve(self, progress=None, clock=None) -> Solution:
+        """The run's solution."""
+        ...
+
+
+@runtime_checkable
+class TargetedSpec(Protocol):
+    """What :func:`solve_to` reads of a run specification (:class:`artery_dae.spec.RunSpec`
+    is one; it imports :mod:`artery_dae.run`, which imports this module)."""
+
+    method: str
+
+    def build(self) -> TargetedRun:
+        """The validated run."""
+        ...
 
 
 def check_target_error(target_error: float) -> None:
@@ -311,7 +341,7 @@ def _unreachable(target_error: float, C: float, p: float, n_max: int,
         f"round-off floor); admissible: target_error >= {best:.2g}, or a larger n_max")
 
 
-def solve_to(spec: RunSpec, target_error: float, *, n_max: int = N_MAX,
+def solve_to(spec: TargetedSpec, target_error: float, *, n_max: int = N_MAX,
              pilot_n: int = PILOT_N) -> Solution:
     """Run ``spec`` (IDA) on the grid and rtol chosen for ``target_error``.
 
@@ -329,7 +359,7 @@ def solve_to(spec: RunSpec, target_error: float, *, n_max: int = N_MAX,
     return solve_run_to(spec.build(), target_error, n_max=n_max, pilot_n=pilot_n)
 
 
-def solve_run_to(run: Run, target_error: float, *, progress=None, clock=None,
+def solve_run_to(run: TargetedRun, target_error: float, *, progress=None, clock=None,
                  n_max: int = N_MAX, pilot_n: int = PILOT_N) -> Solution:
     """:func:`solve_to` for a built :class:`~artery_dae.run.Run` (IDA): its trials are the
     run with n, rtol and atol = rtol / 100 replaced, each solved with ``progress`` and

@@ -5,6 +5,7 @@ printed, and what cannot be targeted is refused."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import json
 
@@ -21,7 +22,14 @@ from artery_dae import (
     cli,
     simulate,
 )
-from artery_dae.targeted import check_target_error, choose_and_solve, solve_run_to, solve_to
+from artery_dae.targeted import (
+    TargetedRun,
+    TargetedSpec,
+    check_target_error,
+    choose_and_solve,
+    solve_run_to,
+    solve_to,
+)
 
 SPEC = RunSpec(c=100, gamma=4, t_end=0.5, dt_out=0.05)
 FORCED = RunSpec(c=50, scenario="forced", St=6, t_end=0.3, dt_out=0.05)
@@ -123,6 +131,13 @@ def test_solve_run_to_is_solve_to_for_a_built_run_with_its_progress_and_clock():
     assert calls and set(calls) == {SPEC.t_end}
     with pytest.raises(ValueError, match="'trapezoid' with target_error"):
         solve_run_to(SPEC.replace(method="trapezoid").build(), 1e-3)
+
+
+def test_a_run_and_a_spec_are_what_the_targeted_run_reads():
+    """targeted reads them through its protocols: run.py imports targeted, spec.py run.py."""
+    assert isinstance(SPEC, TargetedSpec) and isinstance(SPEC.build(), TargetedRun)
+    assert dataclasses.is_dataclass(SPEC.build())  # the trials are replace() copies
+    assert not isinstance(object(), TargetedRun | TargetedSpec)
 
 
 def test_the_estimate_and_choice_survive_save_and_load(tmp_path):
