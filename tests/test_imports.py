@@ -1,8 +1,12 @@
 """The package's import graph: one way, no cycle, no import hidden inside a function.
 
 Every ``import`` and ``from ... import`` of an artery_dae module in artery_dae/ is read
-with ast (also those inside functions, which would hide a cycle from Python); imports
-under ``if TYPE_CHECKING:`` are for annotations only and are left out.
+with ast: at the top of a module, inside functions (which would hide a cycle from
+Python) and under ``if TYPE_CHECKING:`` (annotations only, which would hide one from
+the reader). An import of a module inside a subpackage also runs that subpackage's
+``__init__``, so it is an edge to the subpackage too. The graph must be acyclic;
+``pytest -s`` prints its layers, bottom first (a module's layer is one more than the
+highest of those it imports).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from pathlib import Path
 import artery_dae
 
 PACKAGE = Path(artery_dae.__file__).parent
+TOP = "artery_dae"
 
 
 def _module_name(path: Path) -> str:
@@ -33,16 +38,16 @@ def _is_type_checking(node: ast.AST) -> bool:
     return isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
 
 
-def _imports(path: Path) -> list[tuple[str, bool]]:
-    """(imported artery_dae module, whether the import is inside a function) of one file."""
+def _imports(path: Path) -> list[tuple[str, bool, bool]]:
+    """(imported artery_dae module, whether the import is inside a function, whether it is
+    under ``if TYPE_CHECKING:``) of one file."""
     name = _module_name(path)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = []
 
-    def visit(node: ast.AST, in_function: bool) -> None:
+    def visit(node: ast.AST, in_function: bool, annotation: bool) -> None:
         for child in ast.iter_child_nodes(node):
-            if _is_type_checking(child):
-                continue
+            typing_only = annotation or _is_type_checking(child)
             nested = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef))
             if isinstance(child, ast.ImportFrom):
                 base = child.module or ""
@@ -50,27 +55,34 @@ def _imports(path: Path) -> list[tuple[str, bool]]:
                     anchor = package.split(".")
                     anchor = anchor[: len(anchor) - child.level + 1]
                     base = ".".join([*anchor, base] if base else anchor)
-                if base.split(".")[0] == "artery_dae":
+                if base.split(".")[0] == TOP:
                     for alias in child.names:
                         sub = f"{base}.{alias.name}"
-                        found.append((sub if _is_module(sub) else base, nested))
+                        found.append((sub if _is_module(sub) else base, nested, typing_only))
             elif isinstance(child, ast.Import):
-                found.extend((a.name, nested) for a in child.names
-                             if a.name.split(".")[0] == "artery_dae")
-            visit(child, nested)
+                found.extend((a.name, nested, typing_only) for a in child.names
+                             if a.name.split(".")[0] == TOP)
+            visit(child, nested, typing_only)
 
-    visit(ast.parse(path.read_text()), False)
+    visit(ast.parse(path.read_text()), False, False)
     return found
 
 
+def _packages_run(importer: str, target: str) -> set[str]:
+    """The subpackages whose ``__init__`` importing ``target`` runs (not the top package,
+    nor those ``importer`` is inside: they are loading already)."""
+    parts = target.split(".")
+    outer = {".".join(parts[:k]) for k in range(2, len(parts))}
+    return {p for p in outer if not (importer == p or importer.startswith(p + "."))}
+
+
 def _graph() -> dict[str, set[str]]:
+    """Module -> the modules it imports: at the top, in functions, under TYPE_CHECKING."""
     graph = {}
     for path in sorted(PACKAGE.rglob("*.py")):
         name = _module_name(path)
-        graph[name] = {t for t, _ in _imports(path) if t != name}
-    # Importing a submodule runs its package's __init__ first: a parent package is a
-    # dependency of every module below it, except the top package (artery_dae itself
-    # imports the public API).
+        targets = {t for t, _, _ in _imports(path) if t != name}
+        graph[name] = targets | {p for t in targets for p in _packages_run(name, t)}
     return graph
 
 
@@ -100,12 +112,76 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
+def _layers(graph: dict[str, set[str]]) -> tuple[list[list[str]], set[str]]:
+    """The modules by layer, bottom first: layer 0 imports none of the package, layer k
+    imports some module of layer k - 1 and none above; and the modules left over, those
+    in a cycle or above one (none when the graph is acyclic)."""
+    placed: set[str] = set()
+    layers: list[list[str]] = []
+    while True:
+        layer = sorted(m for m in graph if m not in placed and graph[m] <= placed)
+        if not layer:
+            return layers, set(graph) - placed
+        layers.append(layer)
+        placed.update(layer)
+
+
+def _shown(graph: dict[str, set[str]]) -> str:
+    """The layers of ``graph``, a line each, and the modules that no layer holds."""
+    layers, rest = _layers(graph)
+    lines = [f"{k:2d}: " + ", ".join(m.removeprefix(TOP + ".") for m in mods)
+             for k, mods in enumerate(layers)]
+    if rest:
+        lines.append("in or above a cycle: " + ", ".join(sorted(rest)))
+    return "\n".join(lines)
+
+
+def _closure(graph: dict[str, set[str]], start: str) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        for nxt in graph.get(todo.pop(), ()):
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return seen
+
+
 def test_the_import_graph_has_no_cycle():
+    """No cycle through any import, annotation-only and late ones included; prints the
+    layers (``pytest -s``)."""
     graph = _graph()
-    assert len(graph) > 25 and "artery_dae.layouts" in graph["artery_dae.params"]
-    # The top package imports the public API; below it the graph must be acyclic.
-    below = {k: {t for t in v if t != "artery_dae"} for k, v in graph.items() if k != "artery_dae"}
-    assert _cycle(below) is None, " -> ".join(_cycle(below))
+    assert len(graph) > 25 and "artery_dae.outputs" in graph["artery_dae.interpolation"]
+    # The top package imports the public API; no module below it imports it back.
+    assert not [m for m, targets in graph.items() if TOP in targets]
+    below = {k: v for k, v in graph.items() if k != TOP}
+    layers = _shown(below)
+    print(f"\nartery_dae's import layers, bottom first ({len(below)} modules):\n{layers}")
+    cycle = _cycle(below)
+    assert cycle is None, f"import cycle: {' -> '.join(cycle)}; the layers:\n{layers}"
+
+
+def test_the_bottom_modules_import_nothing_above_them():
+    """The parameters know nothing of the layouts (nor of the model); a Solution nothing of
+    the problem, its Newton solver or the solvers; a run specification is built into a Run
+    and the targeted run reads both through protocols, not imports."""
+    graph = _graph()
+    layers = _shown({k: v for k, v in graph.items() if k != TOP})
+    params = _closure(graph, "artery_dae.params")
+    assert params <= {"artery_dae.checks", "artery_dae.walls", "artery_dae.walls.base",
+                      "artery_dae.walls.exponential", "artery_dae.walls.linear"}, layers
+    solution = _closure(graph, "artery_dae.solution")
+    assert not {"artery_dae.problem", "artery_dae.newton", "artery_dae.model",
+                "artery_dae.layouts", "artery_dae.solvers"} & solution, layers
+    assert "artery_dae.run" not in _closure(graph, "artery_dae.targeted"), layers
+    assert "artery_dae.spec" not in _closure(graph, "artery_dae.run"), layers
+
+
+def test_the_layers_and_cycle_finder_work_on_small_graphs():
+    assert _layers({"a": {"b", "c"}, "b": {"c"}, "c": set()}) == ([["c"], ["b"], ["a"]], set())
+    assert _layers({"a": {"b"}, "b": {"a"}, "c": set(), "d": {"a"}}) == ([["c"]], {"a", "b", "d"})
+    assert _closure({"a": {"b"}, "b": {"c"}, "c": set()}, "a") == {"b", "c"}
+    assert _packages_run("artery_dae.run", "artery_dae.solvers.base") == {"artery_dae.solvers"}
+    assert _packages_run("artery_dae.solvers.ida", "artery_dae.solvers.base") == set()
 
 
 def test_the_cycle_finder_finds_a_cycle():
@@ -129,7 +205,7 @@ START_UP_IMPORTS = {
 
 def test_no_package_import_is_hidden_inside_a_function():
     late = {(_module_name(p), t) for p in sorted(PACKAGE.rglob("*.py"))
-            for t, nested in _imports(p) if nested}
+            for t, nested, _ in _imports(p) if nested}
     assert late - START_UP_IMPORTS == set()
     # Each exception is still in use (a stale one would allow a new late import unseen).
     assert late == START_UP_IMPORTS
