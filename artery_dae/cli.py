@@ -37,14 +37,14 @@ from .params import shown
 from .problem import InitialStateError
 from .provenance import package_version
 from .solution import RunInterrupted, Solution, SolverFailure
+from .solvers import METHODS
 from .solvers.sensitivity import check_sensitivities
 from .solvers.trapezoid import StepWarning
-from .spec import GROUPS, METHOD_FIELDS, FieldInfo, RunSpec, field_info
+from .spec import GROUPS, FieldInfo, RunSpec, field_info
 from .targeted import check_target_error, solve_to
 from .threads import passive_openmp
 
 PROG = "artery-dae"
-_METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
 #: The names of artery_dae.studies.quantities.QUANTITIES (not imported here: the studies
 #: load matplotlib and scipy.integrate; tests/test_cli.py checks that the two agree).
 QUANTITY_NAMES = ("R_mid", "p_mid", "R_final", "St_star", "decay_rate", "R_inf", "amp_R_mid",
@@ -386,7 +386,7 @@ def _output_folder(path: str) -> Path:
 def _config(args: argparse.Namespace) -> dict[str, Any]:
     """The resolved run options (file and flags merged), by option name, without those of
     the method that did not run (a rerun from config.toml must not be warned about them)."""
-    unused = {n for m, names in METHOD_FIELDS.items() if m != args.method for n in names}
+    unused = {n for m, entry in METHODS.items() if m != args.method for n in entry.fields}
     return {k: v for k, v in vars(args).items() if k in run_options() and k not in unused}
 
 
@@ -558,7 +558,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         print(json.dumps(summary))
     elif not failure:
         print(
-            f"{_METHOD_NAMES[args.method]} reached t = {summary['t_end']:g} in "
+            f"{METHODS[args.method].display_name} reached t = {summary['t_end']:g} in "
             f"{summary['steps']} steps "
             f"({summary['cpu_s']:.1f} s CPU).\n"
             f"R(L/2) final = {summary['R_mid_final']:.6f}; flow rate Q = R^2 u final: "
@@ -789,10 +789,10 @@ def _check_method_options(args: argparse.Namespace) -> None:
     file value is only a warning, which keeps such files working.
     """
     defaults = {name: info.default for name, info in field_info().items()}
-    for method, names in METHOD_FIELDS.items():
+    for method, entry in METHODS.items():
         if method == args.method:
             continue
-        for name in names:
+        for name in entry.fields:
             text = (f"{name} = {shown(getattr(args, name))} is an option of --method {method}, "
                     f"which --method {args.method} does not use")
             if name in args.given:

@@ -21,10 +21,9 @@ from .params import GridParameters, PhysicalParameters, check_instance
 from .problem import Problem, build_problem
 from .scenarios import Scenario
 from .solution import Solution
-from .solvers import METHODS
+from .solvers import solver_method
 from .solvers.base import ProgressCallback, WallClock, check_output_size, output_times
 from .solvers.sensitivity import check_sensitivities
-from .solvers.trapezoid import step_count
 from .targeted import N_MAX, solve_run_to
 
 
@@ -38,7 +37,8 @@ class Run:
         Defaults: c = 50, gamma = 2, inviscid; n = 200; relaxation (3.6)
         from the viscous steady flow with dp = 1.
     method : str
-        A key of :data:`artery_dae.solvers.METHODS`: "ida" or "trapezoid".
+        A key of :data:`artery_dae.solvers.METHODS`, the table of methods: "ida" or
+        "trapezoid".
     options :
         The method's options (:class:`IDAOptions` or :class:`TrapezoidOptions`);
         None gives the method's defaults.
@@ -70,11 +70,8 @@ class Run:
                           ("scenario", Scenario)):
             value = check_instance(name, getattr(self, name), cls) or cls()
             object.__setattr__(self, name, value)
-        if not isinstance(self.method, str) or self.method not in METHODS:
-            raise ValueError(
-                f"method = {self.method!r} is not known; admissible: {', '.join(METHODS)}"
-            )
-        options_type, _ = METHODS[self.method]
+        method = solver_method(self.method)
+        options_type = method.options_class
         if self.options is None:
             object.__setattr__(self, "options", options_type())
         elif not isinstance(self.options, options_type):
@@ -84,8 +81,8 @@ class Run:
             )
         t_out = output_times(T0, self.t_end, self.t_eval, self.dt_out)
         object.__setattr__(self, "t_end", float(self.t_end))
-        if self.method == "trapezoid":
-            step_count(float(t_out[-1]) - T0, self.options)
+        if method.check_span is not None:
+            method.check_span(float(t_out[-1]) - T0, self.options)
         size = make_layout(self.grid.layout, self.grid.n, self.physics.L).size
         check_output_size(t_out.size, size)
         self.scenario.ends(self.physics)  # eps < p_ref, the outflow fields
@@ -127,7 +124,7 @@ class Run:
     ) -> Solution:
         """Integrate ``problem`` (from :meth:`problem`) with the run's method and outputs
         (and the ``sensitivities``, as :meth:`solve`)."""
-        _, solve = METHODS[self.method]
+        solve = solver_method(self.method).solve
         return solve(problem, self.t_end, self.options, t_eval=self.t_eval,
                      dt_out=self.dt_out, progress=progress, clock=clock,
                      sensitivities=sensitivities)

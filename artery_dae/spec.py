@@ -32,11 +32,9 @@ from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
 from .run import Run
 from .scenarios import SCENARIOS, Scenario
-from .solvers import METHODS
+from .solvers import COMMON_OPTION_FIELDS, METHODS, solver_method
 from .walls import WALL_LAWS
 
-#: The fields each method reads: a field of the other method must keep its default.
-METHOD_FIELDS = {"ida": ("rtol", "atol", "max_order"), "trapezoid": ("dt",)}
 GROUPS = ("physics", "grid", "scenario", "solver", "output")
 
 
@@ -169,18 +167,15 @@ class RunSpec:
             other method set to a value other than its default (it would be
             ignored).
         """
-        if not isinstance(self.method, str) or self.method not in METHODS:
-            raise ValueError(
-                f"method = {self.method!r} is not known; admissible: {', '.join(METHODS)}"
-            )
+        solver_method(self.method)
         built = {}
-        for method, (options_type, _) in METHODS.items():
-            names = METHOD_FIELDS[method] + ("max_steps", "max_wall_s")
-            values = {name: getattr(self, name) for name in names}
-            built[method] = options_type(**{k: v for k, v in values.items() if v is not None})
+        for method, entry in METHODS.items():
+            values = {name: getattr(self, name) for name in entry.fields + COMMON_OPTION_FIELDS}
+            built[method] = entry.options_class(
+                **{k: v for k, v in values.items() if v is not None})
         defaults = {f.name: f.default for f in fields(self)}
-        for method, names in METHOD_FIELDS.items():
-            for name in names:
+        for method, entry in METHODS.items():
+            for name in entry.fields:
                 value = getattr(self, name)
                 if method != self.method and value != defaults[name]:
                     raise ValueError(

@@ -19,7 +19,14 @@ from artery_dae import (
 )
 from artery_dae.cli import _parsers
 from artery_dae.config import run_options
-from artery_dae.spec import FIELD_NAMES, GROUPS, METHOD_FIELDS, field_info
+from artery_dae.solvers import (
+    COMMON_OPTION_FIELDS,
+    METHODS,
+    solve_ida,
+    solve_trapezoid,
+    solver_method,
+)
+from artery_dae.spec import FIELD_NAMES, GROUPS, field_info
 
 
 def test_every_field_is_a_flag_and_a_config_key():
@@ -29,8 +36,35 @@ def test_every_field_is_a_flag_and_a_config_key():
     assert {f.group for f in info.values()} == set(GROUPS)
     assert info["St"].flag == "--St" and info["St"].aliases == ("st",)
     assert info["method"].choices == ("ida", "trapezoid") and info["n"].kind is int
-    for method, names in METHOD_FIELDS.items():
-        assert all(info[name].group == "solver" for name in names), method
+    for method, entry in METHODS.items():
+        assert all(info[name].group == "solver" for name in entry.fields), method
+
+
+def test_the_method_table_is_the_one_source_of_the_methods_and_their_options():
+    """Each method declares its name, display name, own option fields (fields of its options
+    class and of RunSpec), options class and solver; the spec builds options from it."""
+    assert list(METHODS) == ["ida", "trapezoid"] and field_info()["method"].choices == (
+        "ida", "trapezoid")
+    own = [name for entry in METHODS.values() for name in entry.fields]
+    assert len(own) == len(set(own)) and not set(own) & set(COMMON_OPTION_FIELDS)
+    for name, entry in METHODS.items():
+        assert entry.name == name and solver_method(name) is entry and entry.display_name
+        option_fields = {f.name for f in dataclasses.fields(entry.options_class)}
+        assert set(entry.fields + COMMON_OPTION_FIELDS) <= option_fields & set(FIELD_NAMES)
+        built = RunSpec(method=name, max_steps=77).options()
+        assert type(built) is entry.options_class and built.max_steps == 77
+    assert METHODS["ida"].solve is solve_ida and METHODS["trapezoid"].solve is solve_trapezoid
+    with pytest.raises(ValueError, match="^method = 'rk4' is not known; admissible: ida, "
+                                         "trapezoid$"):
+        solver_method("rk4")
+    with pytest.raises(ValueError, match="^method = None is not known"):
+        solver_method(None)
+    # The trapezoid checks its step budget before anything is built; IDA has nothing to check.
+    assert METHODS["ida"].check_span is None
+    with pytest.raises(ValueError, match="^dt = 0.5 is out of range"):
+        METHODS["trapezoid"].check_span(0.1, TrapezoidOptions(dt=0.5))
+    with pytest.raises(ValueError, match="^dt = 0.5 is out of range"):
+        RunSpec(method="trapezoid", dt=0.5, t_end=0.1).build()
 
 
 def test_build_gives_the_validated_objects():
