@@ -38,6 +38,7 @@ from .params import shown
 from .problem import InitialStateError
 from .provenance import package_version
 from .solution import RunInterrupted, Solution, SolverFailure
+from .solvers import METHODS
 from .solvers.sensitivity import check_sensitivities
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, FieldInfo, RunSpec, field_info
@@ -45,7 +46,6 @@ from .targeted import check_target_error, solve_to
 from .threads import passive_openmp
 
 PROG = "artery-dae"
-_METHOD_NAMES = {"ida": "IDA", "trapezoid": "The trapezoidal rule"}
 #: The names of artery_dae.studies.quantities.QUANTITIES (not imported here: the studies
 #: load matplotlib and scipy.integrate; tests/test_cli.py checks that the two agree).
 QUANTITY_NAMES = ("R_mid", "p_mid", "R_final", "St_star", "decay_rate", "R_inf", "amp_R_mid",
@@ -585,7 +585,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         print(json.dumps(summary))
     elif not failure:
         print(
-            f"{_METHOD_NAMES[args.method]} reached t = {summary['t_end']:g} in "
+            f"{METHODS[args.method].display_name} reached t = {summary['t_end']:g} in "
             f"{summary['steps']} steps "
             f"({summary['cpu_s']:.1f} s CPU).\n"
             f"R(L/2) final = {summary['R_mid_final']:.6f}; flow rate Q = R^2 u final: "
