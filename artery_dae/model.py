@@ -35,6 +35,26 @@ if TYPE_CHECKING:
 ROW_OF = {"M": "u", "C": "R", "X": "S", "P": "p"}
 
 
+def check_layout_takes(model_class: type[SemiDiscreteDAE], ends: Ends) -> None:
+    """Refuse end conditions the layout cannot take (a flux end in a layout without
+    :attr:`SemiDiscreteDAE.takes_flux`).
+
+    Raises
+    ------
+    ValueError
+        Naming the layout, the condition and the admissible layout.
+    """
+    gives = (ends.left.gives, ends.right.gives)
+    if "flux" in gives and not model_class.takes_flux:
+        side = gives.index("flux")
+        kind = (ends.left, ends.right)[side].kind
+        raise ValueError(
+            f"layout = {model_class.layout_class.name!r} does not take an end condition "
+            f"that prescribes the flux ({('inflow', 'outflow')[side]} {kind!r}); "
+            "admissible: layout = 'staggered'"
+        )
+
+
 class SemiDiscreteDAE:
     """The discretised problem F(t, y, y') = 0 on one grid layout.
 
@@ -59,6 +79,8 @@ class SemiDiscreteDAE:
     """
 
     layout_class: type[Layout] = Layout
+    #: Whether the layout takes an end condition that gives the end flux.
+    takes_flux: bool = False
 
     def __init__(self, physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> None:
         self.physics = physics
@@ -67,9 +89,15 @@ class SemiDiscreteDAE:
         self.grid = grid
         self._ends = ends
         sides = (ends.left, ends.right)
+        # A condition that gives the end flux leaves the end pressure to the layout: one
+        # more (algebraic) unknown at that end, first of its places.
+        flux = tuple(e.gives == "flux" for e in sides)
+        check_layout_takes(type(self), ends)
         self.layout = self.layout_class(
-            grid.n, physics.L, end_sizes=ends.sizes,
-            end_pressures=tuple(e.owns_pressure for e in sides),
+            grid.n, physics.L, end_sizes=tuple(e.size + f for e, f in zip(sides, flux,
+                                                                          strict=True)),
+            end_pressures=tuple(e.owns_pressure or f for e, f in zip(sides, flux,
+                                                                     strict=True)),
         )
         self.n = grid.n
         self.dx = self.layout.dx
@@ -77,12 +105,23 @@ class SemiDiscreteDAE:
         # 1/Re, 0 for the inviscid fluid: the friction terms vanish identically.
         self.inv_Re = 0.0 if physics.Re is None else 1.0 / physics.Re
         self.differential = self.layout.differential_mask(physics.gamma)
+        #: Places in y of each end condition's own unknowns (after the layout's end
+        #: pressure at a flux end).
+        self.cond_slots = tuple(slots[int(f)::] for slots, f in
+                                zip(self.layout.end_slots, flux, strict=True))
         for side, cond in enumerate(sides):
-            self.differential[self.layout.end_slots[side]] = cond.differential
+            self.differential[self.cond_slots[side]] = cond.differential
+        #: The flux ends: (side, condition, place of the end pressure, row of the end
+        #: equation it replaces (the layout's, :meth:`_flux_row`)).
+        self._flux = [(side, cond, int(self.layout.end_slots[side][0]), self._flux_row(side))
+                      for side, cond in enumerate(sides) if flux[side]]
+        for _, _, p_slot, row in self._flux:
+            self.differential[[p_slot, row]] = False
         self.algebraic_idx = np.flatnonzero(~self.differential)
         self._p_ends = (0.0, 0.0)
         self._core = self.layout.core
         self._owned = [(side, cond) for side, cond in enumerate(sides) if cond.size]
+        self._plain = not (self._owned or self._flux)
         self._allocate(float)
         self._build_pattern()
 
@@ -115,7 +154,7 @@ class SemiDiscreteDAE:
     def ends(self, ends: Ends) -> None:
         # Another set of ends of the same structure (the steady state's continuation in
         # the end pressures); a different structure needs a new model.
-        if ends.sizes != self._ends.sizes:
+        if ends.sizes != self._ends.sizes or ends.gives != self._ends.gives:
             raise ValueError("the end conditions own other unknowns; build a new model")
         self._ends = ends
 
@@ -125,12 +164,38 @@ class SemiDiscreteDAE:
 
     def end_pressures(self, t: float, y: np.ndarray) -> tuple[float, float]:
         """(p(0, t), p(L, t)) of state y: given, or the end conditions' own unknowns."""
-        slots = self.layout.end_slots
+        slots = self.cond_slots
         ends = self._ends
-        return (ends.left.pressure(t, y[slots[0]]), ends.right.pressure(t, y[slots[1]]))
+        p = [ends.left.pressure(t, y[slots[0]]) if ends.left.gives == "pressure" else None,
+             ends.right.pressure(t, y[slots[1]]) if ends.right.gives == "pressure" else None]
+        for side, _, p_slot, _ in self._flux:
+            p[side] = y[p_slot]
+        return p[0], p[1]
+
+    def end_pressure_slot(self, side: int) -> int | None:
+        """The place in y of the end pressure at end ``side`` when it is an unknown (owned
+        by the condition, or by the layout at a flux end); None when it is given."""
+        place = self.layout.index("p", [0 if side == 0 else self.n])[0]
+        return None if place < 0 else int(place)
+
+    def _flux_row(self, side: int) -> int:
+        """The row of the layout's equation that a flux at end ``side`` replaces (a layout
+        that takes fluxes defines it)."""
+        raise NotImplementedError
+
+    def _flux_residual(self, t: float, y: np.ndarray, yp: np.ndarray, out: np.ndarray,
+                       side: int, Q: float, Q_t: float) -> None:
+        """The end equations of a flux Q (rate Q_t) at end ``side``, into ``out`` (rows
+        :meth:`_flux_row` and the end pressure's), after the grid's residual."""
+        raise NotImplementedError
+
+    def _flux_terms(self, t: float, y: np.ndarray, yp: np.ndarray, side: int, Q: float,
+                    Q_t: float) -> list:
+        """The Jacobian terms of :meth:`_flux_residual` (explicit rows and columns)."""
+        raise NotImplementedError
 
     def end_flow(self, y: np.ndarray, side: int) -> float:
-        """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L)."""
+        """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L), from the nodal velocity."""
         points, w = self.layout.end_velocity_weights(side)
         Q = self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)])
         return Q if np.iscomplexobj(Q) else float(Q)  # complex: the complex-step derivative
@@ -189,10 +254,12 @@ class SemiDiscreteDAE:
         ((m, n) for "u_midpoints"), in field units per unit time.
         """
         Y, YP = np.asarray(Y), np.asarray(YP)
-        slots = self.layout.end_slots
+        slots = self.cond_slots
         sides = (self._ends.left, self._ends.right)
-        p_t = np.array([[e.pressure_rate(tk, yk[s], ypk[s]) for e, s in zip(sides, slots,
-                                                                            strict=True)]
+        places = [self.end_pressure_slot(side) if e.gives == "flux" else None
+                  for side, e in enumerate(sides)]
+        p_t = np.array([[e.pressure_rate(tk, yk[s], ypk[s]) if place is None else ypk[place]
+                         for e, s, place in zip(sides, slots, places, strict=True)]
                         for tk, yk, ypk in zip(t, Y, YP, strict=True)]).reshape(len(t), 2)
         return self.layout.unpack(YP, 0.0, (0.0, 0.0), (p_t[:, 0], p_t[:, 1]))
 
@@ -209,8 +276,11 @@ class SemiDiscreteDAE:
         y = np.zeros(self.size)
         y[self._core] = y_grid
         p_inner = y[self.layout.indices("p")]
+        for side, _, p_slot, _ in self._flux:
+            y[p_slot] = p_inner[0 if side == 0 else -1]
         for side, cond in self._owned:
-            y[self.layout.end_slots[side]] = cond.guess(p_inner[0 if side == 0 else -1])
+            y[self.cond_slots[side]] = cond.guess(p_inner[0 if side == 0 else -1],
+                                                  self.end_flow(y, side))
         return y
 
     # --------------------------------------------------------------- residual
@@ -220,15 +290,19 @@ class SemiDiscreteDAE:
         """F(t, y, y'), vectorised over the grid (``out`` is filled in place if given)."""
         if out is None:
             out = np.empty(self.size)
-        if not self._owned:
+        if self._plain:
             self._p_ends = self._ends(t)
             return self._core_residual(t, y, yp, out)
         self._p_ends = self.end_pressures(t, y)
         c = self._core
         self._core_residual(t, y[c], yp[c], out[c])
         for side, cond in self._owned:
-            slots = self.layout.end_slots[side]
+            slots = self.cond_slots[side]
             out[slots] = cond.residual(t, y[slots], yp[slots], self.end_flow(y, side))
+        for side, cond, _, _ in self._flux:
+            z, zp = y[self.cond_slots[side]], yp[self.cond_slots[side]]
+            self._flux_residual(t, y, yp, out, side, cond.value(t, z),
+                                cond.value_rate(t, z, zp))
         return out
 
     def _core_residual(
@@ -239,7 +313,7 @@ class SemiDiscreteDAE:
 
     def _terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
         """The layout's Jacobian terms and those of the end conditions' equations."""
-        if not self._owned:
+        if self._plain:
             self._p_ends = self._ends(t)
             return self._jacobian_terms(t, y, yp)
         self._p_ends = self.end_pressures(t, y)
@@ -247,8 +321,12 @@ class SemiDiscreteDAE:
         terms = self._jacobian_terms(t, y[c], yp[c])
         lay = self.layout
         R2 = self._ends.clamp.R_end ** 2
+        for side, cond, _, _ in self._flux:
+            z, zp = y[self.cond_slots[side]], yp[self.cond_slots[side]]
+            terms.extend(self._flux_terms(t, y, yp, side, cond.value(t, z),
+                                          cond.value_rate(t, z, zp)))
         for side, cond in self._owned:
-            slots = lay.end_slots[side]
+            slots = self.cond_slots[side]
             points, w = lay.end_velocity_weights(side)
             u_idx = lay.index("u", points)
             dz, dzp, dQ = cond.derivatives(t, y[slots], yp[slots], self.end_flow(y, side))
@@ -283,6 +361,10 @@ class SemiDiscreteDAE:
             else:
                 i = self._point_sets[where]
                 r, c = lay.index(ROW_OF[eq], i), lay.index(var, i + off)
+                for _, _, p_slot, row in self._flux:
+                    # The equation that a flux end replaces moves to the end pressure's
+                    # row (the layout's _flux_residual does the same).
+                    r = np.where(r == row, p_slot, r)
             rows.append(r)
             cols.append(c)
             kinds.append(np.full(r.size, kind == "y"))

@@ -8,7 +8,12 @@ state"): the steady state of the model with friction (Re = ``Re_initial``)
 and end pressures p(0) = p_ref + dp, p(L) = p_ref, found by Newton on the
 residual with y' = 0.
 At t = 0 the fluid becomes inviscid and the ends switch to the scenario's
-pressures, (3.6) or (3.7).
+pressures, (3.6) or (3.7), or its other end conditions.
+
+With an end condition at x = 0 that prescribes the flux Q_in(t), the start is the
+same viscous steady flow with the pressure drop that carries Q_in(0) and the outflow
+condition's steady end pressure for that flow (:func:`steady_flow`;
+``docs/model.md``, "Initial state").
 """
 
 from __future__ import annotations
@@ -101,6 +106,63 @@ def steady_state(
                 )
     model.ends = pressures
     return model, y
+
+
+#: Relative tolerance of the steady flow rate in :func:`steady_flow`.
+STEADY_FLOW_RTOL = 1e-10
+#: Most secant steps of :func:`steady_flow`.
+STEADY_FLOW_STEPS = 30
+
+
+def steady_flow(
+    physics: PhysicalParameters, grid: GridParameters, Q: float, p_out: float
+) -> tuple[SemiDiscreteDAE, np.ndarray, float]:
+    """The steady state of :func:`steady_state` that carries the flow rate Q = R^2 u.
+
+    The pressure drop dp of the end pressures (p_out + dp, p_out) is found by the secant
+    method from the Poiseuille drop of the undeformed tube, dp = 8 L Q / Re (friction
+    f = -8 u / (Re R^2), (3.2)), until the steady flow rate at x = 0 is Q to
+    :data:`STEADY_FLOW_RTOL`.
+
+    Parameters
+    ----------
+    physics : PhysicalParameters
+        Viscous (Re not None): an inviscid steady flow has no pressure drop to find.
+    grid : GridParameters
+    Q : float
+        The flow rate R^2 u (the model's units).
+    p_out : float
+        The end pressure at x = L.
+
+    Returns
+    -------
+    model, y, dp : the steady model, its state vector and the pressure drop.
+
+    Raises
+    ------
+    InitialStateError
+        No steady state at some drop, or the secant method does not converge.
+    """
+    if physics.Re is None:
+        raise ValueError("Re = None: an inviscid steady flow has no pressure drop; "
+                         "admissible: a viscous steady flow (Re > 0)")
+
+    def flow(dp: float) -> tuple[float, SemiDiscreteDAE, np.ndarray]:
+        model, y = steady_state(physics, grid, EndPressures(p_out + dp, p_out))
+        return model.end_flow(y, 0), model, y
+
+    dp = 8.0 * physics.L * Q / physics.Re
+    q, model, y = flow(dp)
+    if Q == 0.0:
+        return model, y, dp
+    dp_old, q_old = 0.0, 0.0  # no drop, no flow
+    for _ in range(STEADY_FLOW_STEPS):
+        if abs(q - Q) <= STEADY_FLOW_RTOL * abs(Q):
+            return model, y, dp
+        dp, dp_old, q_old = dp + (Q - q) * (dp - dp_old) / (q - q_old), dp, q
+        q, model, y = flow(dp)
+    raise InitialStateError(f"no steady flow Q = {Q:g} found: the flow rate is {q:g} at the "
+                            f"pressure drop {dp:g} after {STEADY_FLOW_STEPS} secant steps")
 
 
 def consistent_start(
@@ -215,9 +277,14 @@ def build_problem(
     initial_physics = physics.replace(Re=scenario.Re_initial)
     # Banded LU of bandwidth ~10: more BLAS threads than one only wait (artery_dae.threads).
     with one_blas_thread():
-        _, y_steady = steady_state(
-            initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
-        )
+        if run_ends.left.gives == "flux":
+            Q = run_ends.left.value(T0)
+            _, y_steady, _ = steady_flow(initial_physics, grid, Q,
+                                         run_ends.right.steady_pressure(Q))
+        else:
+            _, y_steady = steady_state(
+                initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
+            )
         model = make_model(physics, grid, run_ends)
         y0, yp0 = consistent_start(model, T0, model.embed(y_steady))
     return Problem(physics, grid, scenario, model, T0, y0, yp0, y_steady)

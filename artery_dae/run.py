@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .layouts import make_layout
+from .layouts import LAYOUTS, make_layout
+from .model import check_layout_takes
 from .params import GridParameters, PhysicalParameters, check_instance
 from .problem import T0, Problem, build_problem
 from .scenarios import Scenario
@@ -87,7 +88,8 @@ class Run:
             step_count(float(t_out[-1]) - T0, self.options)
         size = make_layout(self.grid.layout, self.grid.n, self.physics.L).size
         check_output_size(t_out.size, size)
-        self.scenario.ends(self.physics)  # eps < p_ref, the outflow fields
+        # eps < p_ref, the end conditions' fields, and what the layout takes.
+        check_layout_takes(LAYOUTS[self.grid.layout][1], self.scenario.ends(self.physics))
 
     @property
     def output_times(self) -> np.ndarray:

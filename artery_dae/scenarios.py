@@ -11,13 +11,32 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from .checks import check_range
-from .ends import ENDS, OUTFLOWS, EndPressures, Ends, ResistanceOutflow
+from .declare import Param, insert_fields, merge
+from .ends import ENDS, INFLOWS, OUTFLOWS, Ends
 from .params import PhysicalParameters
 
 SCENARIOS = ("relaxation", "forced")
+#: Which of (left, right) the inflow and the outflow are.
+SIDE_OF = {"inflow": 0, "outflow": 1}
+
+
+def end_parameters() -> dict[str, Param]:
+    """The declared fields of every registered end condition, by name, each once."""
+    groups = {f"{side} {kind!r}": cls.PARAMETERS
+              for side, table in (("inflow", INFLOWS), ("outflow", OUTFLOWS))
+              for kind, cls in table.items()}
+    return merge(groups)
+
+
+def users(name: str) -> list[tuple[str, str]]:
+    """(side, kind) of the conditions that declare field ``name``: ("outflow", "resistance")."""
+    return [(side, kind) for side, table in (("inflow", INFLOWS), ("outflow", OUTFLOWS))
+            for kind, cls in table.items() if any(p.name == name for p in cls.PARAMETERS)]
 
 
 @dataclass(frozen=True)
+@insert_fields("outflow", {name: (f"{p.kind.__name__} | None", None)
+                           for name, p in end_parameters().items()})
 class Scenario:
     """What drives the run and where it starts.
 
@@ -37,15 +56,18 @@ class Scenario:
         p(0) = p_ref + dp, p(L) = p_ref. Default 1 (10 % of p_ref).
     Re_initial : float
         Reynolds number of that initial steady flow. Paper: 1.
-    outflow : {"pressure", "resistance"}
-        The condition at x = L during the run: the paper's prescribed
-        pressure (3.6)/(3.7), or a resistance p(L, t) = p_out + r_out Q(L, t)
-        (:class:`~artery_dae.ends.ResistanceOutflow`). The initial state is
-        the same for both.
-    r_out : float or None
-        The outflow resistance, >= 0; required with outflow "resistance".
-    p_out : float or None
-        The pressure beyond the resistance; None: p_ref.
+    inflow : str
+        The condition at x = 0 during the run, a key of
+        :data:`artery_dae.ends.INFLOWS`: the paper's prescribed pressure "pressure".
+    outflow : str
+        The condition at x = L during the run, a key of
+        :data:`artery_dae.ends.OUTFLOWS`: the paper's prescribed pressure
+        (3.6)/(3.7) "pressure", or a resistance p(L, t) = p_out + r_out Q(L, t)
+        "resistance" (:class:`~artery_dae.ends.ResistanceOutflow`), ...
+    (declared fields) : float or None
+        The fields the registered end conditions declare (``r_out``, ``p_out``, ...:
+        :func:`end_parameters`), None when not set. A field of a condition that the
+        run does not use must stay None; a required one of one it uses must be set.
     """
 
     kind: str = "relaxation"
@@ -54,9 +76,8 @@ class Scenario:
     end: str = "right"
     dp: float = 1.0
     Re_initial: float = 1.0
+    inflow: str = "pressure"
     outflow: str = "pressure"
-    r_out: float | None = None
-    p_out: float | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in SCENARIOS:
@@ -71,46 +92,73 @@ class Scenario:
         object.__setattr__(
             self, "Re_initial", check_range("Re_initial", self.Re_initial, 0.0, low_open=True)
         )
-        if self.outflow not in OUTFLOWS:
-            raise ValueError(
-                f"outflow = {self.outflow!r} is not known; admissible: {', '.join(OUTFLOWS)}"
-            )
-        for name, low in (("r_out", 0.0), ("p_out", None)):
-            if getattr(self, name) is not None:
-                object.__setattr__(self, name, check_range(name, getattr(self, name), low))
-        if self.outflow == "resistance":
-            if self.r_out is None:
-                raise ValueError("r_out = None is not set; admissible: a resistance >= 0 "
-                                 "with outflow = 'resistance'")
-            if self.kind == "forced" and self.end == "right":
+        for side, table in (("inflow", INFLOWS), ("outflow", OUTFLOWS)):
+            value = getattr(self, side)
+            if not isinstance(value, str) or value not in table:
+                raise ValueError(f"{side} = {value!r} is not known; admissible: "
+                                 f"{', '.join(table)}")
+        used = {p.name: p for cls in self.classes for p in cls.PARAMETERS}
+        for name in end_parameters():
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if name not in used:
+                side, kind = users(name)[0]
+                current = getattr(self, side)
                 raise ValueError(
-                    "end = 'right' is the outflow end; admissible: end = 'left' for a forced "
-                    "run with outflow = 'resistance', or outflow = 'pressure'"
+                    f"{name} = {value!r} is an option of {side} {kind!r}, which {side} "
+                    f"{current!r} does not use; admissible: {name} = None, or {side} = "
+                    f"{kind!r}"
                 )
-        else:
-            for name in ("r_out", "p_out"):
-                if getattr(self, name) is not None:
-                    raise ValueError(
-                        f"{name} = {getattr(self, name)!r} is an option of outflow "
-                        "'resistance', which outflow 'pressure' does not use; admissible: "
-                        f"{name} = None, or outflow = 'resistance'"
-                    )
+            object.__setattr__(self, name, used[name].check(value))
+        for side, cls in zip(("inflow", "outflow"), self.classes, strict=True):
+            for p in cls.PARAMETERS:
+                if p.required and getattr(self, p.name) is None:
+                    raise ValueError(f"{p.name} = None is not set; admissible: {p.admissible()} "
+                                     f"with {side} = {cls.kind!r}")
+        if self.classes[0].gives == "flux" and self.dp != 1.0:
+            raise ValueError(
+                f"dp = {self.dp!r} is not used with inflow {self.inflow!r}: the start is the "
+                "steady flow of Q_in(0) (docs/model.md, Initial state); admissible: dp at "
+                "its default 1.0, or inflow = 'pressure'"
+            )
+        forced_end = {"left": "inflow", "right": "outflow"}[self.end]
+        if self.kind == "forced" and getattr(self, forced_end) != "pressure" and \
+                not getattr(self.classes[SIDE_OF[forced_end]], "forcible", False):
+            other = {"right": "left", "left": "right"}[self.end]
+            raise ValueError(
+                f"end = {self.end!r} is the {forced_end} end, where {forced_end} "
+                f"{getattr(self, forced_end)!r} takes no forcing; admissible: end = "
+                f"{other!r} for a forced run with {forced_end} = "
+                f"{getattr(self, forced_end)!r}, or {forced_end} = 'pressure'"
+            )
+
+    @property
+    def classes(self) -> tuple[type, type]:
+        """The end condition classes at x = 0 and x = L."""
+        return INFLOWS[self.inflow], OUTFLOWS[self.outflow]
+
+    def end_options(self) -> dict[str, Any]:
+        """The declared end fields and their values (None: not set)."""
+        return {name: getattr(self, name) for name in end_parameters()}
 
     def ends(self, physics: PhysicalParameters) -> Ends:
-        """The end conditions of the run: (3.6) or (3.7), and the outflow at x = L."""
-        if self.kind == "relaxation":
-            ends = EndPressures(physics.p_ref, physics.p_ref)
-        else:
-            if self.eps >= physics.p_ref:
-                raise ValueError(
-                    f"eps = {self.eps!r} is out of range; admissible: (0, p_ref) = "
-                    f"(0, {physics.p_ref:g})"
-                )
-            ends = EndPressures(physics.p_ref, physics.p_ref, self.eps, self.St, self.end)
-        if self.outflow == "resistance":
-            p_out = physics.p_ref if self.p_out is None else self.p_out
-            ends = Ends(ends.left, ResistanceOutflow(p_out, self.r_out))
-        return ends
+        """The end conditions of the run: (3.6) or (3.7), and the conditions of
+        ``inflow`` and ``outflow``."""
+        if self.kind == "forced" and self.eps >= physics.p_ref and (
+                self.classes[SIDE_OF[{"left": "inflow", "right": "outflow"}[self.end]]]
+                .gives == "pressure"):
+            raise ValueError(
+                f"eps = {self.eps!r} is out of range; admissible: (0, p_ref) = "
+                f"(0, {physics.p_ref:g})"
+            )
+        options = self.end_options()
+        sides = []
+        for side, cls in zip(("left", "right"), self.classes, strict=True):
+            forced = self.kind == "forced" and self.end == side
+            sides.append(cls.from_options(options, physics.p_ref,
+                                          self.eps if forced else 0.0, self.St))
+        return Ends(sides[0], sides[1])
 
     #: The former name of :meth:`ends`.
     pressures = ends

@@ -11,8 +11,9 @@ Fields by group (the paper's names where it has them):
 - physics: c, gamma, p_ref, c1, c3, L, R_u, L_u, Re, allow_inadmissible_c,
   wall (:class:`~artery_dae.params.PhysicalParameters`);
 - grid: n, layout (:class:`~artery_dae.params.GridParameters`);
-- scenario: scenario, eps, St, end, dp, Re_initial, outflow, r_out, p_out
-  (:class:`~artery_dae.scenarios.Scenario`);
+- scenario: scenario, eps, St, end, dp, Re_initial, inflow, outflow, and the
+  fields the end conditions declare (r_out, p_out, ...:
+  :func:`~artery_dae.scenarios.end_parameters`; :class:`~artery_dae.scenarios.Scenario`);
 - solver: method, rtol, atol, max_order (IDA), dt (trapezoid), max_steps,
   max_wall_s (both);
 - output: t_end, dt_out.
@@ -27,11 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from .ends import ENDS, OUTFLOWS
+from .declare import insert_fields
+from .ends import ENDS, INFLOWS, OUTFLOWS
 from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
 from .run import Run
-from .scenarios import SCENARIOS, Scenario
+from .scenarios import SCENARIOS, Scenario, end_parameters
 from .solvers import METHODS
 from .walls import WALL_LAWS
 
@@ -41,12 +43,24 @@ GROUPS = ("physics", "grid", "scenario", "solver", "output")
 
 
 def _field(default: Any, group: str, help: str, kind: type, choices: tuple | None = None,
-           aliases: tuple[str, ...] = ()) -> Any:
+           aliases: tuple[str, ...] = (), dimension: str = "", sensitivity: bool = False
+           ) -> Any:
     return field(default=default, metadata={"group": group, "help": help, "kind": kind,
-                                            "choices": choices, "aliases": aliases})
+                                            "choices": choices, "aliases": aliases,
+                                            "dimension": dimension,
+                                            "sensitivity": sensitivity})
+
+
+def _end_fields() -> dict[str, tuple[str, Any]]:
+    """The RunSpec fields of the end conditions' declared parameters (default None)."""
+    return {name: (f"{p.kind.__name__} | None",
+                   _field(None, "scenario", p.help, p.kind, dimension=p.dimension,
+                          sensitivity=p.sensitivity))
+            for name, p in end_parameters().items()}
 
 
 @dataclass(frozen=True)
+@insert_fields("outflow", _end_fields())
 class RunSpec:
     """The parameters of one run (nondimensional, as in the paper). See the module docstring.
 
@@ -89,13 +103,12 @@ class RunSpec:
                        float)
     Re_initial: float = _field(1.0, "scenario",
                                "Reynolds number of the initial steady flow", float)
+    inflow: str = _field("pressure", "scenario", "condition at x = 0: the paper's "
+                         "prescribed pressure, or another (docs/model.md, End conditions)",
+                         str, tuple(INFLOWS))
     outflow: str = _field("pressure", "scenario", "condition at x = L: the paper's "
-                          "prescribed pressure, or a resistance p = p_out + r_out Q", str,
-                          OUTFLOWS)
-    r_out: float | None = _field(None, "scenario", "outflow resistance, >= 0 (outflow "
-                                 "resistance)", float)
-    p_out: float | None = _field(None, "scenario", "pressure beyond the outflow resistance "
-                                 "(default p_ref)", float)
+                          "prescribed pressure, a resistance p = p_out + r_out Q, or another "
+                          "(docs/model.md, End conditions)", str, tuple(OUTFLOWS))
     # solver
     method: str = _field("ida", "solver", "time integrator: SUNDIALS IDA (adaptive BDF) or "
                          "the fixed-step trapezoidal rule", str, tuple(METHODS))
@@ -154,9 +167,8 @@ class RunSpec:
 
     def scenario_parameters(self) -> Scenario:
         """The scenario (validated)."""
-        return Scenario(kind=self.scenario, eps=self.eps, St=self.St, end=self.end, dp=self.dp,
-                        Re_initial=self.Re_initial, outflow=self.outflow, r_out=self.r_out,
-                        p_out=self.p_out)
+        names = [f.name for f in fields(Scenario) if f.name != "kind"]
+        return Scenario(kind=self.scenario, **{name: getattr(self, name) for name in names})
 
     def options(self):
         """The method's options object (IDAOptions or TrapezoidOptions), validated.
@@ -255,6 +267,10 @@ class FieldInfo:
         The admissible values, if the field has choices.
     aliases : tuple of str
         Other accepted names (``st`` for ``St``).
+    dimension : str
+        The physical dimension of a declared field ("pressure"; "" when not declared).
+    sensitivity : bool
+        Whether a sensitivity may be taken to a declared field.
     """
 
     name: str
@@ -264,6 +280,8 @@ class FieldInfo:
     help: str
     choices: tuple | None = None
     aliases: tuple[str, ...] = ()
+    dimension: str = ""
+    sensitivity: bool = False
 
     @property
     def flag(self) -> str:
@@ -292,7 +310,7 @@ def field_info() -> dict[str, FieldInfo]:
         m = f.metadata
         default = None if f.default is MISSING else f.default
         out[f.name] = FieldInfo(f.name, m["kind"], default, m["group"], m["help"],
-                                m["choices"], m["aliases"])
+                                m["choices"], m["aliases"], m["dimension"], m["sensitivity"])
     return out
 
 

@@ -52,3 +52,16 @@ def fd_jacobians(model: SemiDiscreteDAE, t: float, y: np.ndarray, yp: np.ndarray
         e[j] = h * max(1.0, abs(yp[j]))
         Jyp[:, j] = (model.residual(t, y, yp + e) - model.residual(t, y, yp - e)) / (2 * e[j])
     return Jy, Jyp
+
+
+def assert_jacobians_match(model: SemiDiscreteDAE, t: float, y: np.ndarray, yp: np.ndarray,
+                           rel: float = 1e-6) -> None:
+    """dF/dy and dF/dy' of the model against central differences (to ``rel`` of the largest
+    entry), and nothing outside the declared pattern."""
+    J_y, J_yp = model.jacobian_values(t, y, yp)
+    FD_y, FD_yp = fd_jacobians(model, t, y, yp)
+    assert np.abs(model.to_dense(J_y) - FD_y).max() <= rel * np.abs(FD_y).max()
+    assert np.abs(model.to_dense(J_yp) - FD_yp).max() <= rel * max(1.0, np.abs(FD_yp).max())
+    outside = np.ones_like(FD_y, dtype=bool)
+    outside[model.rows, model.cols] = False
+    assert np.abs(FD_y[outside]).max() == 0.0 and np.abs(FD_yp[outside]).max() == 0.0

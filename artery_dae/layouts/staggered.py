@@ -87,6 +87,57 @@ class StaggeredDAE(SemiDiscreteDAE):
     """
 
     layout_class = StaggeredLayout
+    takes_flux = True
+
+    # ------------------------------------------------------------ a flux end
+    def _flux_end(self, side: int) -> tuple[int, int]:
+        """(place of the end midpoint's velocity, place of R at its inner node)."""
+        j, i = (0, 1) if side == 0 else (self.n - 1, self.n - 1)
+        lay = self.layout
+        return int(lay.index("u", [j])[0]), int(lay.index("R", [i])[0])
+
+    def _flux_row(self, side: int) -> int:
+        # (M) of the end midpoint moves to the end pressure's row; the velocity's row
+        # takes the end cell's mass balance.
+        return self._flux_end(side)[0]
+
+    def _flux_residual(self, t, y, yp, out, side, Q, Q_t) -> None:
+        """A flux Q at the end (``docs/model.md``, "A prescribed flux on the staggered grid").
+
+        The half cell between the end node and the end midpoint has the clamped radius
+        R_end, so its volume does not change and its mass balance is Rbar^2 v = Q, with
+        v the end midpoint's velocity and Rbar the mean of R_end and R at the inner node:
+        that row replaces (M) of the end midpoint, which (with v' = d/dt (Q / Rbar^2)
+        along the constraint) becomes the equation of the end pressure. Both v and the
+        end pressure are algebraic, and the DAE stays of index 1.
+        """
+        v_at, R_at = self._flux_end(side)
+        p_at = self.end_pressure_slot(side)
+        v = y[v_at]
+        Rbar = 0.5 * (self._ends.clamp.R_end + y[R_at])
+        Rbar_t = 0.5 * yp[R_at]
+        out[p_at] = out[v_at] - yp[v_at] + (Q_t - 2.0 * Rbar * Rbar_t * v) / (Rbar * Rbar)
+        out[v_at] = Rbar * Rbar * v - Q
+
+    def _flux_terms(self, t, y, yp, side, Q, Q_t) -> list:
+        v_at, R_at = self._flux_end(side)
+        p_at = self.end_pressure_slot(side)
+        v = y[v_at]
+        Rbar = 0.5 * (self._ends.clamp.R_end + y[R_at])
+        Rbar_t = 0.5 * yp[R_at]
+        one = np.ones(1, dtype=int)
+        p_row, v_row, v_col, R_col = p_at * one, v_at * one, v_at * one, R_at * one
+        return [
+            # The end pressure's row: (M) moved there, less v', plus d/dt (Q / Rbar^2).
+            ("yp", None, p_row, v_col, None, np.array([-1.0])),
+            ("y", None, p_row, v_col, None, np.array([-2.0 * Rbar_t / Rbar])),
+            ("y", None, p_row, R_col, None,
+             np.array([-Q_t / Rbar**3 + Rbar_t * v / (Rbar * Rbar)])),
+            ("yp", None, p_row, R_col, None, np.array([-v / Rbar])),
+            # The velocity's row: the half cell's mass balance Rbar^2 v - Q.
+            ("y", None, v_row, v_col, None, np.array([Rbar * Rbar])),
+            ("y", None, v_row, R_col, None, np.array([Rbar * v])),
+        ]
 
     def _setup(self) -> None:
         n = self.n

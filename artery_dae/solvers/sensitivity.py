@@ -427,9 +427,10 @@ class SensitivitySystem:
         for i, name in enumerate(self.names):
             Si = S[:, i, :]
             ends = []
-            for side, cond in enumerate(sides):
-                if cond.owns_pressure:
-                    ends.append(Si[:, lay.end_slots[side][cond.unknowns.index("p")]])
+            for side, _ in enumerate(sides):
+                place = model.end_pressure_slot(side)
+                if place is not None:
+                    ends.append(Si[:, place])
                 elif self.model_names[i] is None:
                     ends.append(np.zeros(t.size))
                 else:
@@ -575,7 +576,7 @@ class _ComplexForcing(EndCondition):
         for name, value in values.items():  # complex numbers, or arrays over a batch
             setattr(self, name, value)
 
-    def pressure(self, t: float, z=None) -> complex:
+    def value(self, t: float, z=None) -> complex:
         if np.ndim(self.eps) or np.ndim(self.St):
             return self.p + self.eps * np.sin(2.0 * math.pi * self.St * t)
         return self.p + self.eps * cmath.sin(2.0 * math.pi * self.St * t)
