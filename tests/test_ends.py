@@ -109,8 +109,8 @@ def test_scenario_checks_the_outflow_fields():
         Scenario("forced", outflow="resistance", r_out=1.0)
     with pytest.raises(ValueError, match="^r_out = -1.0 is out of range"):
         Scenario(outflow="resistance", r_out=-1.0)
-    with pytest.raises(ValueError, match="^outflow = 'windkessel' is not known"):
-        Scenario(outflow="windkessel")
+    with pytest.raises(ValueError, match="^outflow = 'lumped' is not known"):
+        Scenario(outflow="lumped")
     ends = Scenario("forced", end="left", outflow="resistance", r_out=5.0, p_out=9.0).ends(
         PhysicalParameters())
     assert ends.right == ResistanceOutflow(9.0, 5.0) and ends.left.eps == 1.0
