@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from . import ends_windkessel  # noqa: F401  (registers the outflow "windkessel")
+from . import ends_flow, ends_windkessel  # noqa: F401  (register "flow", "windkessel")
 from .checks import check_range
 from .declare import Param, insert_fields, merge
 from .ends import ENDS, INFLOWS, OUTFLOWS, Ends
