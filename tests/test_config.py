@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from artery_dae.cli import _parsers, main, run_options
 from artery_dae.config import Option, dump_toml, load_config, options_from_parser, versions
+from artery_dae.scenarios import end_parameters
 
 OPTIONS = run_options()
 #: Bad configuration files: (TOML text, words the message must contain).
@@ -234,7 +235,7 @@ def test_run_folder_records_config_versions_and_timings(tmp_path, capsys):
     assert record["command"] == ["artery-dae", "run", *QUICK, "--c", "30", "--out", str(out)]
     # Every option but those the case leaves unread: the trapezoid's dt, the forcing's
     # (a relaxation run), the resistance's (a prescribed outflow pressure).
-    unread = {"dt", "eps", "St", "end", "r_out", "p_out"}
+    unread = {"dt", "eps", "St", "end", *end_parameters()}
     assert set(record["config"]) == set(OPTIONS) - unread and record["config"]["c"] == 30.0
     assert record["versions"]["scikit-sundae"] == versions()["scikit-sundae"]
     timings = record["timings"]

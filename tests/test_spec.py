@@ -20,6 +20,7 @@ from artery_dae import (
 )
 from artery_dae.cli import _parsers
 from artery_dae.config import run_options
+from artery_dae.scenarios import end_parameters
 from artery_dae.solvers import (
     COMMON_OPTION_FIELDS,
     METHODS,
@@ -160,7 +161,12 @@ def test_a_field_the_case_leaves_unread_is_refused(changes, words):
 
 
 def test_unused_fields_follow_the_choices():
-    assert set(RunSpec().unused_fields()) == {"dt", "eps", "St", "end", "r_out", "p_out"}
+    ends = set(end_parameters())
+    assert set(RunSpec().unused_fields()) == {"dt", "eps", "St", "end"} | ends
     forced = RunSpec(scenario="forced", outflow="resistance", r_out=1.0, end="left")
-    assert set(forced.unused_fields()) == {"dt"}
+    assert set(forced.unused_fields()) == {"dt"} | ends - {"r_out", "p_out"}
     forced.build()  # reads every field it sets
+    # p_out is read by two outflows: used by either.
+    windkessel = RunSpec(outflow="windkessel", r1=0.5, r2=4.0, compliance=0.2, p_out=9.0)
+    assert "p_out" not in windkessel.unused_fields()
+    assert windkessel.unused_fields()["r_out"] == ("outflow", "resistance")
