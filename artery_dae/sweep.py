@@ -271,11 +271,12 @@ def run_sweep(
             if progress is not None:
                 progress(done, len(cases))
     except KeyboardInterrupt:
-        for future in futures:
-            future.cancel()
-        _keep_finished(futures, cases, records, log)
         if own:
-            _stop_workers(executor)
+            _stop_own_pool(executor)
+        else:
+            for future in futures:
+                future.cancel()
+        _keep_finished(futures, cases, records, log)
         partial = [r if r is not None else _interrupted(cases[i]) for i, r in enumerate(records)]
         result = SweepResult(partial, time.perf_counter() - start)
         raise SweepInterrupted(result, None if log is None else log.path) from None
@@ -318,12 +319,25 @@ def _init_worker() -> None:
     passive_openmp()
 
 
-def _stop_workers(executor: Executor) -> None:
-    """Terminate the worker processes of our own pool (an interrupted sweep abandons them)."""
-    processes = getattr(executor, "_processes", None) or {}
-    for process in list(processes.values()):
-        if hasattr(process, "terminate"):
-            process.terminate()
+def _stop_own_pool(executor: ProcessPoolExecutor) -> None:
+    """Stop our own pool at once: cancel its pending cases, terminate its workers.
+
+    The pool's manager thread must hear of the shutdown before it can see a
+    worker die. A dead worker makes it mark every future it still holds as
+    failed (BrokenProcessPool); one cancelled by another thread raises
+    InvalidStateError there (CPython 3.11), printed as "Exception in thread
+    Thread-1: Traceback ..." when a loaded machine delays the shutdown. So the
+    shutdown with ``cancel_futures`` comes first, and the manager cancels the
+    pending cases itself; the futures it then holds are running ones.
+    """
+    # shutdown(wait=False) drops the pool's references to these, so take them first.
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    manager = getattr(executor, "_executor_manager_thread", None)
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    if manager is not None:
+        manager.join()  # every future settled: finished, cancelled or BrokenProcessPool
 
 
 def _check_sweep_arguments(cases, executor, runner, progress) -> list[Case]:

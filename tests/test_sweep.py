@@ -406,6 +406,56 @@ def test_sigint_during_a_sweep_on_the_default_pool_then_resume(tmp_path):
     assert len(result.ok) == 12
 
 
+def _quick_then_blocked(case: Case) -> dict:
+    """Cases with c < 10 finish at once; the others block until their worker is terminated."""
+    if case.c >= 10:
+        time.sleep(600)  # a guard against a hang: the interrupted sweep terminates this worker
+    return {"case": case.to_dict(), "label": case.label(), "status": "ok", "result": {}}
+
+
+def test_interrupt_on_a_slow_machine_prints_no_thread_traceback(monkeypatch, tmp_path):
+    """The order a loaded machine can give: a terminated worker is dead, and the pool's
+    manager thread has seen it, before the main thread goes on. Its manager thread must
+    not raise (it did: InvalidStateError on the futures the sweep had cancelled)."""
+    from concurrent.futures import process
+
+    broken = threading.Event()  # the manager thread saw a dead worker
+    wait = process._ExecutorManagerThread.wait_result_broken_or_wakeup
+
+    def noting_wait(self):
+        result_item, is_broken, cause = wait(self)
+        if is_broken:
+            broken.set()
+        return result_item, is_broken, cause
+
+    terminate = process.mp.process.BaseProcess.terminate
+
+    def slow_terminate(self):
+        terminate(self)
+        self.join(timeout=600)  # guards against a hang, not timings
+        assert broken.wait(timeout=600)
+
+    hooked = []
+    monkeypatch.setattr(process._ExecutorManagerThread, "wait_result_broken_or_wakeup",
+                        noting_wait)
+    monkeypatch.setattr(process.mp.process.BaseProcess, "terminate", slow_terminate)
+    monkeypatch.setattr(threading, "excepthook", hooked.append)
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)  # two workers: eight cases stay pending
+
+    def ctrl_c(done, total):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    cases = grid_cases(c=[5, 7, 10, 20, 50, 100, 200, 500, 1000, 70], **QUICK)
+    log = tmp_path / "sweep.jsonl"
+    with pytest.raises(SweepInterrupted) as info:
+        run_sweep(cases, runner=_quick_then_blocked, progress=ctrl_c, checkpoint=log)
+    assert broken.is_set()
+    assert [f"{h.exc_type.__name__}: {h.exc_value}" for h in hooked] == []
+    assert [r["status"] for r in info.value.result] == ["ok"] * 2 + ["interrupted"] * 8
+    assert {r["case"]["c"] for r in _lines(log)} == {5, 7}
+
+
 def test_case_options_check_the_other_methods_values_too():
     assert Case(method="trapezoid", dt=0.01).options().dt == 0.01
     with pytest.raises(ValueError, match="^rtol = nan"):
