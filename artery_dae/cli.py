@@ -704,7 +704,8 @@ def _fit(args: argparse.Namespace) -> int:
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
             result = fit(record, args.params, spec, noise=noise, starts=starts,
-                             jacobian=args.jacobian, max_nfev=args.max_nfev)
+                             jacobian=args.jacobian, max_nfev=args.max_nfev,
+                             progress=_FitProgressLines())
         except RuntimeError as exc:
             print(f"{PROG}: error: {exc}", file=sys.stderr)
             return 1
@@ -722,6 +723,30 @@ def _fit(args: argparse.Namespace) -> int:
     print("\n".join(result.summary_lines()))
     print(f"Wrote {', '.join(files.values())}")
     return 0
+
+
+class _FitProgressLines:
+    """``fit``'s progress on stderr: an evaluation's line at most every ``every_s``
+    seconds of ``clock`` (a run is a second or more: a line each would flood a long fit),
+    each start's end always."""
+
+    def __init__(self, every_s: float = 5.0, clock=time.monotonic, file=None) -> None:
+        self.every_s, self.clock, self.file = every_s, clock, file
+        self._last: float | None = None
+
+    def __call__(self, p) -> None:
+        where = (f"start {p.start}/{p.starts}" if p.stage == "start"
+                 else f"second pass from start {p.start} (reweighted)")
+        cost = f"cost {p.cost:.6g} (weights: {p.weights})"
+        if p.done:
+            text = f"{where} done: {p.evaluation} evaluations, {cost}"
+        else:
+            now = self.clock()
+            if self._last is not None and now - self._last < self.every_s:
+                return
+            self._last = now
+            text = f"{where}: evaluation {p.evaluation}, {cost}"
+        print(f"fit {text}", file=self.file or sys.stderr, flush=True)
 
 
 def _start(text: str) -> dict[str, float]:

@@ -55,11 +55,18 @@ TIGHT = {"rtol": 1e-8, "atol": 1e-10}
 
 
 @pytest.fixture(scope="module")
-def both_fit():
-    """A fit of (c, gamma) to noiseless R_mid and p_mid of the same small case."""
+def both_fit_progress():
+    """A fit of (c, gamma) to noiseless R_mid and p_mid of the same small case, and what
+    it told its progress callback."""
     solution = _solution(**TIGHT)
     data = {"t": solution.t, "R_mid": solution.R_mid, "p_mid": solution.p_mid}
-    return fit(data, ("c", "gamma"), **{**CASE, **TIGHT})
+    events = []
+    return fit(data, ("c", "gamma"), progress=events.append, **{**CASE, **TIGHT}), events
+
+
+@pytest.fixture(scope="module")
+def both_fit(both_fit_progress):
+    return both_fit_progress[0]
 
 
 # ------------------------------------------------------------------ records
@@ -251,6 +258,74 @@ def test_several_starts_run_on_an_executor_and_the_best_wins(solution):
     assert res.starts[res.best_start]["estimate"]["c"] == pytest.approx(res.estimates["c"],
                                                                         rel=1e-3)
     assert res.estimates["c"] == pytest.approx(TRUTH["c"], rel=1e-4)
+
+
+def test_the_starts_costs_are_on_the_scale_of_the_fits_cost(solution, both_fit):
+    # one series, noise estimated: the least squares ran weighted by the series' range,
+    # the result's cost is weighted by the estimated noise; a start's cost is the latter
+    data = {"t": solution.t, "R_mid": solution.R_mid + 1e-4 * np.sin(37.0 * solution.t)}
+    res = fit(data, ("c", "gamma"), starts=[TRUTH], max_nfev=8, **CASE)
+    row = res.starts[0]
+    assert row["cost"] == pytest.approx(res.cost, rel=1e-9)
+    scale = (np.ptp(data["R_mid"]) / res.noise["R_mid"]) ** 2
+    assert row["cost_first_weights"] * scale == pytest.approx(res.cost, rel=1e-9)
+    assert scale > 100  # the two scales do differ: the renaming matters
+    # two series: the second pass moves the estimate from the best start's, whose cost at
+    # the final weights is then no lower than the result's
+    best = both_fit.starts[both_fit.best_start]
+    assert best["cost"] >= both_fit.cost * (1 - 1e-9)
+    assert best["cost"] != best["cost_first_weights"]
+
+
+def test_fit_reports_progress_per_evaluation_and_per_start(both_fit_progress, solution):
+    res, events = both_fit_progress
+    first = [e for e in events if e.stage == "start"]
+    second = [e for e in events if e.stage == "reweight"]
+    assert first and second and events[-1] is second[-1]
+    for stage in (first, second):
+        steps, end = stage[:-1], stage[-1]
+        assert end.done and not any(e.done for e in steps)
+        assert [e.evaluation for e in steps] == list(range(1, len(steps) + 1))
+        assert all(e.start == 1 and e.starts == 1 for e in stage)
+    assert first[-1].weights == "series ranges" and second[-1].weights == "estimated noise"
+    assert first[-1].evaluation == res.starts[0]["nfev"]
+    assert first[-1].cost == pytest.approx(res.starts[0]["cost_first_weights"])
+    assert min(e.cost for e in second[:-1]) == pytest.approx(second[-1].cost)
+    # starts on an executor: one line each as it finishes, noise given: its weights
+    data = {"t": solution.t, "p_mid": solution.p_mid}
+    events = []
+    with ThreadPoolExecutor(2) as pool:
+        res = fit(data, ("c", "gamma"), starts=[TRUTH, {"c": 31.0, "gamma": 3.1}],
+                  executor=pool, max_nfev=3, noise={"p_mid": 1e-4}, progress=events.append,
+                  **CASE)
+    assert sorted(e.start for e in events) == [1, 2]
+    assert all(e.done and e.starts == 2 and e.weights == "given noise" for e in events)
+    assert sorted(e.cost for e in events) == sorted(s["cost"] for s in res.starts)
+
+
+def test_the_fit_commands_progress_lines_are_throttled_by_the_clock():
+    import io
+
+    from artery_dae.cli import _FitProgressLines
+    from artery_dae.fitting import FitProgress
+
+    now = [0.0]
+    out = io.StringIO()
+    lines = _FitProgressLines(every_s=5.0, clock=lambda: now[0], file=out)
+    for i, t in enumerate([0.0, 1.0, 4.9, 5.0, 6.0, 11.0], start=1):
+        now[0] = t
+        lines(FitProgress("start", 1, 2, i, 10.0 / i, "series ranges"))
+    lines(FitProgress("start", 1, 2, 6, 1.5, "series ranges", done=True))
+    lines(FitProgress("reweight", 1, 2, 1, 149.5, "estimated noise"))  # 0 s after 11 s
+    lines(FitProgress("reweight", 1, 2, 2, 149.5, "estimated noise", done=True))
+    shown = out.getvalue().splitlines()
+    assert shown == [
+        "fit start 1/2: evaluation 1, cost 10 (weights: series ranges)",
+        "fit start 1/2: evaluation 4, cost 2.5 (weights: series ranges)",
+        "fit start 1/2: evaluation 6, cost 1.66667 (weights: series ranges)",
+        "fit start 1/2 done: 6 evaluations, cost 1.5 (weights: series ranges)",
+        "fit second pass from start 1 (reweighted) done: 2 evaluations, cost 149.5 "
+        "(weights: estimated noise)"]
 
 
 def test_matched_start_moves_c_to_the_records_frequency(solution):

@@ -15,11 +15,18 @@ its own).
 
 from __future__ import annotations
 
-from .estimate import FIT_DEFAULTS, FitResult, fit, identifiability_remarks, matched_start
+from .estimate import (
+    FIT_DEFAULTS,
+    FitProgress,
+    FitResult,
+    fit,
+    identifiability_remarks,
+    matched_start,
+)
 from .model import JACOBIANS, ModelEvaluation
 from .parameters import FIT_PARAMETERS, Coordinates, default_bounds
 from .record import Record, as_record, read_record
 
-__all__ = ["FIT_DEFAULTS", "FIT_PARAMETERS", "JACOBIANS", "Coordinates", "FitResult",
-           "ModelEvaluation", "Record", "as_record", "default_bounds", "fit",
+__all__ = ["FIT_DEFAULTS", "FIT_PARAMETERS", "JACOBIANS", "Coordinates", "FitProgress",
+           "FitResult", "ModelEvaluation", "Record", "as_record", "default_bounds", "fit",
            "identifiability_remarks", "matched_start", "read_record"]

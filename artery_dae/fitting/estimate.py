@@ -15,9 +15,10 @@ import math
 import os
 import signal
 import time
-from collections.abc import Mapping, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -77,7 +78,8 @@ class FitResult:
     s2 : float
         The factor of the covariance (2 cost / (m - p) when all noise was estimated, else 1).
     cost : float
-        Half the sum of squared weighted residuals at the estimate.
+        Half the sum of squared weighted residuals at the estimate, weighted by 1 /
+        ``noise`` (the final sigmas: given, or estimated from the residuals).
     nfev, njev : int
         Least-squares evaluations of the best start (scipy's counts).
     runs : int
@@ -86,8 +88,12 @@ class FitResult:
     message : str
     wall_s : float
     starts : list of dict
-        Every start: ``start`` and ``estimate`` (parameter values), ``cost``, ``nfev``,
-        ``success``, ``message``, ``wall_s``; the best (lowest cost) is ``best_start``.
+        Every start: ``start`` and ``estimate`` (parameter values), ``cost`` (at the
+        start's estimate, weighted by 1 / ``noise`` as the fit's ``cost``: comparable
+        with it and between the starts), ``cost_first_weights`` (the cost its least
+        squares minimised, weighted by the given noise or else by each series' range),
+        ``nfev``, ``success``, ``message``, ``wall_s``; the best (lowest cost) is
+        ``best_start``.
     best_start : int
     remarks : list of str
         What the record cannot identify (strong correlation, a poorly determined
@@ -197,6 +203,43 @@ class FitResult:
         return lines + [f"remark: {r}" for r in self.remarks]
 
 
+@dataclass(frozen=True)
+class FitProgress:
+    """What :func:`fit` tells its ``progress`` callback.
+
+    Attributes
+    ----------
+    stage : {"start", "reweight"}
+        The least squares from a start, or the second pass with the estimated sigmas
+        (several series).
+    start, starts : int
+        The start (1-based) and the number of starts (the best start for "reweight").
+    evaluation : int
+        Evaluations of the residuals so far in this stage (one model run each; the
+        Jacobian's runs are not counted); with ``done`` the start's total.
+    cost : float
+        Half the sum of squared weighted residuals at that point (inf: a rejected point).
+    weights : str
+        What the cost is weighted by: "given noise", "series ranges" (the first pass of
+        a series whose noise is estimated: a different scale from the result's ``cost``)
+        or "estimated noise".
+    done : bool
+        The start (stage) finished; ``cost`` is then its best.
+    """
+
+    stage: str
+    start: int
+    starts: int
+    evaluation: int
+    cost: float
+    weights: str
+    done: bool = False
+
+
+#: progress(FitProgress): see :func:`fit`.
+FitProgressCallback = Callable[[FitProgress], None]
+
+
 def _num(v: float) -> float | None:
     return None if not math.isfinite(v) else float(v)
 
@@ -217,6 +260,7 @@ def fit(
     jacobian: str = "sensitivities",
     max_nfev: int = MAX_NFEV,
     sensitivity_atol_factor: float = SENSITIVITY_ATOL_FACTOR,
+    progress: FitProgressCallback | None = None,
     **case: Any,
 ) -> FitResult:
     """Least squares of the model against a measured record.
@@ -260,6 +304,10 @@ def fit(
     sensitivity_atol_factor : float
         IDA's ``sensitivity_atol_factor`` in the sensitivity Jacobian's runs (default
         :data:`~artery_dae.fitting.model.SENSITIVITY_ATOL_FACTOR`, docs/fitting.md).
+    progress : callable, optional
+        Called with a :class:`FitProgress` after each evaluation of the residuals of a
+        start run in this process (one start, no ``executor``) and when each start
+        finishes (for starts on an executor, only then: the workers cannot call back).
 
     Returns
     -------
@@ -291,7 +339,10 @@ def fit(
     ranges = record.ranges()
     sigma = {k: given.get(k, ranges[k] or 1.0) for k in record.names}
     objective = _objective(model, record, sigma)
-    outcomes = _run_starts(objective, z_starts, lower, upper, max_nfev, executor)
+    first_sigma = dict(sigma)
+    weights = "given noise" if len(given) == len(record.names) else "series ranges"
+    outcomes = _run_starts(objective, z_starts, lower, upper, max_nfev, executor,
+                           _reporter(progress, len(z_starts), weights))
     best = int(np.argmin([o["cost"] for o in outcomes]))
     runs += sum(o["runs"] for o in outcomes)  # in this process or in a worker
     final = outcomes[best]
@@ -299,7 +350,9 @@ def fit(
         raise RuntimeError(f"every start failed; the best: {final['message']}")
     failed = sum(o.get("failed_runs", 0) for o in outcomes)
     before, failed_before = model.runs, model.failed_runs  # the rest runs in this process
-    final, sigma = _reweight(final, sigma, given, model, record, max_nfev)
+    final, sigma = _reweight(final, sigma, given, model, record, max_nfev,
+                             _reporter(progress, len(z_starts), "estimated noise",
+                                       "reweight", best))
     failed += model.failed_runs - failed_before
     if failed:
         notes = notes + [f"{failed} trial runs failed (the step budget, {STEP_BUDGET} times "
@@ -309,7 +362,7 @@ def fit(
     return FitResult(**out, nfev=int(outcomes[best]["nfev"]),
                      njev=int(outcomes[best]["njev"]), runs=int(runs),
                      wall_s=time.perf_counter() - clock,
-                     starts=[_start_row(o, s, coords)
+                     starts=[_start_row(o, s, coords, _rescale(first_sigma, sigma, record))
                              for o, s in zip(outcomes, start_values, strict=True)],
                      best_start=best, jacobian=jacobian)
 
@@ -320,9 +373,29 @@ def _objective(model: ModelEvaluation, record: Record,
     return Objective(model, data, _per_point(sigma, record))
 
 
+def _reporter(progress: FitProgressCallback | None, starts: int, weights: str,
+              stage: str = "start", first: int = 0):
+    """progress(i, evaluation, cost, done) of start i (0-based) -> ``progress`` of a
+    FitProgress; None without a callback."""
+    if progress is None:
+        return None
+
+    def report(i: int, evaluation: int, cost: float, done: bool = False) -> None:
+        progress(FitProgress(stage, first + i + 1, starts, evaluation, cost, weights, done))
+
+    return report
+
+
+def _rescale(first: Mapping[str, float], final: Mapping[str, float],
+             record: Record) -> np.ndarray:
+    """Per value: first sigma / final sigma (weighted residuals of the first weights
+    times it are those of the final weights)."""
+    return _per_point(first, record) / _per_point(final, record)
+
+
 def _reweight(final: dict[str, Any], sigma: dict[str, float], given: Mapping[str, float],
-              model: ModelEvaluation, record: Record,
-              max_nfev: int) -> tuple[dict[str, Any], dict[str, float]]:
+              model: ModelEvaluation, record: Record, max_nfev: int,
+              report=None) -> tuple[dict[str, Any], dict[str, float]]:
     """The weights 1 / sigma with each sigma not given from its own residuals; with
     several series the estimate moves with the weights: once more from the estimate."""
     if len(given) == len(record.names):
@@ -331,7 +404,10 @@ def _reweight(final: dict[str, Any], sigma: dict[str, float], given: Mapping[str
     sigma = _reweighted(sigma, given, model, z, record)
     if len(record.names) > 1:
         lower, upper = model.coordinates.z_bounds()
-        final = solve_start(_objective(model, record, sigma), z, lower, upper, max_nfev)
+        final = solve_start(_objective(model, record, sigma), z, lower, upper, max_nfev,
+                            progress=None if report is None else partial(report, 0))
+        if report is not None:
+            report(0, int(final["nfev"]), float(final["cost"]), True)
         sigma = _reweighted(sigma, given, model, np.array(final["z"]), record)
     return final, sigma
 
@@ -452,10 +528,15 @@ def _at_bound(z, lower, upper, names) -> list[str]:
     return [n for n, hit in zip(names, near, strict=True) if hit]
 
 
-def _start_row(outcome: dict[str, Any], start: dict[str, float],
-               coords: Coordinates) -> dict[str, Any]:
-    return {"start": start, "estimate": coords.values(outcome["z"]),
-            **{k: outcome.get(k) for k in ("cost", "nfev", "success", "message", "wall_s",
+def _start_row(outcome: dict[str, Any], start: dict[str, float], coords: Coordinates,
+               rescale: np.ndarray) -> dict[str, Any]:
+    """A start's row of FitResult.starts: its cost at the final weights (the result's
+    scale), and the cost its least squares minimised (``cost_first_weights``)."""
+    r = outcome.get("residuals")
+    cost = math.inf if r is None else 0.5 * float(np.sum((np.asarray(r) * rescale) ** 2))
+    return {"start": start, "estimate": coords.values(outcome["z"]), "cost": cost,
+            "cost_first_weights": outcome.get("cost"),
+            **{k: outcome.get(k) for k in ("nfev", "success", "message", "wall_s",
                                             "runs", "failed_runs")}}
 
 
@@ -577,25 +658,33 @@ def dominant_frequency(t: np.ndarray, y: np.ndarray, alpha: float = 0.0,
 
 # ------------------------------------------------------------------ executors
 def _run_starts(objective: Objective, z_starts, lower, upper, max_nfev,
-                executor: Executor | None) -> list[dict[str, Any]]:
+                executor: Executor | None, report=None) -> list[dict[str, Any]]:
     if executor is None and len(z_starts) == 1:
-        return [solve_start(objective, z_starts[0], lower, upper, max_nfev)]
+        outcome = solve_start(objective, z_starts[0], lower, upper, max_nfev,
+                              progress=None if report is None else partial(report, 0))
+        if report is not None:
+            report(0, int(outcome["nfev"]), float(outcome["cost"]), True)
+        return [outcome]
     own = executor is None
     if own:
         executor = ProcessPoolExecutor(max_workers=min(len(z_starts), os.cpu_count() or 1),
                                        initializer=_init_worker)
     try:
-        futures = [executor.submit(solve_start, objective, z0, lower, upper, max_nfev)
-                   for z0 in z_starts]
-        outcomes = []
-        for z0, future in zip(z_starts, futures, strict=True):
+        futures = {executor.submit(solve_start, objective, z0, lower, upper, max_nfev): i
+                   for i, z0 in enumerate(z_starts)}
+        outcomes: list[dict[str, Any]] = [{} for _ in z_starts]
+        for future in as_completed(futures):  # reported as they finish
+            i = futures[future]
             try:
-                outcomes.append(future.result())
+                outcomes[i] = future.result()
             except Exception as exc:  # a worker that died, a pickling error
-                outcomes.append({"z0": list(z0), "z": list(z0), "cost": math.inf, "nfev": 0,
-                                 "njev": 0, "success": False, "status": -1,
-                                 "message": f"{type(exc).__name__}: {exc}", "wall_s": 0.0,
-                                 "runs": 0})
+                z0 = list(z_starts[i])
+                outcomes[i] = {"z0": z0, "z": z0, "cost": math.inf, "nfev": 0, "njev": 0,
+                               "success": False, "status": -1,
+                               "message": f"{type(exc).__name__}: {exc}", "wall_s": 0.0,
+                               "runs": 0}
+            if report is not None:
+                report(i, int(outcomes[i]["nfev"]), float(outcomes[i]["cost"]), True)
         return outcomes
     finally:
         if own:

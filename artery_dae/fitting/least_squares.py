@@ -49,8 +49,14 @@ class Objective:
         return self.model.jacobian_at(z) / self.sigma[:, None]
 
 
+#: progress(evaluation, cost): after each evaluation of the residuals (1, 2, ...), with
+#: the cost at that trial point (inf for a rejected one).
+EvaluationProgress = Callable[[int, float], None]
+
+
 def solve_start(objective: Objective, z0: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                max_nfev: int = 30, xtol: float = 1e-6, ftol: float = 1e-6) -> dict[str, Any]:
+                max_nfev: int = 30, xtol: float = 1e-6, ftol: float = 1e-6,
+                progress: EvaluationProgress | None = None) -> dict[str, Any]:
     """Least squares from one start (scipy.optimize.least_squares, method "trf").
 
     It stops when a step changes z by less than ``xtol`` (relative), or the cost by less
@@ -58,16 +64,19 @@ def solve_start(objective: Objective, z0: np.ndarray, lower: np.ndarray, upper: 
     change of 1e-6 of it is a step of about 0.03 standard deviations.
 
     Runs with one BLAS thread (:func:`artery_dae.threads.single_threaded`), as a
-    sweep's case does: several starts run side by side on an executor.
+    sweep's case does: several starts run side by side on an executor. ``progress``
+    (optional, in the process that runs the least squares) is called after each
+    evaluation of the residuals with its number and cost.
 
     Returns
     -------
     dict
         ``z0``, ``z`` (the estimate), ``cost`` (half the sum of squared weighted
-        residuals), ``nfev``, ``njev``, ``success``, ``status``, ``message``, ``wall_s``,
-        ``runs`` (model runs of this call, the finite differences' included), ``failed_runs``
-        (rejected trial points: runs that failed, NaN residuals); on an exception in
-        the model (a failed run), ``success`` False, ``cost`` inf and its message.
+        residuals), ``residuals`` (the weighted residuals at ``z``, a list), ``nfev``,
+        ``njev``, ``success``, ``status``, ``message``, ``wall_s``, ``runs`` (model runs
+        of this call, the finite differences' included), ``failed_runs`` (rejected trial
+        points: runs that failed, NaN residuals); on an exception in the model (a failed
+        run), ``success`` False, ``cost`` inf, no ``residuals`` and its message.
     """
     from scipy.optimize import least_squares
 
@@ -75,9 +84,21 @@ def solve_start(objective: Objective, z0: np.ndarray, lower: np.ndarray, upper: 
     runs = getattr(objective.model, "runs", 0)
     failed = getattr(objective.model, "failed_runs", 0)
     z0 = np.clip(np.asarray(z0, dtype=float), lower, upper)
+    residuals = objective.residuals
+    if progress is not None:
+        count = 0
+
+        def residuals(z: np.ndarray) -> np.ndarray:
+            nonlocal count
+            r = objective.residuals(z)
+            count += 1
+            cost = 0.5 * float(r @ r)
+            progress(count, cost if math.isfinite(cost) else math.inf)
+            return r
+
     try:
         with single_threaded():
-            res = least_squares(objective.residuals, z0, jac=objective.jacobian,
+            res = least_squares(residuals, z0, jac=objective.jacobian,
                                 bounds=(lower, upper), method="trf", x_scale=1.0,
                                 xtol=xtol, ftol=ftol, gtol=1e-10, max_nfev=max_nfev)
     except Exception as exc:  # a failed run (SolverFailure, no initial state): a failed start
@@ -87,7 +108,7 @@ def solve_start(objective: Objective, z0: np.ndarray, lower: np.ndarray, upper: 
                 "runs": getattr(objective.model, "runs", 0) - runs,
                 "failed_runs": getattr(objective.model, "failed_runs", 0) - failed}
     return {"z0": z0.tolist(), "z": res.x.tolist(), "cost": float(res.cost),
-            "nfev": int(res.nfev), "njev": int(res.njev or 0),
+            "residuals": res.fun.tolist(), "nfev": int(res.nfev), "njev": int(res.njev or 0),
             "success": bool(res.success), "status": int(res.status),
             "message": str(res.message), "wall_s": time.perf_counter() - start,
             "runs": getattr(objective.model, "runs", 0) - runs,
