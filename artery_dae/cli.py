@@ -618,7 +618,7 @@ def _converge(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(doc))
         return 0
-    print(f"{result.refine} refinement of {spec.label()} ({result.method}), "
+    print(f"{result.refine} refinement of {result.label()} ({result.method}), "
           f"{doc['wall_s']:.1f} s")
     print("quantity     level        difference   order   error estimate")
     for row in result.rows():

@@ -93,7 +93,25 @@ def test_convergence_in_space_on_a_tiny_case_has_orders_near_2():
     rows = result.rows()
     assert len(rows) == 9 and rows[2]["order"] == pytest.approx(
         result.quantities["R_mid"].orders[0])
-    json.dumps(result.to_dict())
+    # the record says what the runs used: their n and tolerances, not the base spec's
+    doc = json.loads(json.dumps(result.to_dict()))
+    assert doc["spec"]["n"] == [20, 40, 80] and TINY.rtol == 1e-6
+    assert doc["spec"]["rtol"] == 1e-9 and doc["spec"]["atol"] == 1e-11
+    assert doc["spec"]["c"] == 20.0 and result.spec == TINY
+    assert result.label().startswith("c=20,gamma=3,n=20..80,relaxation,")
+    assert "rtol=1e-09" in result.label() and "n=20," not in result.label()
+
+
+def test_the_convergence_figure_is_titled_with_the_refined_range(tmp_path):
+    from artery_dae.studies import plot_convergence
+
+    result = convergence(TINY.replace(t_end=0.1), "R_mid", rtols=[1e-3, 1e-4, 1e-5])
+    assert result.to_dict()["spec"]["rtol"] == [1e-3, 1e-4, 1e-5]
+    assert result.to_dict()["spec"]["atol"] == [1e-5, 1e-6, 1e-7]
+    assert result.to_dict()["spec"]["n"] == 20
+    fig = plot_convergence(result, tmp_path / "c.png")
+    title = fig.axes[0].get_title()
+    assert "rtol=0.001..1e-05" in title and "atol=1e-05..1e-07" in title, title
 
 
 def test_convergence_in_time_of_the_trapezoid_is_second_order():

@@ -87,5 +87,5 @@ def plot_convergence(result: ConvergenceResult, path: str | os.PathLike | None =
     ax.set_ylabel("successive difference")
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"{result.spec.label()}\n{result.method}", fontsize=8)
+    ax.set_title(f"{result.label()}\n{result.method}", fontsize=8)
     return _finish(fig, path)

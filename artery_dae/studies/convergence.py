@@ -121,7 +121,8 @@ class ConvergenceResult:
     Attributes
     ----------
     spec : RunSpec
-        The base run.
+        The base run, as given (a grid study runs it at other tolerances: see
+        ``level_specs``).
     refine : {"grid", "rtol", "dt"}
     levels : list
         The grids n, the rtols or the dts, coarsest first.
@@ -132,6 +133,8 @@ class ConvergenceResult:
     runs : list of dict
         Per level: ``label``, ``cpu_s``, ``steps``.
     quantities : dict of str to QuantityConvergence
+    level_specs : list of RunSpec
+        The runs as made, one per level (default: ``spec`` at each level).
     """
 
     spec: RunSpec
@@ -141,10 +144,42 @@ class ConvergenceResult:
     method: str
     runs: list[dict[str, Any]]
     quantities: dict[str, QuantityConvergence] = field(default_factory=dict)
+    level_specs: list[RunSpec] = field(default_factory=list)
+
+    def _run_fields(self) -> dict[str, list]:
+        """Each RunSpec field's values over the levels' runs."""
+        specs = self.level_specs or [self.spec]
+        dicts = [s.to_dict() for s in specs]
+        return {k: [d[k] for d in dicts] for k in dicts[0]}
+
+    def runs_spec(self) -> dict[str, Any]:
+        """The fields of the runs as made: a field the levels share as its value (the
+        tolerances a grid study ran at, not the base spec's), one that varies with the
+        level as the list of its values, coarsest first."""
+        return {k: v[0] if all(x == v[0] for x in v) else v
+                for k, v in self._run_fields().items()}
+
+    def label(self) -> str:
+        """The runs' :meth:`~artery_dae.spec.RunSpec.label` with each refined field as
+        its range: ``c=50,gamma=2,n=50..400,relaxation,rtol=1e-09,atol=1e-11``."""
+        specs = self.level_specs or [self.spec]
+        varying = {k: v for k, v in self._run_fields().items()
+                   if any(x != v[0] for x in v)}
+        parts = []
+        for part in specs[0].label().split(","):
+            name = part.partition("=")[0]
+            if name not in varying:
+                parts.append(part)
+            elif name == "n":  # in place: n is always in a label
+                parts.append(f"n={varying['n'][0]}..{varying['n'][-1]}")
+        parts += [f"{k}={_shown(v[0])}..{_shown(v[-1])}" for k, v in varying.items()
+                  if k != "n"]
+        return ",".join(parts)
 
     def to_dict(self, series: bool = False) -> dict[str, Any]:
-        """JSON-able: the spec's fields, the levels, the runs and each quantity."""
-        return {"spec": self.spec.to_dict(), "refine": self.refine, "levels": self.levels,
+        """JSON-able: ``spec`` (the runs' fields as made, :meth:`runs_spec`), the levels,
+        the runs and each quantity."""
+        return {"spec": self.runs_spec(), "refine": self.refine, "levels": self.levels,
                 "h": self.h, "method": self.method, "runs": self.runs,
                 "quantities": {k: q.to_dict(series) for k, q in self.quantities.items()}}
 
@@ -171,6 +206,10 @@ class ConvergenceResult:
 
 ROW_FIELDS = ("quantity", "refine", "level", "h", "value", "difference", "order",
               "extrapolated", "error_estimate", "cpu_s", "steps")
+
+
+def _shown(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def _nan_to_none(values: Sequence[float]) -> list[float | None]:
@@ -290,7 +329,8 @@ def convergence(
     if expected_order is None and refine != "rtol":
         expected_order = 2.0
     out = ConvergenceResult(spec, refine, levels, h, method,
-                            [{k: r[k] for k in ("label", "cpu_s", "steps")} for r in results])
+                            [{k: r[k] for k in ("label", "cpu_s", "steps")} for r in results],
+                            level_specs=specs)
     for name in names:
         readings = [r["readings"][name] for r in results]
         out.quantities[name] = _quantity(name, readings, h, expected_order)
