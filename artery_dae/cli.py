@@ -642,9 +642,7 @@ def _compare(args: argparse.Namespace) -> int:
     start = time.perf_counter()
 
     def shown_point(p: dict[str, Any]) -> None:
-        print(f"{p['family']} {p['setting_name']} {p['setting']:g}: {p['status']}, cpu "
-              f"{_fmt(p['cpu_s'])} s, final error {_fmt(p['final_error'])}"
-              + (f" ({p['reason']})" if p["reason"] else ""), file=sys.stderr, flush=True)
+        print(_point_line(p), file=sys.stderr, flush=True)
 
     with _stdout_to_stderr(), _warnings_as_lines():
         result = studies.work_precision(
@@ -666,12 +664,23 @@ def _compare(args: argparse.Namespace) -> int:
     else:
         print(f"work-precision of {spec.label()} against IDA rtol {args.reference_rtol:g} "
               f"({result.reference['cpu_s']:.2f} s CPU), {doc['wall_s']:.1f} s")
-        print("method         setting   status   cpu_s     final error  max_t R(L/2) err")
+        print("method         setting   status   cpu_s     max_t R(L/2) err  L2 error     "
+              "final error")
         for p in result.points:
             print(f"{p['family']:<14} {p['setting']:<9g} {p['status']:<8} "
-                  f"{_fmt(p['cpu_s']):<9} {_fmt(p['final_error']):<12} {_fmt(p['mid_error'])}")
+                  f"{_fmt(p['cpu_s']):<9} {_fmt(p['mid_error']):<17} "
+                  f"{_fmt(p['l2_error']):<12} {_fmt(p['final_error'])}")
         print(f"Wrote {', '.join(files.values())}")
     return 0 if ok else 1
+
+
+def _point_line(p: dict[str, Any]) -> str:
+    """``compare``'s progress line of a point: the max over t and the L2 errors first (a
+    settled run's final error is flat, about 1e-9 from rtol 1e-3 to 1e-5), final last."""
+    return (f"{p['family']} {p['setting_name']} {p['setting']:g}: {p['status']}, cpu "
+            f"{_fmt(p['cpu_s'])} s, max_t R(L/2) error {_fmt(p['mid_error'])}, L2 error "
+            f"{_fmt(p['l2_error'])}, final error {_fmt(p['final_error'])}"
+            + (f" ({p['reason']})" if p["reason"] else ""))
 
 
 def _target_line(summary: dict) -> str:

@@ -47,3 +47,22 @@ def test_compare_command_json_and_files(tmp_path, capsys):
     assert doc["reference"]["rtol"] == 1e-10
     assert len(read_points(out / "work_precision.csv")) == 4
     assert (out / "work_precision.png").stat().st_size > 1000
+
+
+def test_compare_command_leads_with_the_max_and_l2_errors(tmp_path, capsys):
+    code = main(["compare", "--n", "20", "--t-end", "0.2", "--rtols", "1e-3",
+                 "--max-orders", "5", "--dts", "0.01", "--out", str(tmp_path / "cmp")])
+    assert code == 0
+    captured = capsys.readouterr()
+    lines = [x for x in captured.err.splitlines() if x.startswith(("IDA", "trapezoid"))]
+    assert len(lines) == 2
+    for line in lines:
+        assert line.index("max_t R(L/2) error") < line.index("L2 error") < line.index(
+            "final error"), line
+    header = next(x for x in captured.out.splitlines() if x.startswith("method"))
+    assert header.split()[4:] == ["max_t", "R(L/2)", "err", "L2", "error", "final", "error"]
+    doc = json.loads((tmp_path / "cmp" / "work_precision.json").read_text())
+    row = next(x for x in captured.out.splitlines() if x.startswith("trapezoid"))
+    trapezoid = doc["points"][-1]
+    assert row.split()[4:] == [f"{trapezoid[k]:.4g}" for k in ("mid_error", "l2_error",
+                                                                "final_error")]
