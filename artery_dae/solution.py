@@ -131,6 +131,15 @@ class Solution:
 
     __hash__ = None  # mutable arrays: equal solutions need not hash alike
 
+    def __repr__(self) -> str:
+        """A short line (the dataclass's own printed every array: 19 kB for a run)."""
+        t = (f"t={self.t[0]:g}..{self.t[-1]:g}" if self.t.size else "t=none")
+        sens = f", sensitivities={list(self.sensitivities)}" if self.sensitivities else ""
+        return (f"Solution(method={self.method!r}, layout={self.grid.layout!r}, "
+                f"n={self.grid.n}, {self.scenario.kind}, c={self.physics.c:g}, "
+                f"gamma={self.physics.gamma:g}, {t}, outputs={self.t.size}, "
+                f"success={self.success}, steps={self.stats.get('steps', '?')}{sens})")
+
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in FIELD_NAMES:
             raise KeyError(f"unknown field {name!r}; fields: {', '.join(FIELD_NAMES)}")

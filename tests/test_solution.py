@@ -79,6 +79,17 @@ def test_equality_answers_true_or_false(sol, tmp_path):
         hash(sol)
 
 
+def test_the_repr_is_one_short_line(sol):
+    text = repr(sol)
+    assert len(text) < 300 and "\n" not in text
+    assert text.startswith("Solution(method='ida', layout='staggered', n=16, relaxation, ")
+    assert f"t=0..0.3, outputs={sol.t.size}, success=True, steps={sol.stats['steps']})" in text
+    empty = dataclasses.replace(sol, t=sol.t[:0], success=False, stats={},
+                                sensitivities={"c": {}, "gamma": {}})
+    assert repr(empty).endswith("t=none, outputs=0, success=False, steps=?, "
+                                "sensitivities=['c', 'gamma'])")
+
+
 def test_field_access(sol):
     assert sol["R"] is sol.R
     with pytest.raises(KeyError):
