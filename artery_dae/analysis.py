@@ -129,9 +129,11 @@ def summary(sol: Solution) -> dict[str, Any]:
     St_star, decay_rate (and their errors) and R_inf from
     :func:`natural_oscillation`, for forced runs amp_R_mid and amp_p_mid from
     :func:`forced_amplitudes` (None, with ``oscillation_note``, when the run
-    is too short to measure them); ``warnings``, the list of
-    :func:`regime_warnings`; for an accuracy-targeted run ``error_estimate`` and
-    ``chosen`` (:mod:`artery_dae.targeted`).
+    is too short to measure them: information, not an error); ``warnings``, the list
+    of :func:`regime_warnings`; with a resistance outflow ``outflow_note``
+    (:func:`resistance_outflow_note`: where the flow rate settles and how fast); for
+    an accuracy-targeted run ``error_estimate`` and ``chosen``
+    (:mod:`artery_dae.targeted`).
     """
     lambda1, lambda2 = stretches(sol)
     Q_left, Q_right = end_flow_rates(sol)
@@ -162,6 +164,8 @@ def summary(sol: Solution) -> dict[str, Any]:
         out["error_estimate"] = sol.error_estimate
     if sol.chosen is not None:
         out["chosen"] = sol.chosen
+    if sol.scenario.outflow == "resistance":
+        out["outflow_note"] = resistance_outflow_note(sol)
     # The oscillation measures need a long enough run: None (with the reason)
     # rather than a failed summary when they cannot be measured.
     if sol.scenario.kind == "relaxation":
@@ -172,13 +176,46 @@ def summary(sol: Solution) -> dict[str, Any]:
                        R_inf_fit_err=osc.R_inf_fit_err,
                        R_inf=osc.R_inf)
         except (ValueError, RuntimeError) as exc:
-            out.update(St_star=None, decay_rate=None, oscillation_note=str(exc))
+            out.update(St_star=None, decay_rate=None,
+                       oscillation_note=_not_measured("St* and the decay rate", exc))
     else:
         try:
             out.update(forced_amplitudes(sol))
         except ValueError as exc:
-            out.update(amp_R_mid=None, amp_p_mid=None, oscillation_note=str(exc))
+            out.update(amp_R_mid=None, amp_p_mid=None,
+                       oscillation_note=_not_measured("the forced amplitudes", exc))
     return out
+
+
+def _not_measured(what: str, exc: Exception) -> str:
+    """A refused measurement as information: the summary of a good run is no error, so
+    "...; admissible: a longer run" becomes "(measurable in a longer run)"."""
+    reason, _, needs = str(exc).partition("; admissible: ")
+    return f"{what} not measured: {reason}" + (f"; measurable in {needs}" if needs else "")
+
+
+def resistance_outflow_note(sol: Solution) -> str:
+    """Where the flow rate of a resistance-outflow run settles, and how fast.
+
+    The fluid is inviscid after t = 0: with prescribed end pressures its through-flow
+    goes on (the paper's positive final flow rate), while the resistance p(L) = p_out +
+    r_out Q(L) brakes it. Averaged over the tube, (L / R^2) dQ/dt = p(0) - p_out -
+    r_out Q, so Q settles at (p_ref - p_out) / r_out (0 for p_out = p_ref: a settled
+    left flow of 0 is right) at the rate r_out R^2 / L (R^2 the mean over the nodes at
+    the last output; measured 0.508 at r_out = 1, L = 2 in the default relaxation run
+    against 0.508 from this estimate). A forced run oscillates about that value.
+    """
+    sc, phys = sol.scenario, sol.physics
+    p_out = phys.p_ref if sc.p_out is None else sc.p_out
+    r_out = float(sc.r_out)
+    rate = r_out * float(np.mean(sol.R[-1] ** 2)) / phys.L if sol.t.size else float("nan")
+    if r_out == 0:
+        return ("resistance outflow with r_out = 0: p(L) = p_out, no braking; the inviscid "
+                "through-flow goes on")
+    return (f"resistance outflow: the inviscid through-flow settles towards Q = (p_ref - "
+            f"p_out) / r_out = {(phys.p_ref - p_out) / r_out:.4g} at the rate r_out R^2 / L "
+            f"= {rate:.3g} (e^(-rate t) = {np.exp(-rate * float(sol.t[-1])):.2g} at t = "
+            f"{float(sol.t[-1]):g})")
 
 
 @dataclass(frozen=True)
@@ -384,6 +421,12 @@ def damped_oscillation_fit(
     if tau[-1] * abs(popt[3]) < 3.0:
         # The spectral estimate of a short record can be far off (7.3 for a true 6.14 on
         # t in [0, 0.3]); a fit whose own frequency has fewer than 3 periods is no result.
+        if t_max < t[-1]:  # the floor cut the window, not the end of the run
+            raise ValueError(
+                f"the oscillation falls below {floor:g} of the record's largest deviation "
+                f"by t = {t_max:g}, {tau[-1] * abs(popt[3]):.2g} periods of its fitted "
+                f"frequency St = {abs(popt[3]):.4g} after t_min = {t_min:g}; admissible: a "
+                "less damped run")
         raise ValueError(_too_short(t, t_min, abs(popt[3]), St_hint))
     err = np.sqrt(np.diag(pcov))
     return Oscillation(

@@ -562,7 +562,8 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             f"{summary['steps']} steps "
             f"({summary['cpu_s']:.1f} s CPU).\n"
             f"R(L/2) final = {summary['R_mid_final']:.6f}; flow rate Q = R^2 u final: "
-            f"left {summary['Q_left_final']:.6f}, right {summary['Q_right_final']:.6f}\n"
+            f"left {summary['Q_left_final']:.6g}, right {summary['Q_right_final']:.6g}\n"
+            + (f"({summary['outflow_note']})\n" if "outflow_note" in summary else "") +
             f"max lambda1 = {summary['max_lambda1']:.5f}, "
             f"max lambda2 = {summary['max_lambda2']:.5f}\n"
             + _oscillation_line(summary) + _target_line(summary) +

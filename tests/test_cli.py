@@ -259,6 +259,21 @@ def test_text_summary(tmp_path, capsys):
     assert not (tmp_path / "R_mid.png").exists()
 
 
+def test_the_text_summary_of_a_resistance_outflow_says_where_the_flow_settles(tmp_path,
+                                                                             capsys):
+    assert main(["run", "--n", "8", "--t-end", "0.05", "--outflow", "resistance", "--r-out",
+                 "5", "--out", str(tmp_path), "--no-plots"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    flow = next(i for i, line in enumerate(out) if "flow rate Q" in line)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert out[flow].endswith(f"left {summary['Q_left_final']:.6g}, right "
+                              f"{summary['Q_right_final']:.6g}")
+    assert out[flow + 1] == f"({summary['outflow_note']})"
+    assert out[flow + 1].startswith("(resistance outflow: the inviscid through-flow settles "
+                                    "towards Q = (p_ref - p_out) / r_out = 0 at the rate")
+    assert "not measured" in summary["oscillation_note"] and "admissible" not in "\n".join(out)
+
+
 def test_solver_failure_saves_the_partial_solution(tmp_path):
     out = tmp_path / "o"
     proc = subprocess.run(

@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from artery_dae import GridParameters, PhysicalParameters, Scenario, Solution, simulate
+from artery_dae import GridParameters, PhysicalParameters, RunSpec, Scenario, Solution, simulate
 from artery_dae.analysis import forced_amplitudes, natural_oscillation, spectral_peak, summary
 from artery_dae.dispersion import natural_frequency_estimate
 
@@ -76,6 +76,22 @@ def test_summary_reports_why_an_oscillation_is_missing():
     t = np.arange(0, 0.3, 0.01)
     s = summary(_solution(t, 1 + 1e-3 * np.cos(2 * np.pi * 6 * t)))
     assert s["St_star"] is None and "longer run" in s["oscillation_note"]
+    # information, not an error: the run is fine, the measure needs another run
+    note = s["oscillation_note"]
+    assert note.startswith("St* and the decay rate not measured: the run ends at t = 0.29")
+    assert "admissible" not in note and note.endswith("; measurable in a longer run")
+
+
+def test_an_oscillation_damped_away_is_not_called_a_run_too_short():
+    # a resistance r_out = 10 damps R(L/2) within a second of a run 10 long: the fit's
+    # window ends where the deviation falls below the floor, not at the end of the run
+    sol = RunSpec(n=16, outflow="resistance", r_out=10.0).build().solve()
+    with pytest.raises(ValueError, match="the oscillation falls below 0.001 of the record's "
+                       "largest deviation by t = 1.2") as info:
+        natural_oscillation(sol)
+    assert "admissible: a less damped run" in str(info.value)
+    assert "the run ends" not in str(info.value)
+    assert summary(sol)["oscillation_note"].endswith("; measurable in a less damped run")
 
 
 def test_strongly_damped_oscillation_after_a_step():

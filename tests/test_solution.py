@@ -1,5 +1,6 @@
 import dataclasses
 import json
+import re
 import zipfile
 
 import numpy as np
@@ -121,6 +122,26 @@ def test_summary(sol):
     assert s["t_end"] == 0.3 and s["R_mid_final"] == sol.R_mid[-1]
     assert s["max_lambda2"] == pytest.approx(stretches(sol)[1].max())
     json.dumps(s)
+
+
+def test_a_resistance_outflow_brakes_the_through_flow_as_the_summary_says():
+    # the inviscid through-flow (0.065 with prescribed pressures) settles at
+    # (p_ref - p_out) / r_out = 0.1 at the rate r_out R^2 / L the note states
+    from artery_dae import RunSpec
+
+    sol = RunSpec(n=16, outflow="resistance", r_out=2.0, p_out=9.8, t_end=3.0,
+                  dt_out=0.05).build().solve()
+    s = summary(sol)
+    rate = float(re.search(r"at the rate r_out R\^2 / L = ([0-9.]+)",
+                           s["outflow_note"]).group(1))
+    assert "settles towards Q = (p_ref - p_out) / r_out = 0.1 " in s["outflow_note"]
+    late = sol.t >= 1.0  # after the ringing; the gap to 0.1 decays as e^(-rate t)
+    gap = 0.1 - sol.flow_rate[late, 0]
+    measured = -np.polyfit(sol.t[late], np.log(gap), 1)[0]
+    assert measured == pytest.approx(rate, rel=0.03)
+    assert s["Q_left_final"] == pytest.approx(0.1, abs=0.04 * np.exp(-rate * 3.0))
+    assert "outflow_note" not in summary(simulate(PhysicalParameters(), GridParameters(n=8),
+                                                  t_end=0.05, dt_out=0.01))
 
 
 def _broken_files(sol, tmp_path):
