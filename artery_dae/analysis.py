@@ -91,6 +91,38 @@ def regime_warnings(sol: Solution) -> list[str]:
     return out
 
 
+#: Warn when the output times sample the shortest period of the run (the natural one,
+#: and a forced run's forcing) fewer times than this: at c = 1000 (St* = 27) the default
+#: dt_out = 0.01 gives 3.7 samples a period and R_mid.png is a zigzag.
+MIN_SAMPLES_PER_PERIOD = 8
+
+
+def sampling_warnings(sol: Solution) -> list[str]:
+    """A line when the output step is too coarse for the run's oscillation.
+
+    The natural period is 1 / St* of the linear estimate
+    (:func:`artery_dae.dispersion.natural_frequency_estimate`, no eigensolve), a
+    forced run's the shorter of that and 1 / St; the output step is the largest
+    spacing of the output times. Fewer than :data:`MIN_SAMPLES_PER_PERIOD` samples a
+    period: one warning (the figures are jagged, the peaks are missed). An empty
+    list otherwise, and for fewer than two output times.
+    """
+    if sol.t.size < 2:
+        return []
+    step = float(np.max(np.diff(sol.t)))
+    St = natural_frequency_estimate(sol.physics)
+    what = f"natural period 1 / St* = {1.0 / St:.3g} (linear estimate)"
+    if sol.scenario.kind == "forced" and sol.scenario.St > St:
+        St, what = sol.scenario.St, f"forcing period 1 / St = {1.0 / sol.scenario.St:.3g}"
+    samples = 1.0 / (St * step)
+    if not samples < MIN_SAMPLES_PER_PERIOD:
+        return []
+    return [f"the output step {step:.3g} gives {samples:.2g} samples per {what}: the "
+            "figures are jagged and miss the peaks; dt_out = "
+            f"{1.0 / (St * MIN_SAMPLES_PER_PERIOD):.2g} or less gives "
+            f"{MIN_SAMPLES_PER_PERIOD}"]
+
+
 def settled_profile(sol: Solution) -> tuple[np.ndarray, str]:
     """R(x) about which the run ends up moving, and how it was taken.
 
@@ -129,9 +161,10 @@ def summary(sol: Solution) -> dict[str, Any]:
     St_star, decay_rate (and their errors) and R_inf from
     :func:`natural_oscillation`, for forced runs amp_R_mid and amp_p_mid from
     :func:`forced_amplitudes` (None, with ``oscillation_note``, when the run
-    is too short to measure them: information, not an error); ``warnings``, the list
-    of :func:`regime_warnings`; with a resistance outflow ``outflow_note``
-    (:func:`resistance_outflow_note`: where the flow rate settles and how fast); for
+    is too short to measure them: information, not an error); ``warnings``, the lists
+    of :func:`regime_warnings` and :func:`sampling_warnings`; with a resistance
+    outflow ``outflow_note`` (:func:`resistance_outflow_note`: where the flow rate
+    settles and how fast); for
     an accuracy-targeted run ``error_estimate`` and ``chosen``
     (:mod:`artery_dae.targeted`).
     """
@@ -156,7 +189,7 @@ def summary(sol: Solution) -> dict[str, Any]:
         "steps": int(sol.stats.get("steps", 0)),
         "cpu_s": float(sol.stats.get("cpu_s", float("nan"))),
         "wall_s": float(sol.stats.get("wall_s", float("nan"))),
-        "warnings": regime_warnings(sol),
+        "warnings": regime_warnings(sol) + sampling_warnings(sol),
     }
     # an accuracy-targeted run's estimate (R_max, space, time, R_mid per output time, ...)
     # and choice (n, rtol, max_order, why, trials): artery_dae.targeted

@@ -35,7 +35,8 @@ def run_title(sol: Solution) -> str:
 
     For example ``relaxation, dp = 1; c = 50, gamma = 2, n = 200, staggered; IDA,
     rtol = 1e-06`` or ``forced at x = L, St = 6.14, eps = 1, dp = 1; ...;
-    trapezoid, dt = 0.001``, on two lines.
+    trapezoid, dt = 0.001``, on two lines; a partial run's (``success`` False) has
+    :func:`partial_note` above them.
     """
     sc, ph = sol.scenario, sol.physics
     if sc.kind == "forced":
@@ -50,8 +51,19 @@ def run_title(sol: Solution) -> str:
     key = "dt" if sol.method == "trapezoid" else "rtol"
     if key in sol.options:
         method += f", {key} = {sol.options[key]:g}"
-    return (f"{scenario}\nc = {ph.c:g}, gamma = {ph.gamma:g}, n = {sol.grid.n}, "
-            f"{sol.grid.layout} layout; {method}")
+    title = (f"{scenario}\nc = {ph.c:g}, gamma = {ph.gamma:g}, n = {sol.grid.n}, "
+             f"{sol.grid.layout} layout; {method}")
+    return title if sol.success else f"{partial_note(sol)}\n{title}"
+
+
+def partial_note(sol: Solution) -> str:
+    """``partial: t reached 0.42 of 10 (step budget ... exhausted)``: the first line of a
+    failed or interrupted run's titles (the requested end from ``stats["t_end"]``; a
+    file saved before it was recorded names none)."""
+    reached = sol.stats.get("t_reached", float(sol.t[-1]) if sol.t.size else float("nan"))
+    end = sol.stats.get("t_end")
+    return (f"partial: t reached {reached:.4g}" + (f" of {end:g}" if end is not None else "")
+            + f" ({sol.message})")
 
 
 def _finish(fig: Figure, path: str | os.PathLike | None) -> Figure:

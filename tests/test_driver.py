@@ -145,7 +145,7 @@ def test_both_methods_report_the_same_statistics(problem):
     assert STATISTICS[1:1 + len(COUNTER_NAMES)] == COUNTER_NAMES
     assert ida.stats["backtracks"] is None and trap.stats["error_test_failures"] is None
     for sol in (ida, trap):
-        assert all(isinstance(sol.stats[k], int) for k in STATISTICS[:-3]
+        assert all(isinstance(sol.stats[k], int) for k in STATISTICS[:-4]
                    if sol.stats[k] is not None)
 
 

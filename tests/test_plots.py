@@ -7,8 +7,17 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from artery_dae import GridParameters, PhysicalParameters, Scenario, TrapezoidOptions, simulate
-from artery_dae.analysis import regime_warnings, settled_profile
+from artery_dae import (
+    GridParameters,
+    PhysicalParameters,
+    RunSpec,
+    Scenario,
+    Solution,
+    SolverFailure,
+    TrapezoidOptions,
+    simulate,
+)
+from artery_dae.analysis import regime_warnings, sampling_warnings, settled_profile, summary
 from artery_dae.plots import (
     RUN_FIGURES,
     plot_p_mid,
@@ -131,6 +140,40 @@ def test_regime_warnings_name_pressure_and_stretches(sol):
     (line,) = regime_warnings(short)
     assert line.startswith("max lambda1 = ") and "above 1.025" in line
     assert regime_warnings(dataclasses.replace(sol, t=sol.t[:0], p=sol.p[:0])) == []
+
+
+def test_an_output_step_too_coarse_for_the_oscillation_is_warned_about(sol):
+    assert sampling_warnings(sol) == []  # c = 50: St* = 6.1, 16 samples a period
+    stiff = simulate(PhysicalParameters(c=1000.0), GridParameters(n=8), t_end=0.05,
+                     dt_out=0.01)
+    (line,) = sampling_warnings(stiff)
+    assert line.startswith("the output step 0.01 gives 3.7 samples per natural period "
+                           "1 / St* = 0.037 (linear estimate)")
+    assert line.endswith("dt_out = 0.0046 or less gives 8")
+    assert line in summary(stiff)["warnings"]
+    fine = simulate(PhysicalParameters(c=1000.0), GridParameters(n=8), t_end=0.05,
+                    dt_out=0.0046)
+    assert sampling_warnings(fine) == []
+    # a forcing faster than the natural frequency sets the period
+    fast = dataclasses.replace(sol, scenario=Scenario("forced", eps=1.0, St=20.0))
+    (line,) = sampling_warnings(fast)
+    assert "gives 5 samples per forcing period 1 / St = 0.05:" in line
+    assert sampling_warnings(dataclasses.replace(sol, t=sol.t[:1])) == []
+
+
+def test_the_figures_of_a_partial_run_say_how_far_it_got(tmp_path):
+    with pytest.raises(SolverFailure) as info:
+        RunSpec(n=8, t_end=1.0, dt_out=2e-4, max_steps=20).build().solve()
+    partial = info.value.partial
+    assert partial.t.size >= 2 and partial.stats["t_end"] == 1.0
+    note = (f"partial: t reached {info.value.t_reached:.4g} of 1 (step budget max_steps = 20 "
+            "exhausted)")
+    for plot in PLOTS:
+        assert plot(partial).axes[0].get_title().splitlines()[0] == note
+    write_figures(partial, tmp_path)
+    # the requested end is saved with the partial solution
+    partial.save(tmp_path / "partial.npz")
+    assert run_title(Solution.load(tmp_path / "partial.npz")).startswith(note + "\n")
 
 
 BACKEND_SCRIPT = """

@@ -39,6 +39,8 @@ no such count:
 ``t_reached``
     The time of the last accepted step; after a non-finite output, the last
     output time with finite values (the step it came from is not trusted).
+``t_end``
+    The end the run was asked for (a partial solution's figures say how far it got).
 """
 
 from __future__ import annotations
@@ -69,7 +71,7 @@ from .stepper import COUNTER_NAMES, StepFailure, Stepper
 #: progress(t, t_end, steps) is called at most every ``PROGRESS_INTERVAL_S`` seconds.
 PROGRESS_INTERVAL_S = 0.5
 #: The statistics of every run, in this order (see the module's docstring).
-STATISTICS = ("steps", *COUNTER_NAMES, "cpu_s", "wall_s", "t_reached")
+STATISTICS = ("steps", *COUNTER_NAMES, "cpu_s", "wall_s", "t_reached", "t_end")
 
 
 class LimitReached(StepFailure):
@@ -231,7 +233,7 @@ def drive(
     if t_reached is None or t_reached > stepper.t:
         t_reached = stepper.t
     stats = {"steps": stepper.steps, **stepper.counters.as_dict(), "cpu_s": watch.cpu(),
-             "wall_s": watch.wall(), "t_reached": t_reached}
+             "wall_s": watch.wall(), "t_reached": t_reached, "t_end": t_end}
     sens = None
     if system is not None:
         stats["sensitivity_residual_evals"] = system.residual_evals
