@@ -589,7 +589,8 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             f"{summary['steps']} steps "
             f"({summary['cpu_s']:.1f} s CPU).\n"
             f"R(L/2) final = {summary['R_mid_final']:.6f}; flow rate Q = R^2 u final: "
-            f"left {summary['Q_left_final']:.6f}, right {summary['Q_right_final']:.6f}\n"
+            f"left {summary['Q_left_final']:.6g}, right {summary['Q_right_final']:.6g}\n"
+            + (f"({summary['outflow_note']})\n" if "outflow_note" in summary else "") +
             f"max lambda1 = {summary['max_lambda1']:.5f}, "
             f"max lambda2 = {summary['max_lambda2']:.5f}\n"
             + _oscillation_line(summary) + _target_line(summary) +
@@ -645,7 +646,7 @@ def _converge(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(doc))
         return 0
-    print(f"{result.refine} refinement of {spec.label()} ({result.method}), "
+    print(f"{result.refine} refinement of {result.label()} ({result.method}), "
           f"{doc['wall_s']:.1f} s")
     print("quantity     level        difference   order   error estimate")
     for row in result.rows():
@@ -668,9 +669,7 @@ def _compare(args: argparse.Namespace) -> int:
     start = time.perf_counter()
 
     def shown_point(p: dict[str, Any]) -> None:
-        print(f"{p['family']} {p['setting_name']} {p['setting']:g}: {p['status']}, cpu "
-              f"{_fmt(p['cpu_s'])} s, final error {_fmt(p['final_error'])}"
-              + (f" ({p['reason']})" if p["reason"] else ""), file=sys.stderr, flush=True)
+        print(_point_line(p), file=sys.stderr, flush=True)
 
     with _stdout_to_stderr(), _warnings_as_lines():
         result = studies.work_precision(
@@ -692,12 +691,23 @@ def _compare(args: argparse.Namespace) -> int:
     else:
         print(f"work-precision of {spec.label()} against IDA rtol {args.reference_rtol:g} "
               f"({result.reference['cpu_s']:.2f} s CPU), {doc['wall_s']:.1f} s")
-        print("method         setting   status   cpu_s     final error  max_t R(L/2) err")
+        print("method         setting   status   cpu_s     max_t R(L/2) err  L2 error     "
+              "final error")
         for p in result.points:
             print(f"{p['family']:<14} {p['setting']:<9g} {p['status']:<8} "
-                  f"{_fmt(p['cpu_s']):<9} {_fmt(p['final_error']):<12} {_fmt(p['mid_error'])}")
+                  f"{_fmt(p['cpu_s']):<9} {_fmt(p['mid_error']):<17} "
+                  f"{_fmt(p['l2_error']):<12} {_fmt(p['final_error'])}")
         print(f"Wrote {', '.join(files.values())}")
     return 0 if ok else 1
+
+
+def _point_line(p: dict[str, Any]) -> str:
+    """``compare``'s progress line of a point: the max over t and the L2 errors first (a
+    settled run's final error is flat, about 1e-9 from rtol 1e-3 to 1e-5), final last."""
+    return (f"{p['family']} {p['setting_name']} {p['setting']:g}: {p['status']}, cpu "
+            f"{_fmt(p['cpu_s'])} s, max_t R(L/2) error {_fmt(p['mid_error'])}, L2 error "
+            f"{_fmt(p['l2_error'])}, final error {_fmt(p['final_error'])}"
+            + (f" ({p['reason']})" if p["reason"] else ""))
 
 
 def _target_line(summary: dict) -> str:
@@ -730,7 +740,8 @@ def _fit(args: argparse.Namespace) -> int:
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
             result = fit(record, args.params, spec, noise=noise, starts=starts,
-                             jacobian=args.jacobian, max_nfev=args.max_nfev)
+                             jacobian=args.jacobian, max_nfev=args.max_nfev,
+                             progress=_FitProgressLines())
         except RuntimeError as exc:
             print(f"{PROG}: error: {exc}", file=sys.stderr)
             return 1
@@ -748,6 +759,30 @@ def _fit(args: argparse.Namespace) -> int:
     print("\n".join(result.summary_lines()))
     print(f"Wrote {', '.join(files.values())}")
     return 0
+
+
+class _FitProgressLines:
+    """``fit``'s progress on stderr: an evaluation's line at most every ``every_s``
+    seconds of ``clock`` (a run is a second or more: a line each would flood a long fit),
+    each start's end always."""
+
+    def __init__(self, every_s: float = 5.0, clock=time.monotonic, file=None) -> None:
+        self.every_s, self.clock, self.file = every_s, clock, file
+        self._last: float | None = None
+
+    def __call__(self, p) -> None:
+        where = (f"start {p.start}/{p.starts}" if p.stage == "start"
+                 else f"second pass from start {p.start} (reweighted)")
+        cost = f"cost {p.cost:.6g} (weights: {p.weights})"
+        if p.done:
+            text = f"{where} done: {p.evaluation} evaluations, {cost}"
+        else:
+            now = self.clock()
+            if self._last is not None and now - self._last < self.every_s:
+                return
+            self._last = now
+            text = f"{where}: evaluation {p.evaluation}, {cost}"
+        print(f"fit {text}", file=self.file or sys.stderr, flush=True)
 
 
 def _start(text: str) -> dict[str, float]:

@@ -1,5 +1,6 @@
 import dataclasses
 import json
+import re
 import zipfile
 
 import numpy as np
@@ -95,6 +96,17 @@ def test_equality_answers_true_or_false(sol, tmp_path):
         hash(sol)
 
 
+def test_the_repr_is_one_short_line(sol):
+    text = repr(sol)
+    assert len(text) < 300 and "\n" not in text
+    assert text.startswith("Solution(method='ida', layout='staggered', n=16, relaxation, ")
+    assert f"t=0..0.3, outputs={sol.t.size}, success=True, steps={sol.stats['steps']})" in text
+    empty = dataclasses.replace(sol, t=sol.t[:0], success=False, stats={},
+                                sensitivities={"c": {}, "gamma": {}})
+    assert repr(empty).endswith("t=none, outputs=0, success=False, steps=?, "
+                                "sensitivities=['c', 'gamma'])")
+
+
 def test_field_access(sol):
     assert sol["R"] is sol.R
     with pytest.raises(KeyError):
@@ -126,6 +138,26 @@ def test_summary(sol):
     assert s["t_end"] == 0.3 and s["R_mid_final"] == sol.R_mid[-1]
     assert s["max_lambda2"] == pytest.approx(stretches(sol)[1].max())
     json.dumps(s)
+
+
+def test_a_resistance_outflow_brakes_the_through_flow_as_the_summary_says():
+    # the inviscid through-flow (0.065 with prescribed pressures) settles at
+    # (p_ref - p_out) / r_out = 0.1 at the rate r_out R^2 / L the note states
+    from artery_dae import RunSpec
+
+    sol = RunSpec(n=16, outflow="resistance", r_out=2.0, p_out=9.8, t_end=3.0,
+                  dt_out=0.05).build().solve()
+    s = summary(sol)
+    rate = float(re.search(r"at the rate r_out R\^2 / L = ([0-9.]+)",
+                           s["outflow_note"]).group(1))
+    assert "settles towards Q = (p_ref - p_out) / r_out = 0.1 " in s["outflow_note"]
+    late = sol.t >= 1.0  # after the ringing; the gap to 0.1 decays as e^(-rate t)
+    gap = 0.1 - sol.flow_rate[late, 0]
+    measured = -np.polyfit(sol.t[late], np.log(gap), 1)[0]
+    assert measured == pytest.approx(rate, rel=0.03)
+    assert s["Q_left_final"] == pytest.approx(0.1, abs=0.04 * np.exp(-rate * 3.0))
+    assert "outflow_note" not in summary(simulate(PhysicalParameters(), GridParameters(n=8),
+                                                  t_end=0.05, dt_out=0.01))
 
 
 def _broken_files(sol, tmp_path):
