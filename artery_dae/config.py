@@ -242,8 +242,9 @@ def _value(where: str, key: str, value: Any, option: Option) -> Any:
     return value
 
 
-def _names(where: str, key: str, value: Any, option: Option) -> list[str]:
-    """An array of strings among the option's choices, or a ValueError."""
+def _names(where: str, key: str, value: Any, option: Option) -> tuple[str, ...]:
+    """An array of strings among the option's choices, as a tuple (the option's kind), or
+    a ValueError."""
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
         raise ValueError(f"{where}: {key} = {_show(value)} is not an array of strings; "
                          f"admissible: {option.describe()}")
@@ -251,7 +252,7 @@ def _names(where: str, key: str, value: Any, option: Option) -> list[str]:
         if option.choices is not None and v not in option.choices:
             raise ValueError(f"{where}: {key} = {_show(value)} has {v!r}, which is not "
                              f"known; admissible: {option.describe()}")
-    return list(value)
+    return tuple(value)
 
 
 def _toml_type(value: Any) -> str:

@@ -134,7 +134,9 @@ def _check_result(config: dict) -> None:
     for key, value in config.items():
         option = OPTIONS[key]
         assert type(value) is option.kind, (key, value)
-        assert option.choices is None or value in option.choices
+        # An array's choices are those of each name.
+        items = value if option.kind is tuple else (value,)
+        assert option.choices is None or all(v in option.choices for v in items)
         if option.kind is float:
             assert math.isfinite(value)
 
@@ -315,7 +317,7 @@ def test_a_list_of_names_is_a_toml_array_of_strings(tmp_path):
     assert options["names"].describe() == "an array of strings from 'a', 'b'"
     text = dump_toml({"names": ("a", "b"), "other": ["x\"y"]})
     assert tomllib.loads(text) == {"names": ["a", "b"], "other": ["x\"y"]}
-    assert load_config(write(tmp_path, 'names = ["b", "a"]'), options) == {"names": ["b", "a"]}
+    assert load_config(write(tmp_path, 'names = ["b", "a"]'), options) == {"names": ("b", "a")}
     with pytest.raises(ValueError, match=r"names = \['a', 'c'\] has 'c', which is not known; "
                        "admissible: an array of strings from 'a', 'b'"):
         load_config(write(tmp_path, 'names = ["a", "c"]'), options)
@@ -325,3 +327,10 @@ def test_a_list_of_names_is_a_toml_array_of_strings(tmp_path):
         dump_toml({"x": ["a", 1]})
     assert OPTIONS["sensitivities"] == Option("sensitivities", tuple, (
         "c", "c1", "c3", "gamma", "dp", "eps", "St"))
+
+
+@pytest.mark.parametrize("text", ["sensitivities = []", 'sensitivities = ["c", "gamma"]'])
+def test_an_array_option_is_read_as_its_kind_a_tuple(tmp_path, text):
+    """Found by test_fuzz_typed_values (rarely drawn): the array came back as a list."""
+    config = load_config(write(tmp_path, text))
+    assert type(config["sensitivities"]) is tuple
