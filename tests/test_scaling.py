@@ -34,7 +34,11 @@ def _scaling(case):
 positive = st.floats(1e-4, 1e4)
 
 
-@given(R0=positive, U0=positive, rho=positive, value=st.floats(-1e12, 1e12))
+# Values away from the subnormal range, where a quotient loses digits whatever the code.
+values = st.floats(-1e12, 1e12).filter(lambda v: v == 0 or abs(v) > 1e-200)
+
+
+@given(R0=positive, U0=positive, rho=positive, value=values)
 def test_every_kind_round_trips(R0, U0, rho, value):
     s = Scaling(R0, U0, rho)
     for kind in KINDS:
