@@ -27,6 +27,8 @@ from .threads import single_threaded
 #: A sweep's case: the run specification.
 Case = RunSpec
 
+#: Every field at its default (of a recorded case written before the field existed).
+_DEFAULTS = RunSpec().to_dict()
 #: Values that :func:`grid_cases` takes as an axis of the product.
 _AXIS_TYPES = (list, tuple, range, np.ndarray)
 
@@ -68,9 +70,9 @@ def grid_cases(**fields_: Any) -> list[Case]:
 
 
 def simulate_case(case: Case) -> Solution:
-    """The Solution of one case: ``case.build().solve()`` (raises on bad input or a failed
-    run)."""
-    return case.build().solve()
+    """The Solution of one case: ``case.solve()``, with its target error or sensitivities
+    (raises on bad input or a failed run)."""
+    return case.solve()
 
 
 def run_case(case: Case) -> dict[str, Any]:
@@ -132,6 +134,7 @@ def _lost(case: Any, exc: BaseException) -> dict[str, Any]:
 
 
 def case_key(case: Mapping[str, Any] | Case) -> str:
-    """The identity of a case in a checkpoint: its fields as canonical JSON."""
-    data = case.to_dict() if isinstance(case, Case) else dict(case)
+    """The identity of a case in a checkpoint: its fields as canonical JSON (a recorded
+    case lacking a field newer than its checkpoint has that field's default)."""
+    data = case.to_dict() if isinstance(case, Case) else {**_DEFAULTS, **case}
     return json.dumps(data, sort_keys=True)

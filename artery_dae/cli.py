@@ -26,23 +26,18 @@ import sys
 import time
 import warnings
 from collections.abc import Iterator, Sequence
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from . import analysis
-from .config import FOLDER_CHOICES, FOLDER_OPTIONS, dump_toml, load_config, run_options, versions
+from . import policy
+from .config import FOLDER_CHOICES, FOLDER_OPTIONS, load_config, run_options
 from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
-from .folder import clear_earlier_outputs
-from .params import shown
+from .folder import output_folder
 from .problem import InitialStateError
-from .provenance import package_version
-from .solution import RunInterrupted, Solution, SolverFailure
+from .runner import run_to_folder
 from .solvers import METHODS
-from .solvers.sensitivity import check_sensitivities
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, FieldInfo, RunSpec, field_info
-from .targeted import check_target_error, solve_to
 from .threads import passive_openmp
 
 PROG = "artery-dae"
@@ -360,227 +355,54 @@ def _warnings_as_lines() -> Iterator[None]:
         yield
 
 
-def _write_outputs(sol: Solution, out: Path, stem: str, with_plots: bool) -> dict[str, str]:
-    files = {"solution": str(out / f"{stem}.npz")}
-    sol.save(files["solution"])
-    if with_plots and sol.t.size > 1:
-        # Imported only when plotting (start-up time: matplotlib takes about 0.3 s);
-        # allowed in tests/test_imports.py's START_UP_IMPORTS.
-        from . import plots
-
-        files.update(plots.write_figures(sol, out))
-    return files
+@contextlib.contextmanager
+def _solving() -> Iterator[None]:
+    """Around the build and the time stepping of ``run``: stdout to stderr (SUNDIALS) and
+    every warning as one line."""
+    with _stdout_to_stderr(), _warnings_as_lines():
+        yield
 
 
 def _case_spec(args: argparse.Namespace) -> RunSpec:
-    """The run specification of the flags (and the config file), with the method options
-    checked (a flag of the other method is a ValueError); not yet built: ``build()``
-    checks every field and combination."""
-    _check_unused_options(args)
-    spec = _spec(args)
-    if "dt_out" not in args.given | args.from_file and spec.t_end is not None:
-        # The default output step is "at most t_end": a short run gets its end as the
-        # one output step. A dt_out given is the user's, and a longer one is refused.
-        spec = spec.replace(dt_out=min(spec.dt_out, spec.t_end))
+    """The run specification of the flags (and the config file), with the options the case
+    leaves unread refused (a flag) or put back to their defaults (from the file, a
+    warning); not yet built: ``build()`` checks every field and combination."""
+    spec, lines = policy.unused_options(_args_spec(args), args.given, args.from_file,
+                                        args.config)
+    for line in lines:
+        warn(line)
     return spec
 
 
-def _output_folder(path: str, command: str) -> Path:
-    """The output folder, created, without the files an earlier ``command`` left there (a
-    folder used again must not mix two runs); ValueError if it cannot be used (a file, no
-    permission)."""
-    out = Path(path)
-    try:
-        if out.exists() and not out.is_dir():
-            raise ValueError("it is a file")
-        out.mkdir(parents=True, exist_ok=True)
-        if not os.access(out, os.W_OK | os.X_OK):
-            raise ValueError("it is not writable")
-    except (OSError, ValueError) as exc:
-        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise ValueError(
-            f"out = {path!r} cannot be used as the output folder ({why}); admissible: a "
-            "writable folder, or a path where one can be created"
-        ) from None
-    clear_earlier_outputs(out, command)
-    return out
-
-
-def _config(args: argparse.Namespace) -> dict[str, Any]:
-    """The resolved run options (file and flags merged), by option name, without those
-    the case's choices leave unread (the other method's, the forcing's in a relaxation run:
-    a rerun from config.toml must not be warned about them)."""
-    spec = _args_spec(args)
-    unused = set(spec.unused_fields())
-    return {k: v for k, v in vars(args).items() if k in run_options() and k not in unused}
-
-
-class _Record:
-    """What run.json and config.toml say about a run: options, versions, timings, outcome."""
-
-    def __init__(self, args: argparse.Namespace, argv: Sequence[str], out: Path) -> None:
-        self.start = time.perf_counter()
-        self.started = datetime.now(UTC).isoformat(timespec="seconds")
-        self.doc: dict[str, Any] = {
-            "command": [PROG, *argv], "cwd": os.getcwd(), "config_file": args.config,
-            "config": _config(args),
-            "versions": versions(), "started": self.started, "timings": {},
-        }
-        self.out = out
-        self._lap = self.start
-
-    def lap(self, name: str) -> None:
-        now = time.perf_counter()
-        self.doc["timings"][name] = now - self._lap
-        self._lap = now
-
-    def write(self, status: str, exit_code: int, files: dict[str, str] | None = None) -> None:
-        self.doc["timings"]["total_s"] = time.perf_counter() - self.start
-        self.doc.update(status=status, exit_code=exit_code, files=files or {},
-                        finished=datetime.now(UTC).isoformat(timespec="seconds"))
-        (self.out / "run.json").write_text(json.dumps(self.doc, indent=2) + "\n")
-        header = (f"artery-dae run configuration, written by artery_dae {package_version()} "
-                  f"on {self.started}.\nRerun: {PROG} run --config {self.out / 'config.toml'} "
-                  "--out NEW_FOLDER\n(without --out the rerun writes into "
-                  f"{self.out}, replacing this run's files)")
-        (self.out / "config.toml").write_text(dump_toml(self.doc["config"], header))
-
-
-#: The fields that ``--target-error`` chooses (a flag for them would be ignored).
-TARGET_CHOOSES = ("n", "rtol", "atol")
-
-
-def _target_error(args: argparse.Namespace) -> float | None:
-    """``run``'s --target-error, checked against the flags it would override.
-
-    Raises ValueError for the trapezoid (its dt is not chosen) and for --n, --rtol or
-    --atol given with it; from a config file they are replaced silently, since a rerun
-    of a targeted run's config.toml holds them.
-    """
-    target = args.target_error
-    if target is None:
-        return None
-    if args.method != "ida":
-        raise ValueError(
-            f"target_error = {shown(target)} with --method {args.method}: the trapezoid's dt "
-            "is not chosen for a target error; admissible: --method ida, or leave out "
-            "--target-error")
-    check_target_error(target)
-    given = [name for name in TARGET_CHOOSES if name in args.given]
-    if given:
-        raise ValueError(
-            f"--{given[0]} with --target-error, which chooses n, rtol and atol itself; "
-            f"admissible: leave out --{given[0]}, or --target-error")
-    return target
-
-
-#: The options of ``run`` only, refused by ``converge``, ``compare`` and ``fit``: why, and
-#: how the warning from a config file names what is ignored.
-RUN_ONLY = {"target_error": ("sets its own grids and tolerances", "it is"),
-            "sensitivities": ("saves no solution to carry them", "they are")}
-
-
 def _refuse_run_only(args: argparse.Namespace) -> None:
-    """``converge``, ``compare`` and ``fit`` choose their own grids and tolerances and save
-    no solution: --target-error and --sensitivities are refused (ValueError); from a
-    config file (a run's config.toml) they are a warning."""
-    for name, (why, ignored) in RUN_ONLY.items():
-        value = getattr(args, name)
-        if value is None:
-            continue
-        flag = "--" + name.replace("_", "-")
-        text = (f"{name} = {shown(value)} is an option of artery-dae run only; "
-                f"{args.command} {why}")
-        if name in args.given:
-            raise ValueError(f"{text}; admissible: leave out {flag}, or artery-dae run "
-                             f"{flag}")
-        warn(f"config file {args.config}: {text}; {ignored} ignored")
+    """``converge``, ``compare`` and ``fit`` refuse ``run``'s own options as flags and warn
+    of them from a file (:func:`artery_dae.policy.refuse_run_only`)."""
+    _, lines = policy.refuse_run_only(
+        RunSpec(**{name: getattr(args, name) for name in policy.RUN_ONLY}), args.command,
+        args.given, args.config)
+    for line in lines:
+        warn(line)
 
 
-def _sensitivities(args: argparse.Namespace, run, target: float | None) -> tuple[str, ...]:
-    """``run``'s --sensitivities, checked for the run (ValueError: with --target-error, an
-    unknown or repeated name, eps or St in a relaxation run, gamma at gamma = 0)."""
-    names = tuple(args.sensitivities or ())
-    if names and target is not None:
-        raise ValueError(
-            f"--sensitivities {' '.join(names)} with --target-error, which chooses n and "
-            "rtol for R, not for its sensitivities; admissible: leave out --sensitivities, "
-            "or --target-error")
-    return check_sensitivities(names, run.physics, run.scenario)
-
-
-def _sensitivity_summary(sol: Solution) -> dict[str, Any]:
-    """summary.json's ``sensitivities``: the names and, per name, max over the output times
-    of |dR(L/2, t)/dtheta| and |dp(L/2, t)/dtheta|."""
-    names = list(sol.sensitivities or ())
-    return {"names": names, **{
-        f"max_abs_d{q[0]}_mid": {k: float(abs(sol.sensitivity(k, q)).max()) for k in names}
-        for q in ("R_mid", "p_mid")}}
-
-
-def _sensitivity_line(summary: dict) -> str:
-    """The text summary's line of the sensitivities (empty for a run without)."""
-    sens = summary.get("sensitivities")
-    if not sens:
-        return ""
-    parts = [f"|dR/d{k}| {sens['max_abs_dR_mid'][k]:.4g}, |dp/d{k}| "
-             f"{sens['max_abs_dp_mid'][k]:.4g}" for k in sens["names"]]
-    return f"sensitivities at x = L/2, max over t: {'; '.join(parts)}\n"
+def _study_spec(args: argparse.Namespace) -> RunSpec:
+    """The case of ``converge``, ``compare`` and ``fit``: :func:`_case_spec` without the
+    options of ``run`` only (refused or warned of by :func:`_refuse_run_only`)."""
+    return _case_spec(args).replace(**dict.fromkeys(policy.RUN_ONLY))
 
 
 def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
-    spec = _case_spec(args)
-    run = spec.build()
-    target = _target_error(args)
-    sensitivities = _sensitivities(args, run, target)
-    out = _output_folder(args.out, args.command)
-    record = _Record(args, argv, out)
     progress = _Progress()
-    failure: SolverFailure | RunInterrupted | None = None
-    with _stdout_to_stderr():
-        try:
-            problem = run.problem() if target is None else None
-        except (InitialStateError, KeyboardInterrupt) as exc:
-            record.lap("build_s")
-            stopped = isinstance(exc, KeyboardInterrupt)
-            record.write("interrupted" if stopped else "no initial state", 130 if stopped else 1)
-            raise
-        record.lap("build_s")
-        try:
-            with _warnings_as_lines():
-                if target is None:
-                    sol = run.integrate(problem, progress, sensitivities=sensitivities)
-                else:
-                    sol = solve_to(spec, target)
-        except (SolverFailure, RunInterrupted) as exc:
-            failure = exc
-            sol = exc.partial
-        finally:
-            progress.close()
-            record.lap("solve_s")
-    interrupted = isinstance(failure, RunInterrupted)
-    files = _write_outputs(sol, out, "partial_solution" if failure else "solution",
-                           not args.no_plots)
-    summary = analysis.summary(sol) if sol.t.size else {"success": False,
-                                                        "method": args.method}
-    if failure:
-        # t_end is the requested end, as in a successful run; the partial solution's
-        # last output time is t_last_output.
-        summary.update(success=False, message=failure.reason, t_end=float(args.t_end),
-                       t_reached=failure.t_reached,
-                       t_last_output=float(sol.t[-1]) if sol.t.size else None,
-                       steps=failure.stats["steps"], cpu_s=failure.stats["cpu_s"])
-    if sol.sensitivities and sol.t.size:
-        summary["sensitivities"] = _sensitivity_summary(sol)
+    folder = {name: getattr(args, name) for name in FOLDER_OPTIONS}
+    try:
+        outcome = run_to_folder(
+            _args_spec(args), args.out, plots=not args.no_plots, folder_options=folder,
+            given=args.given, from_file=args.from_file, config_file=args.config,
+            command=[PROG, *argv], progress=progress, solving=_solving, warn=warn)
+    finally:
+        progress.close()
+    summary, files, failure = outcome.summary, outcome.files, outcome.failure
     for line in summary.get("warnings", []):
         warn(line)
-    files.update(summary=str(out / "summary.json"), run=str(out / "run.json"),
-                 config=str(out / "config.toml"))
-    summary["files"] = files
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    record.lap("write_s")
-    code = 130 if interrupted else 1 if failure else 0
-    record.write("interrupted" if interrupted else "failed" if failure else "ok", code, files)
     if args.json:
         print(json.dumps(summary))
     elif not failure:
@@ -597,13 +419,13 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             _sensitivity_line(summary) +
             f"Wrote {', '.join(files.values())}"
         )
-    if interrupted:
+    if outcome.status == "interrupted":
         print(f"{PROG}: interrupted at t = {failure.t_reached:.6g} of {args.t_end:g}; "
               f"partial solution saved to {files['solution']}", file=sys.stderr)
     elif failure:
         print(f"{PROG}: solver failed at t = {failure.t_reached:.6g}: {failure.reason}; "
               f"partial solution saved to {files['solution']}", file=sys.stderr)
-    return code
+    return outcome.exit_code
 
 
 def _write_rows(path: Path, rows: list[dict[str, Any]], fields: Sequence[str]) -> None:
@@ -623,11 +445,11 @@ def _converge(args: argparse.Namespace) -> int:
     # scipy.integrate); allowed in tests/test_imports.py's START_UP_IMPORTS.
     from . import studies
 
-    spec = _case_spec(args)
+    spec = _study_spec(args)
     refinements = {"grids": args.grids, "rtols": args.rtols, "dts": args.dts}
     if all(v is None for v in refinements.values()):
         refinements["grids"] = [50, 100, 200, 400]
-    out = _output_folder(args.out, args.command)
+    out = output_folder(args.out, args.command)
     start = time.perf_counter()
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
@@ -661,11 +483,11 @@ def _compare(args: argparse.Namespace) -> int:
     # Imported for this subcommand only (start-up time); see _converge.
     from . import studies
 
-    spec = _case_spec(args)
+    spec = _study_spec(args)
     methods = studies.default_methods(ida_rtols=args.rtols, max_orders=args.max_orders,
                                       dts=args.dts, ivp_rtols=args.ivp_rtols)
-    out = _output_folder(args.out, args.command)
-    table = out / "work_precision.csv"  # cleared by _output_folder: appended as measured
+    out = output_folder(args.out, args.command)
+    table = out / "work_precision.csv"  # cleared by output_folder: appended as measured
     start = time.perf_counter()
 
     def shown_point(p: dict[str, Any]) -> None:
@@ -721,13 +543,22 @@ def _target_line(summary: dict) -> str:
             f"{chosen['cost_cpu_s']:.1f} s CPU\n")
 
 
+def _sensitivity_line(summary: dict) -> str:
+    """The text summary's line of the sensitivities (empty for a run without)."""
+    sens = summary.get("sensitivities")
+    if not sens:
+        return ""
+    parts = [f"|dR/d{k}| {sens['max_abs_dR_mid'][k]:.4g}, |dp/d{k}| "
+             f"{sens['max_abs_dp_mid'][k]:.4g}" for k in sens["names"]]
+    return f"sensitivities at x = L/2, max over t: {'; '.join(parts)}\n"
+
+
 def _fit(args: argparse.Namespace) -> int:
     # Imported for this subcommand only (matplotlib); allowed in tests/test_imports.py.
     from .fitting import charts
 
     _refuse_run_only(args)
-    _check_unused_options(args)
-    spec = _spec(args, tuple(g for g in GROUPS if g != "output"))
+    spec = _study_spec(args)
     try:
         record = read_record(args.data)
     except OSError as exc:
@@ -736,7 +567,7 @@ def _fit(args: argparse.Namespace) -> int:
     noise = {k: v for k, v in (("R_mid", args.noise_R), ("p_mid", args.noise_p))
              if v is not None}
     starts = None if args.starts is None else [_start(text) for text in args.starts]
-    out = _output_folder(args.out, args.command)
+    out = output_folder(args.out, args.command)
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
             result = fit(record, args.params, spec, noise=noise, starts=starts,
@@ -841,30 +672,6 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
 
 #: A default that no flag can produce: tells the flags given from those left out.
 _UNSET = object()
-
-
-def _check_unused_options(args: argparse.Namespace) -> None:
-    """Refuse a flag that the case's choices leave unread (``--eps`` without a forced
-    scenario, ``--dt`` with IDA, ``--r-out`` without a resistance outflow): it would be
-    ignored. From a config file it is only a warning, and the default is put back: a
-    file written by an earlier release may hold such options.
-
-    Raises
-    ------
-    ValueError
-        One line naming the flag, the choice that would read it and the one made.
-    """
-    spec = _args_spec(args)
-    defaults = {name: info.default for name, info in field_info().items()}
-    for name, (chooser, choice) in spec.unused_fields().items():
-        flag = "--" + name.replace("_", "-")
-        text = (f"{name} = {shown(getattr(args, name))} is an option of --{chooser} {choice}, "
-                f"which --{chooser} {getattr(args, chooser)} does not use")
-        if name in args.given:
-            raise ValueError(f"{text}; admissible: leave out {flag}, or --{chooser} {choice}")
-        if name in args.from_file and getattr(args, name) != defaults[name]:
-            warn(f"config file {args.config}: {text}; it is ignored")
-            setattr(args, name, defaults[name])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -37,7 +37,6 @@ from pathlib import Path
 from typing import Any
 
 from .provenance import versions as provenance_versions
-from .solvers.sensitivity import SENSITIVITY_PARAMETERS
 from .spec import field_info
 
 #: Parser destinations that are not run options (never read from a file).
@@ -81,19 +80,9 @@ FOLDER_OPTIONS = {
     "out": (str, "artery-dae-out", "output folder"),
     "json": (bool, False, "print one JSON summary on stdout instead of the text summary"),
     "no_plots": (bool, False, "skip the PNG figures"),
-    "target_error": (float, None, "run with IDA only (converge and compare refuse it): "
-                     "choose n and rtol (atol = rtol / 100; --n, --rtol, --atol are refused "
-                     "with it) so that the estimated max over nodes and output times of "
-                     "|R - R_exact| is at most this; the summary gets error_estimate and "
-                     "chosen (artery_dae.targeted)"),
-    "sensitivities": (tuple, None, "run only (converge, compare and fit refuse it; not with "
-                      "--target-error): also integrate the forward sensitivities to these "
-                      "parameters; solution.npz holds them and summary.json gets max over t "
-                      "of |dR(L/2, t)/dtheta| and |dp(L/2, t)/dtheta| "
-                      "(docs/sensitivities.md)"),
 }
-#: The admissible values of the folder options that have choices.
-FOLDER_CHOICES = {"sensitivities": SENSITIVITY_PARAMETERS}
+#: The admissible values of the folder options that have choices (none has).
+FOLDER_CHOICES: dict[str, tuple] = {}
 
 
 def run_options() -> dict[str, Option]:

@@ -52,3 +52,29 @@ def clear_earlier_outputs(folder: str | os.PathLike, command: str) -> list[Path]
             path.unlink()
             removed.append(path)
     return removed
+
+
+def output_folder(path: str | os.PathLike, command: str) -> Path:
+    """The output folder of ``command``, created, without the files an earlier run of it
+    left there (a folder used again must not mix two runs).
+
+    Raises
+    ------
+    ValueError
+        The folder cannot be used (a file, no permission), naming ``out`` and the reason.
+    """
+    out = Path(path)
+    try:
+        if out.exists() and not out.is_dir():
+            raise ValueError("it is a file")
+        out.mkdir(parents=True, exist_ok=True)
+        if not os.access(out, os.W_OK | os.X_OK):
+            raise ValueError("it is not writable")
+    except (OSError, ValueError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ValueError(
+            f"out = {os.fspath(path)!r} cannot be used as the output folder ({why}); "
+            "admissible: a writable folder, or a path where one can be created"
+        ) from None
+    clear_earlier_outputs(out, command)
+    return out

@@ -23,7 +23,14 @@ from .problem import Problem, build_problem
 from .scenarios import Scenario
 from .solution import Solution
 from .solvers import solver_method
-from .solvers.base import ProgressCallback, WallClock, check_output_size, output_times
+from .solvers.base import (
+    DT_OUT,
+    ProgressCallback,
+    WallClock,
+    check_output_size,
+    output_times,
+    run_dt_out,
+)
 from .solvers.sensitivity import check_sensitivities
 from .targeted import N_MAX, solve_run_to
 
@@ -47,6 +54,10 @@ class Run:
         Final time (> t0 = 0).
     t_eval : array, optional
         Output times; or ``dt_out``, their spacing (not both).
+    dt_out : float or None
+        The spacing of the output times; default :data:`~artery_dae.solvers.base.DT_OUT`
+        (0.01, as ``RunSpec.dt_out`` and ``--dt-out``), cut to a shorter span and dropped
+        when ``t_eval`` is given; None: (t_end - t0) / 1000. Stored as resolved.
 
     Raises
     ------
@@ -64,7 +75,7 @@ class Run:
     options: Any = None
     t_end: float = 10.0
     t_eval: Any = None
-    dt_out: float | None = None
+    dt_out: float | None = DT_OUT
 
     def __post_init__(self) -> None:
         for name, cls in (("physics", PhysicalParameters), ("grid", GridParameters),
@@ -80,6 +91,7 @@ class Run:
                 f"options = {type(self.options).__name__}(...) do not belong to method "
                 f"{self.method!r}; admissible: options of type {options_type.__name__}"
             )
+        object.__setattr__(self, "dt_out", run_dt_out(T0, self.t_end, self.t_eval, self.dt_out))
         t_out = output_times(T0, self.t_end, self.t_eval, self.dt_out)
         object.__setattr__(self, "t_end", float(self.t_end))
         if method.check_span is not None:
@@ -141,7 +153,7 @@ def simulate(
     method: str = "ida",
     options=None,
     t_eval=None,
-    dt_out: float | None = None,
+    dt_out: float | None = DT_OUT,
     progress: ProgressCallback | None = None,
     clock: WallClock | None = None,
     target_error: float | None = None,
@@ -153,7 +165,7 @@ def simulate(
     Parameters
     ----------
     physics, grid, scenario, method, options, t_end, t_eval, dt_out :
-        See :class:`Run`; ``dt_out`` defaults to (t_end - t0) / 1000.
+        See :class:`Run` (``dt_out``: 0.01, at most t_end - t0; None: (t_end - t0) / 1000).
     progress : callable(t, t_end, steps), optional
         Called about every 0.5 s of wall time.
     clock : callable() -> float, optional
@@ -185,6 +197,19 @@ def simulate(
         that carries the partial solution like SolverFailure.
     """
     run = Run(physics, grid, scenario, method, options, t_end, t_eval, dt_out)
+    return solve_run(run, target_error=target_error, sensitivities=sensitivities,
+                     progress=progress, clock=clock, n_max=n_max)
+
+
+def solve_run(
+    run: Run, *, target_error: float | None = None, sensitivities=(),
+    progress: ProgressCallback | None = None, clock: WallClock | None = None,
+    n_max: int = N_MAX,
+) -> Solution:
+    """Solve a built run: targeted (``target_error``, :func:`~artery_dae.targeted.solve_run_to`)
+    or with its ``sensitivities`` (:meth:`Run.solve`); what :func:`simulate` and
+    ``RunSpec.solve`` share. Parameters and exceptions as :func:`simulate`'s.
+    """
     if target_error is None:
         return run.solve(progress, clock, sensitivities)
     if sensitivities:

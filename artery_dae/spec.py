@@ -16,7 +16,14 @@ Fields by group (the paper's names where it has them):
   :func:`~artery_dae.scenarios.end_parameters`; :class:`~artery_dae.scenarios.Scenario`);
 - solver: method, rtol, atol, max_order (IDA), dt (trapezoid), max_steps,
   max_wall_s (both);
-- output: t_end, dt_out.
+- output: t_end, dt_out;
+- run: target_error (choose n and rtol for an error target, :mod:`artery_dae.targeted`),
+  sensitivities (forward sensitivities to these parameters, ``docs/sensitivities.md``):
+  what :meth:`RunSpec.solve` does besides the Run it builds.
+
+The default output spacing is :data:`~artery_dae.solvers.base.DT_OUT`, the default of
+:class:`~artery_dae.run.Run` too: 0.01, cut to a shorter run's span; ``dt_out = None``
+spaces the outputs by (t_end - t0) / 1000.
 """
 
 from __future__ import annotations
@@ -32,9 +39,11 @@ from .declare import insert_fields
 from .ends import ENDS, INFLOWS, OUTFLOWS
 from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
-from .run import Run
+from .run import Run, solve_run
 from .scenarios import SCENARIOS, Scenario, end_parameters, users
 from .solvers import COMMON_OPTION_FIELDS, METHODS, solver_method
+from .solvers.base import DT_OUT
+from .solvers.sensitivity import SENSITIVITY_PARAMETERS
 from .walls import WALL_LAWS
 
 #: The fields read only under one choice of another field: (choosing field, choice) ->
@@ -57,7 +66,9 @@ def choice_readers() -> dict[str, list[tuple[str, str]]]:
     for name in end_parameters():
         readers.setdefault(name, []).extend(users(name))
     return readers
-GROUPS = ("physics", "grid", "scenario", "solver", "output")
+GROUPS = ("physics", "grid", "scenario", "solver", "output", "run")
+#: The fields of group "run": what a run does besides the Run it builds.
+RUN_FIELDS = ("target_error", "sensitivities")
 
 
 def _field(default: Any, group: str, help: str, kind: type, choices: tuple | None = None,
@@ -82,8 +93,8 @@ def _end_fields() -> dict[str, tuple[str, Any]]:
 class RunSpec:
     """The parameters of one run (nondimensional, as in the paper). See the module docstring.
 
-    Numpy scalars are stored as Python numbers; nothing else is converted or
-    checked until :meth:`build`.
+    Numpy scalars are stored as Python numbers and a list of names as a tuple (a spec is
+    hashable); nothing else is converted or checked until :meth:`build`.
     """
 
     # physics
@@ -141,14 +152,27 @@ class RunSpec:
                                       float)
     # output
     t_end: float = _field(10.0, "output", "final time", float)
-    dt_out: float | None = _field(0.01, "output", "spacing of the output times (at most "
-                                  "t_end; none: t_end / 1000)", float)
+    dt_out: float | None = _field(DT_OUT, "output", "spacing of the output times (the "
+                                  "default at most t_end; none: t_end / 1000)", float)
+    # run
+    target_error: float | None = _field(
+        None, "run", "run with IDA only (converge and compare refuse it): choose n and rtol "
+        "(atol = rtol / 100; --n, --rtol, --atol are refused with it) so that the estimated "
+        "max over nodes and output times of |R - R_exact| is at most this; the summary gets "
+        "error_estimate and chosen (artery_dae.targeted)", float)
+    sensitivities: tuple[str, ...] | None = _field(
+        None, "run", "run only (converge, compare and fit refuse it; not with "
+        "--target-error): also integrate the forward sensitivities to these parameters; "
+        "solution.npz holds them and summary.json gets max over t of |dR(L/2, t)/dtheta| "
+        "and |dp(L/2, t)/dtheta| (docs/sensitivities.md)", tuple, SENSITIVITY_PARAMETERS)
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, np.generic):
                 object.__setattr__(self, f.name, value.item())
+            elif f.metadata.get("kind") is tuple and isinstance(value, list):
+                object.__setattr__(self, f.name, tuple(value))
 
     # ------------------------------------------------------------------ data
     def to_dict(self) -> dict[str, Any]:
@@ -245,6 +269,15 @@ class RunSpec:
         return Run(self.physics(), self.grid(), self.scenario_parameters(), self.method,
                    self.options(), self.t_end, dt_out=self.dt_out)
 
+    def solve(self, progress=None, clock=None):
+        """The Solution of the run: :meth:`build`, then the targeted run
+        (``target_error``) or the run with its ``sensitivities``
+        (:func:`artery_dae.run.solve_run`; the exceptions of :func:`~artery_dae.run.simulate`).
+        """
+        return solve_run(self.build(), target_error=self.target_error,
+                         sensitivities=self.sensitivities or (), progress=progress,
+                         clock=clock)
+
     # ------------------------------------------------------------ conversion
     @classmethod
     def from_mapping(cls, values: dict[str, Any]) -> RunSpec:
@@ -277,6 +310,8 @@ def _fmt(value: Any) -> str:
     if isinstance(value, float):
         short = f"{value:g}"
         return short if float(short) == value else repr(value)
+    if isinstance(value, tuple):  # names: "c+gamma" (a label's parts are split at commas)
+        return "+".join(map(str, value))
     return str(value)
 
 
@@ -289,8 +324,9 @@ class FieldInfo:
     name : str
         The field, which is also the TOML key (``t_end``) and, with dashes,
         the flag (``--t-end``).
-    kind : {bool, int, float, str}
-        Its type; an integer is accepted for a float, a bool for nothing else.
+    kind : {bool, int, float, str, tuple}
+        Its type; an integer is accepted for a float, a bool for nothing else; tuple: a
+        list of names (each among the choices).
     default : Any
         Its default (None: the library's own default applies).
     group, help : str
@@ -320,6 +356,10 @@ class FieldInfo:
 
     def describe(self) -> str:
         """The admissible values in words."""
+        if self.kind is tuple:
+            names = "" if self.choices is None else " from " + ", ".join(
+                repr(c) for c in self.choices)
+            return f"a list of names{names}"
         if self.choices is not None:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
@@ -331,6 +371,8 @@ class FieldInfo:
             return self.kind is bool
         if self.kind is float:
             return isinstance(value, numbers.Real)
+        if self.kind is tuple:
+            return isinstance(value, list | tuple) and all(isinstance(v, str) for v in value)
         return isinstance(value, self.kind)
 
 

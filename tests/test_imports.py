@@ -174,6 +174,11 @@ def test_the_bottom_modules_import_nothing_above_them():
                 "artery_dae.layouts", "artery_dae.solvers"} & solution, layers
     assert "artery_dae.run" not in _closure(graph, "artery_dae.targeted"), layers
     assert "artery_dae.spec" not in _closure(graph, "artery_dae.run"), layers
+    # The command line's run is a library call: the run record and the policy are below
+    # the runner, and none of them knows the command line.
+    for module in ("runner", "record", "policy"):
+        assert "artery_dae.cli" not in _closure(graph, f"artery_dae.{module}"), layers
+    assert {"artery_dae.record", "artery_dae.policy"} <= _closure(graph, "artery_dae.runner")
 
 
 def test_the_layers_and_cycle_finder_work_on_small_graphs():
@@ -194,7 +199,7 @@ def test_the_cycle_finder_finds_a_cycle():
 #: start-up time of ``artery-dae run --no-plots`` and ``artery-dae --help``
 #: (validation/startup.py). They still count as edges of the graph checked for cycles.
 START_UP_IMPORTS = {
-    ("artery_dae.cli", "artery_dae.plots"),
+    ("artery_dae.runner", "artery_dae.plots"),
     ("artery_dae.cli", "artery_dae.modes"),
     # ``converge`` and ``compare`` only: the studies load matplotlib and scipy.integrate.
     ("artery_dae.cli", "artery_dae.studies"),

@@ -24,6 +24,28 @@ class NonFiniteError(ArithmeticError):
 MAX_OUTPUT_TIMES = 10_000_000
 #: Most stored output values (output times x unknowns): 2**27 doubles, 1 GiB.
 MAX_OUTPUT_VALUES = 2**27
+#: The default spacing of the output times of a run (:class:`~artery_dae.run.Run`,
+#: :func:`~artery_dae.run.simulate`, ``RunSpec.dt_out``, ``--dt-out``): at most the run's
+#: span, and none when output times are listed (:func:`run_dt_out`).
+DT_OUT = 0.01
+
+
+def run_dt_out(t0: float, t_end: float, t_eval=None, dt_out: float | None = DT_OUT
+               ) -> float | None:
+    """The output spacing a run passes to :func:`output_times`: the default
+    :data:`DT_OUT` yields to ``t_eval`` and is cut to a shorter span (a run to t = 0.005 has
+    its end as its one output step); any other value, None included ((t_end - t0) / 1000),
+    is the caller's and passes unchanged (a longer one is refused there).
+    """
+    if dt_out is None or dt_out != DT_OUT or isinstance(dt_out, bool):
+        return dt_out
+    if t_eval is not None:
+        return None
+    try:
+        span = float(t_end) - t0
+    except (TypeError, ValueError):  # refused by output_times, naming t_end
+        return dt_out
+    return min(DT_OUT, span) if span > 0 else dt_out
 
 
 def output_times(
