@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import csv
 import json
 import os
 import re
@@ -26,7 +25,6 @@ import sys
 import time
 import warnings
 from collections.abc import Iterator, Sequence
-from pathlib import Path
 from typing import Any
 
 from . import policy
@@ -428,13 +426,6 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return outcome.exit_code
 
 
-def _write_rows(path: Path, rows: list[dict[str, Any]], fields: Sequence[str]) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(fields), extrasaction="ignore")
-        w.writeheader()
-        w.writerows({k: "" if r.get(k) is None else r[k] for k in fields} for r in rows)
-
-
 def _fmt(value: Any) -> str:
     return "-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value)
 
@@ -449,22 +440,14 @@ def _converge(args: argparse.Namespace) -> int:
     refinements = {"grids": args.grids, "rtols": args.rtols, "dts": args.dts}
     if all(v is None for v in refinements.values()):
         refinements["grids"] = [50, 100, 200, 400]
-    out = output_folder(args.out, args.command)
-    start = time.perf_counter()
-    with _stdout_to_stderr(), _warnings_as_lines():
+    with _solving():
         try:
-            result = studies.convergence(spec, args.quantity, time_rtol=args.time_rtol,
-                                         **refinements)
+            result, doc = studies.convergence_to_folder(
+                spec, args.out, args.quantity, time_rtol=args.time_rtol,
+                plots=not args.no_plots, **refinements)
         except RuntimeError as exc:
             print(f"{PROG}: error: {exc}", file=sys.stderr)
             return 1
-    files = {"table": str(out / "convergence.csv"), "result": str(out / "convergence.json")}
-    _write_rows(out / "convergence.csv", result.rows(), studies.convergence_row_fields)
-    if not args.no_plots:
-        files["figure"] = str(out / "convergence.png")
-        studies.plot_convergence(result, files["figure"])
-    doc = {**result.to_dict(), "files": files, "wall_s": time.perf_counter() - start}
-    (out / "convergence.json").write_text(json.dumps(doc, indent=2) + "\n")
     if args.json:
         print(json.dumps(doc))
         return 0
@@ -474,7 +457,7 @@ def _converge(args: argparse.Namespace) -> int:
     for row in result.rows():
         print(f"{row['quantity']:<12} {_fmt(row['level']):<12} {_fmt(row['difference']):<12} "
               f"{_fmt(row['order']):<7} {_fmt(row['error_estimate'])}")
-    print(f"Wrote {', '.join(files.values())}")
+    print(f"Wrote {', '.join(doc['files'].values())}")
     return 0
 
 
@@ -486,27 +469,15 @@ def _compare(args: argparse.Namespace) -> int:
     spec = _study_spec(args)
     methods = studies.default_methods(ida_rtols=args.rtols, max_orders=args.max_orders,
                                       dts=args.dts, ivp_rtols=args.ivp_rtols)
-    out = output_folder(args.out, args.command)
-    table = out / "work_precision.csv"  # cleared by output_folder: appended as measured
-    start = time.perf_counter()
 
     def shown_point(p: dict[str, Any]) -> None:
         print(_point_line(p), file=sys.stderr, flush=True)
 
-    with _stdout_to_stderr(), _warnings_as_lines():
-        result = studies.work_precision(
-            spec, methods, reference_rtol=args.reference_rtol, out=table,
-            max_wall_s=args.max_wall_s or studies.MAX_WALL_S, progress=shown_point,
-            repeats=args.repeats)
-    files = {"table": str(table), "result": str(out / "work_precision.json")}
-    if not args.no_plots:
-        files["figure"] = str(out / "work_precision.png")
-        studies.plot_work_precision(result.points, files["figure"],
-                                    title=f"{spec.label()}; reference IDA rtol "
-                                    f"{args.reference_rtol:g}")
-    doc = {"spec": spec.to_dict(), **result.to_dict(), "files": files,
-           "wall_s": time.perf_counter() - start}
-    (out / "work_precision.json").write_text(json.dumps(doc, indent=2) + "\n")
+    with _solving():
+        result, doc = studies.work_precision_to_folder(
+            spec, args.out, methods, reference_rtol=args.reference_rtol,
+            max_wall_s=args.max_wall_s, progress=shown_point, repeats=args.repeats,
+            plots=not args.no_plots)
     ok = [p for p in result.points if p["status"] == "ok"]
     if args.json:
         print(json.dumps(doc))
@@ -519,7 +490,7 @@ def _compare(args: argparse.Namespace) -> int:
             print(f"{p['family']:<14} {p['setting']:<9g} {p['status']:<8} "
                   f"{_fmt(p['cpu_s']):<9} {_fmt(p['mid_error']):<17} "
                   f"{_fmt(p['l2_error']):<12} {_fmt(p['final_error'])}")
-        print(f"Wrote {', '.join(files.values())}")
+        print(f"Wrote {', '.join(doc['files'].values())}")
     return 0 if ok else 1
 
 
