@@ -12,6 +12,11 @@ saved). ``run --config case.toml`` reads the run options from a TOML file
 (:mod:`artery_dae.config`); flags override it. Every run folder gets
 ``summary.json``, ``run.json`` (resolved options, versions, timings, exit
 status) and ``config.toml`` (reruns the case).
+
+This module parses, calls the library and prints: the run is
+:func:`artery_dae.runner.run_to_folder`, the checks of the options
+:mod:`artery_dae.policy`, the record :mod:`artery_dae.record`, the studies'
+folders :mod:`artery_dae.studies.folders`.
 """
 
 from __future__ import annotations
