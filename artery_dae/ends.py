@@ -40,6 +40,14 @@ from .declare import Param
 SIDES = ("left", "right")
 #: The ends a forcing may be applied at, the paper's first.
 ENDS = ("right", "left")
+#: The forcing (3.7) p + eps sin(2 pi St t) of a forced end (the scenario's fields, and those
+#: of the forced condition, :class:`PrescribedPressure` or the prescribed inflow).
+FORCING_PARAMETERS: tuple[Param, ...] = (
+    Param("eps", "forcing amplitude of (3.7), in (0, p_ref) at a forced pressure",
+          low=0.0, low_open=True, dimension="pressure", sensitivity=True),
+    Param("St", "Strouhal number of the forcing (3.7)", low=0.0, low_open=True,
+          sensitivity=True),
+)
 #: The conditions at x = 0 and at x = L by name (the values of ``inflow``, ``outflow``),
 #: filled by :func:`register`.
 INFLOWS: dict[str, type[EndCondition]] = {}
@@ -165,13 +173,27 @@ class EndCondition:
         start of a run with a prescribed inflow, ``artery_dae.problem``)."""
         raise NotImplementedError(f"{type(self).__name__} has no steady pressure")
 
-    def parameter_derivative(self, name: str, t: float, z: np.ndarray, zp: np.ndarray,
-                             Q: float) -> np.ndarray:
-        """dG/dtheta of :meth:`residual` for a declared parameter (zero by default)."""
-        return np.zeros(self.size)
-
     def to_dict(self) -> dict:
         return {"kind": self.kind}
+
+
+def forcing(eps: Any, St: Any, t: float) -> Any:
+    """eps sin(2 pi St t) of (3.7); 0.0 at eps = 0. eps, St may be complex (theta + i h) or
+    arrays of them (a complex-step derivative): the same law, through numpy."""
+    if isinstance(eps, float) and isinstance(St, float):
+        return 0.0 if eps == 0.0 else eps * math.sin(2.0 * math.pi * St * t)
+    return eps * np.sin(2.0 * math.pi * St * t)
+
+
+def forcing_rate(eps: Any, St: Any, t: float) -> Any:
+    """d/dt of :func:`forcing`: 2 pi St eps cos(2 pi St t)."""
+    if isinstance(eps, float) and isinstance(St, float):
+        if eps == 0.0:
+            return 0.0
+        omega = 2.0 * math.pi * St
+        return eps * omega * math.cos(omega * t)
+    omega = 2.0 * math.pi * St
+    return eps * omega * np.cos(omega * t)
 
 
 @register(inflow=True, outflow=True)
@@ -203,17 +225,12 @@ class PrescribedPressure(EndCondition):
         return cls(p_ref, eps, St)
 
     def value(self, t: float, z: np.ndarray | None = None) -> float:
-        if self.eps == 0.0:
-            return self.p
-        return self.p + self.eps * math.sin(2.0 * math.pi * self.St * t)
+        return self.p + forcing(self.eps, self.St, t)
 
     def value_rate(self, t: float, z: np.ndarray | None = None,
                    zp: np.ndarray | None = None) -> float:
         """dp/dt = 2 pi St eps cos(2 pi St t) (0 in the relaxation, eps = 0)."""
-        if self.eps == 0.0:
-            return 0.0
-        omega = 2.0 * math.pi * self.St
-        return self.eps * omega * math.cos(omega * t)
+        return forcing_rate(self.eps, self.St, t)
 
     def steady_pressure(self, Q: float) -> float:
         return self.p
@@ -245,7 +262,7 @@ class ResistanceOutflow(EndCondition):
     differential: ClassVar[tuple[bool, ...]] = (False,)
     PARAMETERS: ClassVar[tuple[Param, ...]] = (
         Param("r_out", "outflow resistance, >= 0 (outflow resistance)", arg="R_out",
-              required=True, low=0.0, dimension="pressure / flow rate"),
+              required=True, low=0.0, dimension="pressure / flow rate", sensitivity=True),
         Param("p_out", "pressure beyond the outflow resistance (default p_ref)",
               fallback="p_ref", dimension="pressure"),
     )

@@ -11,14 +11,13 @@ as the resistance outflow's Q.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from .checks import check_range
 from .declare import Param
-from .ends import EndCondition, register
+from .ends import EndCondition, forcing, forcing_rate, register
 from .flow_table import FlowTable
 
 
@@ -47,7 +46,7 @@ class PrescribedFlow(EndCondition):
     forcible: ClassVar[bool] = True
     PARAMETERS: ClassVar[tuple[Param, ...]] = (
         Param("q_in", "prescribed inflow Q = R^2 u at x = 0 (inflow flow; or q_in_file)",
-              dimension="flow rate"),
+              arg="Q", dimension="flow rate", sensitivity=True),
         Param("q_in_file", "CSV table of the inflow, columns t, Q (inflow flow)", kind=str),
         Param("q_in_period", "period of the q_in_file table, >= its span (default: held at "
               "its last value after its end)", low=0.0, low_open=True, dimension="time"),
@@ -84,15 +83,12 @@ class PrescribedFlow(EndCondition):
     def value(self, t: float, z=None) -> float:
         if self.table is not None:
             return self.table(t)
-        if self.eps == 0.0:
-            return self.Q
-        return self.Q + self.eps * math.sin(2.0 * math.pi * self.St * t)
+        return self.Q + forcing(self.eps, self.St, t)
 
     def value_rate(self, t: float, z=None, zp=None) -> float:
         if self.table is not None:
             return self.table.rate(t)
-        omega = 2.0 * math.pi * self.St
-        return self.eps * omega * math.cos(omega * t)
+        return forcing_rate(self.eps, self.St, t)
 
     def to_dict(self) -> dict:
         if self.table is not None:

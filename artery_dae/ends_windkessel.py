@@ -86,12 +86,6 @@ class Windkessel(EndCondition):
         """p(L) = p_out + (R1 + R2) Q."""
         return self.p_out + (self.R1 + self.R2) * Q
 
-    def parameter_derivative(self, name, t, z, zp, Q):
-        """dG/dR1, dG/dR2, dG/dC of :meth:`residual` (by the argument's name)."""
-        return {"R1": np.array([-Q, 0.0]),
-                "R2": np.array([0.0, -(z[1] - self.p_out) / self.R2**2]),
-                "C": np.array([0.0, zp[1]])}.get(name, np.zeros(2))
-
     def to_dict(self) -> dict:
         return {"kind": self.kind, "p_out": self.p_out, "R1": self.R1, "R2": self.R2,
                 "C": self.C}

@@ -43,6 +43,7 @@ from .checks import shown
 from .metadata import solution_metadata
 from .params import GridParameters
 from .provenance import versions as provenance_versions
+from .scenarios import sensitivity_parameters
 
 if TYPE_CHECKING:
     import pandas
@@ -79,7 +80,7 @@ UNITS = "nondimensional"
 #: The units of the sensitivity parameters (those of
 #: :data:`artery_dae.solvers.sensitivity.SENSITIVITY_PARAMETERS`): all nondimensional in
 #: the paper's scaling (docs/model.md, "Parameters").
-PARAMETER_UNITS = {name: UNITS for name in ("c", "c1", "c3", "gamma", "dp", "eps", "St")}
+PARAMETER_UNITS = {name: UNITS for name in sensitivity_parameters()}
 #: The units of a sensitivity to a parameter whose units are not known here.
 UNKNOWN_SENSITIVITY_UNITS = "field units per parameter unit"
 #: The fields a sensitivity variable may hold, and its name: ``d_R_d_c`` for dR/dc.

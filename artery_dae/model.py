@@ -157,6 +157,11 @@ class SemiDiscreteDAE:
         if ends.sizes != self._ends.sizes or ends.gives != self._ends.gives:
             raise ValueError("the end conditions own other unknowns; build a new model")
         self._ends = ends
+        # The residual reads the conditions that own unknowns or give a flux from these
+        # lists: they follow the new ends (a changed R1, a complex-step copy).
+        sides = (ends.left, ends.right)
+        self._owned = [(side, sides[side]) for side, _ in self._owned]
+        self._flux = [(side, sides[side], p_slot, row) for side, _, p_slot, row in self._flux]
 
     #: The former name of :attr:`ends` (a pair of prescribed pressures is callable, t ->
     #: (p(0, t), p(L, t))).
@@ -272,8 +277,9 @@ class SemiDiscreteDAE:
     def embed(self, y_grid: np.ndarray) -> np.ndarray:
         """A state of this model from the grid's unknowns of a model with prescribed ends
         (the steady initial state): the end conditions' unknowns get their guess from the
-        pressure at the neighbouring node."""
-        y = np.zeros(self.size)
+        pressure at the neighbouring node. Complex ``y_grid`` gives a complex state (the
+        complex-step derivative of the start, :mod:`artery_dae.solvers.sensitivity`)."""
+        y = np.zeros(self.size, dtype=np.result_type(y_grid, float))
         y[self._core] = y_grid
         p_inner = y[self.layout.indices("p")]
         for side, _, p_slot, _ in self._flux:

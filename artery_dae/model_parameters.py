@@ -2,43 +2,46 @@
 
 The residual and the Jacobian of a :class:`~artery_dae.model.SemiDiscreteDAE` read
 their parameters at call time from two places of the model, its wall law
-``model.wall`` (c, c1, c3, gamma of (2.2), (2.3)) and its end conditions
-``model.ends`` (the forcing amplitude eps and Strouhal number St of (3.7), the
-constant end pressure of (3.6)). :func:`set_parameters` replaces those, so a
-solver changes c or gamma without rebuilding the discretisation (the grid, the
-pattern, the buffers); :func:`parameter_derivative` gives dF/dtheta.
+``model.wall`` and its end conditions ``model.ends``. Which parameters there are
+comes from the components' declarations (:class:`~artery_dae.declare.Param`), with
+no list of names here:
 
-The model's parameters (:data:`MODEL_PARAMETERS`):
+- the wall law's declared constants (:attr:`WallLaw.PARAMETERS`: c, c1, c3, gamma
+  of (2.2), (2.3); a new law's constant by its declaration);
+- "eps", "St" (:data:`~artery_dae.ends.FORCING_PARAMETERS`): those of the forced
+  end's condition (the one with eps > 0; a model without one has neither);
+- the end conditions' declared fields (:attr:`EndCondition.PARAMETERS`: the
+  Windkessel's r1, r2, compliance, the resistance's r_out, the inflow's q_in, ...),
+  by their declared name (the RunSpec field), set in the condition's field of the
+  declared argument (R1, R2, C, ...);
+- "p_left": the constant part of the left end's prescribed pressure (the steady
+  initial state's p_ref + dp: the scenario's dp enters the run only through it,
+  :mod:`artery_dae.solvers.sensitivity`).
 
-- "c", "c1", "c3", "gamma": the wall law's;
-- "eps", "St": those of the forced end's :class:`~artery_dae.ends.PrescribedPressure`
-  (the one with eps > 0; a model without one has neither);
-- "p_left": the constant part of the left end's prescribed pressure (the
-  steady initial state's p_ref + dp: the scenario's dp enters the run only
-  through it, :mod:`artery_dae.solvers.sensitivity`).
+:func:`set_parameters` replaces those (validated as the components validate
+them), so a solver changes c or R2 without rebuilding the discretisation (the
+grid, the pattern, the buffers).
 
-dF/dtheta is analytic, from two facts of both layouts: the axial and radial
-equilibria (X), (P) (3.5) are affine in the tensions T1, T2, and every
-equation is affine in the end pressures. So dF/dtheta = F[T -> dT/dtheta] -
-F[T -> 0] for a wall parameter (the residual evaluated with a stand-in wall
-law whose tensions are the derivatives dT/dtheta, and with one whose tensions
-are zero: the momentum and continuity rows cancel exactly), and dF/dtheta =
-F[p_end -> dp_end/dtheta] - F[p_end -> 0] for an end parameter. dT/dc = T/c
-and dT/dgamma = the strain-rate factors of (2.3) are exact; dT/dc1, dT/dc3
-are the wall law's closed forms (:meth:`WallLaw.parameter_derivatives`).
+dF/dtheta (:func:`parameter_derivative`) is the complex step Im F(t, y, y';
+theta + i h) / h, h = 1e-30, on a complex twin of the model (:func:`complex_twin`)
+whose wall law or end condition is a copy of the model's own with the one field
+complex (:func:`placed`): the components' own code, exact to round-off, no
+stand-in object and no hand-written derivative (the residual is analytic in its
+parameters).
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
-import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from .ends import Ends, PrescribedPressure
+from .declare import Param
+from .ends import FORCING_PARAMETERS, INFLOWS, OUTFLOWS, Ends, PrescribedPressure
 
 if TYPE_CHECKING:
     from .params import PhysicalParameters
@@ -60,113 +63,175 @@ class SemiDiscreteModel(Protocol):
         ...
 
 
-WALL_PARAMETERS = ("c", "c1", "c3", "gamma")
-FORCING_PARAMETERS = ("eps", "St")
-#: The parameters a model reads at call time (see the module's text).
-MODEL_PARAMETERS = (*WALL_PARAMETERS, *FORCING_PARAMETERS, "p_left")
+#: The complex step h of :func:`parameter_derivative` (any h far below sqrt(eps) works).
+COMPLEX_STEP = 1e-30
+FORCING_NAMES = tuple(p.name for p in FORCING_PARAMETERS)
+#: Where a parameter sits: "wall", or the side (0: x = 0, 1: x = L) of an end condition.
+WALL = "wall"
 
 
-def _check_name(name: Any) -> str:
-    if not isinstance(name, str) or name not in MODEL_PARAMETERS:
-        raise ValueError(f"parameter = {name!r:.80} is not a model parameter; admissible: "
-                         f"{', '.join(MODEL_PARAMETERS)}")
-    return name
+def declared(component: Any) -> tuple[Param, ...]:
+    """The declared fields of a wall law or an end condition (its class's PARAMETERS) that
+    are numeric fields of the component itself."""
+    fields = {f.name for f in dataclasses.fields(component)} if \
+        dataclasses.is_dataclass(component) else set()
+    return tuple(p for p in getattr(type(component), "PARAMETERS", ())
+                 if p.kind is float and p.argument in fields)
 
 
 def forced_side(ends: Ends) -> int | None:
-    """0 or 1: the end whose prescribed pressure oscillates (eps > 0); None if neither."""
+    """0 or 1: the end whose condition is forced (eps > 0 of (3.7)); None if neither."""
     for side, cond in enumerate((ends.left, ends.right)):
-        if isinstance(cond, PrescribedPressure) and cond.eps > 0.0:
+        if np.any(np.real(getattr(cond, "eps", 0.0)) > 0.0):
             return side
     return None
+
+
+def end_places(ends: Ends, name: str) -> list[tuple[int, str]]:
+    """(side, field) of the end conditions where parameter ``name`` sits ([] where none)."""
+    sides = (ends.left, ends.right)
+    if name in FORCING_NAMES:
+        side = forced_side(ends)
+        return [] if side is None else [(side, name)]
+    if name == "p_left":
+        return [(0, "p")] if isinstance(sides[0], PrescribedPressure) else []
+    return [(side, p.argument) for side, cond in enumerate(sides) for p in declared(cond)
+            if p.name == name and getattr(cond, p.argument) is not None]
+
+
+def places(model: SemiDiscreteModel, name: str, *, entering: bool = True) -> list[tuple]:
+    """(place, field) where parameter ``name`` sits in the model: (:data:`WALL`, field) or
+    (side, field); [] for a name that does not enter (any name: no validation).
+
+    ``entering``: gamma sits in an elastic wall's law (gamma = 0) but does not enter its
+    residual (the equations of S are then algebraic; see :func:`enters`).
+    """
+    for p in declared(model.wall):
+        if p.name == name:
+            if entering and name == "gamma" and not model.wall.viscous:
+                return []
+            return [(WALL, p.argument)]
+    return end_places(model.ends, name)
+
+
+def model_parameter_names(model: SemiDiscreteModel) -> tuple[str, ...]:
+    """The names this model knows: its wall law's declared constants, eps and St, the
+    fields the registered end conditions declare, and p_left (whether they enter or not)."""
+    ends = {p.name: None for table in (INFLOWS, OUTFLOWS) for cls in table.values()
+            for p in cls.PARAMETERS if p.kind is float}
+    return (*(p.name for p in declared(model.wall)), *FORCING_NAMES, *ends, "p_left")
+
+
+def _check_name(model: SemiDiscreteModel, name: Any) -> str:
+    known = model_parameter_names(model)
+    if not isinstance(name, str) or name not in known:
+        raise ValueError(f"parameter = {name!r:.80} is not a model parameter; admissible: "
+                         f"{', '.join(known)}")
+    return name
 
 
 def enters(model: SemiDiscreteModel, name: str) -> bool:
     """Whether the model's residual depends on parameter ``name``.
 
-    The wall's c, c1, c3 always; gamma only on a viscoelastic wall (gamma > 0: at
-    gamma = 0 the equations of S are algebraic, and a change of gamma would change
-    the structure of the DAE); eps and St only with a forced end; p_left only with a
+    The wall law's declared constants always, but gamma only on a viscoelastic wall
+    (gamma > 0: at gamma = 0 the equations of S are algebraic, and a change of gamma
+    would change the structure of the DAE); eps and St only with a forced end; an end
+    condition's field when one of the model's conditions has it; p_left only with a
     prescribed pressure at x = 0.
     """
-    name = _check_name(name)
-    if name in ("c", "c1", "c3"):
-        return True
-    if name == "gamma":
-        return model.wall.viscous
-    if name in FORCING_PARAMETERS:
-        return forced_side(model.ends) is not None
-    return isinstance(model.ends.left, PrescribedPressure)
+    return bool(places(model, _check_name(model, name)))
 
 
 def parameter_values(model: SemiDiscreteModel) -> dict[str, float]:
     """The current values of the model's parameters that enter it (see :func:`enters`;
     gamma is listed also at gamma = 0)."""
-    wall = model.wall
-    values = {"c": wall.c, "c1": wall.c1, "c3": wall.c3, "gamma": wall.gamma}
-    side = forced_side(model.ends)
-    if side is not None:
-        cond = (model.ends.left, model.ends.right)[side]
-        values.update(eps=cond.eps, St=cond.St)
-    if isinstance(model.ends.left, PrescribedPressure):
-        values["p_left"] = model.ends.left.p
+    values = {p.name: getattr(model.wall, p.argument) for p in declared(model.wall)}
+    sides = (model.ends.left, model.ends.right)
+    for name in model_parameter_names(model):
+        for side, field in end_places(model.ends, name)[:1]:
+            values[name] = getattr(sides[side], field)
     return values
 
 
+def replaced(component: Any, values: Mapping[str, Any]) -> Any:
+    """A copy of a frozen wall law or end condition with ``values`` in its fields, not
+    validated: complex numbers theta + i h or arrays of them (the complex step)."""
+    new = copy.copy(component)
+    for field, value in values.items():
+        object.__setattr__(new, field, value)
+    return new
+
+
+def placed(model: SemiDiscreteModel, values: Mapping[str, Any], *, validate: bool = False,
+           entering: bool = True, wall_options: Mapping[str, Any] | None = None,
+           ) -> tuple[Any, Ends]:
+    """The model's wall law and end conditions with ``values`` (name -> value) in place of
+    their own, the model unchanged.
+
+    ``validate``: through the components' constructors (``dataclasses.replace``, with
+    ``wall_options`` for a changed wall: a value out of range is refused); else copied
+    as they are (:func:`replaced`). Names that do not enter are left out (the caller
+    checks them).
+    """
+    changes: dict[Any, dict[str, Any]] = {WALL: {}, 0: {}, 1: {}}
+    for name, value in values.items():
+        for where, field in places(model, name, entering=entering):
+            changes[where][field] = value
+
+    def make(component, fields):
+        if not fields:
+            return component
+        return dataclasses.replace(component, **fields) if validate else \
+            replaced(component, fields)
+
+    ends = model.ends
+    wall = make(model.wall, {**changes[WALL], **(wall_options or {})} if changes[WALL]
+                else {})
+    if changes[0] or changes[1]:
+        ends = Ends(make(ends.left, changes[0]), make(ends.right, changes[1]), ends.clamp)
+    return wall, ends
+
+
 def _changed(model: SemiDiscreteModel, values: dict[str, Any], strict: bool):
-    """The wall law and end conditions with ``values`` in place of the model's own.
+    """The wall law and end conditions with ``values``, validated.
 
     ``strict``: validate as a user's input (the paper's admissible c unless the
     model's physics allows others); else (a perturbation by a difference step) any c > 0.
     """
     for name in values:
-        _check_name(name)
-    wall, ends = model.wall, model.ends
-    wall_changes = {k: v for k, v in values.items() if k in WALL_PARAMETERS}
-    if "gamma" in wall_changes and (wall_changes["gamma"] == 0.0) != (wall.gamma == 0.0):
+        _check_name(model, name)
+        if not places(model, name, entering=False):
+            raise ValueError(f"{name} does not enter these end conditions; admissible: one "
+                             f"of those that enter this model, "
+                             f"{', '.join(parameter_values(model))}")
+    wall = model.wall
+    gamma = values.get("gamma")
+    if gamma is not None and (gamma == 0.0) != (wall.gamma == 0.0):
         raise ValueError(
-            f"gamma = {wall_changes['gamma']!r} changes the wall from "
+            f"gamma = {gamma!r} changes the wall from "
             f"{'viscoelastic' if wall.viscous else 'elastic'}: at gamma = 0 the equations "
             "of S are algebraic; admissible: gamma of the same kind (0, or > 0), or a new "
             "model"
         )
-    if wall_changes:
-        if not strict:
-            wall_changes["allow_inadmissible_c"] = True
-        wall = dataclasses.replace(wall, **wall_changes)
-    forcing = {k: v for k, v in values.items() if k in FORCING_PARAMETERS}
-    sides = [ends.left, ends.right]
-    if forcing:
-        side = forced_side(ends)
-        if side is None:
-            name = next(iter(forcing))
-            raise ValueError(f"{name} does not enter these end conditions (no end pressure "
-                             "oscillates); admissible: a model with a forced end (3.7)")
-        sides[side] = dataclasses.replace(sides[side], **forcing)
-    if "p_left" in values:
-        if not isinstance(sides[0], PrescribedPressure):
-            raise ValueError("p_left does not enter these end conditions (x = 0 owns its "
-                             "pressure); admissible: a prescribed pressure at x = 0")
-        sides[0] = dataclasses.replace(sides[0], p=values["p_left"])
-    if forcing or "p_left" in values:
-        ends = Ends(sides[0], sides[1], ends.clamp)
-    return wall, ends
+    return placed(model, values, validate=True, entering=False,
+                  wall_options=None if strict else {"allow_inadmissible_c": True})
 
 
 def set_parameters(model: SemiDiscreteModel, **values: float) -> None:
-    """Change parameters of ``model`` in place (names of :data:`MODEL_PARAMETERS`).
+    """Change parameters of ``model`` in place (names of :func:`model_parameter_names`).
 
     The residual and Jacobian read them from then on; ``model.physics`` follows
-    the wall's (c, c1, c3, gamma).
+    the wall's declared constants.
 
     Raises
     ------
     ValueError
-        An unknown name, a value out of range (as the parameter classes check it),
-        a parameter that does not enter the model, or gamma crossing 0.
+        An unknown name, a value out of range (as the components check it), a parameter
+        that does not enter the model, or gamma crossing 0.
     """
     wall, ends = _changed(model, values, strict=True)
-    wall_changes = {k: v for k, v in values.items() if k in WALL_PARAMETERS}
+    wall_names = {p.name for p in declared(model.wall)}
+    wall_changes = {k: v for k, v in values.items() if k in wall_names}
     if wall_changes:
         model.physics = model.physics.replace(**wall_changes)
         model.wall = model.physics.wall_law
@@ -198,52 +263,27 @@ def perturbed(model: SemiDiscreteModel, name: str, value: float) -> Iterator[Non
         model.wall, model.ends = saved
 
 
-class _DerivativeWall:
-    """A stand-in wall law whose tensions are dT/dtheta of the model's law (or zero).
-
-    Implements what the layouts' residuals call: ``tensions``, ``viscous``,
-    ``viscous_T1``, ``viscous_T2``, ``add_viscous_tensions``.
-    """
-
-    def __init__(self, law, name: str | None) -> None:
-        self.law = law
-        self.name = name  # None: every tension zero
-        self.viscous = law.viscous
-
-    def tensions(self, lambda1, lambda2):
-        if self.name in ("c", "c1", "c3"):
-            return self.law.parameter_derivatives(lambda1, lambda2, self.name)
-        zero = np.zeros_like(np.asarray(lambda1, dtype=float))
-        return zero, zero.copy()
-
-    def viscous_T1(self, lambda1_t, lambda2_t):
-        if self.name == "gamma":
-            return lambda1_t + 0.5 * lambda2_t
-        return 0.0 * lambda1_t
-
-    def viscous_T2(self, lambda1_t, lambda2_t):
-        if self.name == "gamma":
-            return lambda2_t + 0.5 * lambda1_t
-        return 0.0 * lambda2_t
-
-    def add_viscous_tensions(self, T1, T2, lambda1_t, lambda2_t) -> None:
-        T1 += self.viscous_T1(lambda1_t, lambda2_t)
-        T2 += self.viscous_T2(lambda1_t, lambda2_t)
+def complex_twin(model: SemiDiscreteModel, batch: int | None = None) -> Any:
+    """The model's discretisation with complex work buffers (of shape (n + 1, batch) with
+    ``batch``): its residual evaluates complex states; set its ``wall`` and ``ends`` to
+    those of :func:`placed` for a complex parameter."""
+    twin = copy.copy(model)
+    twin._allocate(complex, batch=batch)
+    return twin
 
 
 def end_pressure_derivatives(ends: Ends, name: str, t: float) -> tuple[float, float]:
-    """(dp(0, t)/dtheta, dp(L, t)/dtheta) of the prescribed end pressures (0 at an end that
-    owns its pressure or does not depend on theta): eps, St of (3.7), p_left."""
+    """(dp(0, t)/dtheta, dp(L, t)/dtheta) of the given end pressures (0 at an end that
+    owns its pressure, gives the flux or does not depend on theta), by the complex step
+    of the condition's own :meth:`~artery_dae.ends.EndCondition.pressure`."""
     out = [0.0, 0.0]
-    if name in FORCING_PARAMETERS:
-        side = forced_side(ends)
-        if side is not None:
-            cond = (ends.left, ends.right)[side]
-            omega = 2.0 * math.pi * cond.St
-            out[side] = (math.sin(omega * t) if name == "eps"
-                         else cond.eps * 2.0 * math.pi * t * math.cos(omega * t))
-    elif name == "p_left" and isinstance(ends.left, PrescribedPressure):
-        out[0] = 1.0
+    sides = (ends.left, ends.right)
+    for side, field in end_places(ends, name):
+        cond = sides[side]
+        if cond.gives != "pressure" or cond.owns_pressure:
+            continue
+        value = getattr(cond, field) + 1j * COMPLEX_STEP
+        out[side] = float(np.imag(replaced(cond, {field: value}).pressure(t)) / COMPLEX_STEP)
     return out[0], out[1]
 
 
@@ -259,7 +299,7 @@ def parameter_derivative(
     t : float
     y, yp : arrays, shape (size,)
     name : str
-        One of :data:`MODEL_PARAMETERS`.
+        One of :func:`model_parameter_names`.
 
     Returns
     -------
@@ -272,32 +312,11 @@ def parameter_derivative(
     ValueError
         ``name`` is not a model parameter.
     """
-    name = _check_name(name)
     if not enters(model, name):
         return np.zeros(model.size)
-    if name in WALL_PARAMETERS:
-        law = model.wall
-        try:
-            model.wall = _DerivativeWall(law, name)
-            F1 = model.residual(t, y, yp)
-            model.wall = _DerivativeWall(law, None)
-            F0 = model.residual(t, y, yp)
-        finally:
-            model.wall = law
-        return F1 - F0
-    ends = model.ends
-    d = end_pressure_derivatives(ends, name, t)
-    sides = [ends.left, ends.right]
-    with_d, with_0 = list(sides), list(sides)
-    for side in (0, 1):
-        if isinstance(sides[side], PrescribedPressure):
-            with_d[side] = PrescribedPressure(d[side])
-            with_0[side] = PrescribedPressure(0.0)
-    try:
-        model.ends = Ends(*with_d, ends.clamp)
-        F1 = model.residual(t, y, yp)
-        model.ends = Ends(*with_0, ends.clamp)
-        F0 = model.residual(t, y, yp)
-    finally:
-        model.ends = ends
-    return F1 - F0
+    twin = complex_twin(model)
+    value = parameter_values(model)[name] + 1j * COMPLEX_STEP
+    twin.wall, twin.ends = placed(model, {name: value})
+    F = twin.residual(t, np.asarray(y, dtype=complex), np.asarray(yp, dtype=complex),
+                      np.empty(model.size, dtype=complex))
+    return F.imag / COMPLEX_STEP

@@ -41,7 +41,9 @@ class Problem:
     """The discretised problem handed to a solver: model and consistent start.
 
     ``y_steady`` is the steady initial state on the grid's unknowns (the start of
-    ``y0``; the initial sensitivities differentiate it), or None.
+    ``y0``; the initial sensitivities differentiate it), or None; ``steady_model`` the
+    model it is the steady state of (the initial friction, constant end pressures: p_ref +
+    dp and p_ref, or those that carry a prescribed inflow), or None.
     """
 
     physics: PhysicalParameters
@@ -52,6 +54,7 @@ class Problem:
     y0: np.ndarray
     yp0: np.ndarray
     y_steady: np.ndarray | None = None
+    steady_model: SemiDiscreteDAE | None = None
 
 
 def steady_state(
@@ -277,12 +280,12 @@ def build_problem(
     with one_blas_thread():
         if run_ends.left.gives == "flux":
             Q = run_ends.left.value(T0)
-            _, y_steady, _ = steady_flow(initial_physics, grid, Q,
-                                         run_ends.right.steady_pressure(Q))
+            steady, y_steady, _ = steady_flow(initial_physics, grid, Q,
+                                              run_ends.right.steady_pressure(Q))
         else:
-            _, y_steady = steady_state(
+            steady, y_steady = steady_state(
                 initial_physics, grid, EndPressures(physics.p_ref + scenario.dp, physics.p_ref)
             )
         model = make_model(physics, grid, run_ends)
         y0, yp0 = consistent_start(model, T0, model.embed(y_steady))
-    return Problem(physics, grid, scenario, model, T0, y0, yp0, y_steady)
+    return Problem(physics, grid, scenario, model, T0, y0, yp0, y_steady, steady)

@@ -11,14 +11,23 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from . import ends_flow, ends_windkessel  # noqa: F401  (register "flow", "windkessel")
-from .checks import check_range
 from .declare import Param, insert_fields, merge
-from .ends import ENDS, INFLOWS, OUTFLOWS, Ends
+from .ends import ENDS, FORCING_PARAMETERS, INFLOWS, OUTFLOWS, Ends
 from .params import PhysicalParameters
+from .walls import WALL_LAWS
 
 SCENARIOS = ("relaxation", "forced")
 #: Which of (left, right) the inflow and the outflow are.
 SIDE_OF = {"inflow": 0, "outflow": 1}
+#: The scenario's declared numeric fields: the start's pressure drop, the forcing (3.7)
+#: (:data:`artery_dae.ends.FORCING_PARAMETERS`) and the start's Reynolds number.
+SCENARIO_PARAMETERS: tuple[Param, ...] = (
+    Param("dp", "pressure drop of the steady initial flow, p(0) = p_ref + dp",
+          dimension="pressure", sensitivity=True),
+    *FORCING_PARAMETERS,
+    Param("Re_initial", "Reynolds number of the steady initial flow", low=0.0,
+          low_open=True),
+)
 
 
 def end_parameters() -> dict[str, Param]:
@@ -27,6 +36,19 @@ def end_parameters() -> dict[str, Param]:
               for side, table in (("inflow", INFLOWS), ("outflow", OUTFLOWS))
               for kind, cls in table.items()}
     return merge(groups)
+
+
+def sensitivity_parameters() -> dict[str, Param]:
+    """The parameters a forward sensitivity may be taken to, by name: the declared fields
+    flagged ``sensitivity`` of every registered wall law, of the scenario and of every
+    registered end condition, in that order (the one source of the names that
+    ``simulate(sensitivities=...)``, ``--sensitivities`` and ``fit --params`` accept)."""
+    groups = {f"wall {name!r}": cls.PARAMETERS for name, cls in WALL_LAWS.items()}
+    groups["scenario"] = SCENARIO_PARAMETERS
+    groups.update({f"{side} {kind!r}": cls.PARAMETERS
+                   for side, table in (("inflow", INFLOWS), ("outflow", OUTFLOWS))
+                   for kind, cls in table.items()})
+    return {name: p for name, p in merge(groups).items() if p.sensitivity}
 
 
 def users(name: str) -> list[tuple[str, str]]:
@@ -87,12 +109,8 @@ class Scenario:
             )
         if self.end not in ENDS:
             raise ValueError(f"end = {self.end!r} is not known; admissible: {', '.join(ENDS)}")
-        object.__setattr__(self, "eps", check_range("eps", self.eps, 0.0, low_open=True))
-        object.__setattr__(self, "St", check_range("St", self.St, 0.0, low_open=True))
-        object.__setattr__(self, "dp", check_range("dp", self.dp))
-        object.__setattr__(
-            self, "Re_initial", check_range("Re_initial", self.Re_initial, 0.0, low_open=True)
-        )
+        for p in SCENARIO_PARAMETERS:
+            object.__setattr__(self, p.name, p.check(getattr(self, p.name)))
         for side, table in (("inflow", INFLOWS), ("outflow", OUTFLOWS)):
             value = getattr(self, side)
             if not isinstance(value, str) or value not in table:

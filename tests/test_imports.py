@@ -167,7 +167,8 @@ def test_the_bottom_modules_import_nothing_above_them():
     graph = _graph()
     layers = _shown({k: v for k, v in graph.items() if k != TOP})
     params = _closure(graph, "artery_dae.params")
-    assert params <= {"artery_dae.checks", "artery_dae.walls", "artery_dae.walls.base",
+    assert params <= {"artery_dae.checks", "artery_dae.declare", "artery_dae.walls",
+                      "artery_dae.walls.base",
                       "artery_dae.walls.exponential", "artery_dae.walls.linear"}, layers
     solution = _closure(graph, "artery_dae.solution")
     assert not {"artery_dae.problem", "artery_dae.newton", "artery_dae.model",

@@ -7,11 +7,13 @@ import pytest
 from helpers import make_model, random_state
 
 from artery_dae.ends import EndPressures, Ends, PrescribedPressure, ResistanceOutflow
+from artery_dae.ends_flow import PrescribedFlow
+from artery_dae.ends_windkessel import Windkessel
 from artery_dae.model_parameters import (
-    MODEL_PARAMETERS,
     SemiDiscreteModel,
     end_pressure_derivatives,
     enters,
+    model_parameter_names,
     parameter_derivative,
     parameter_values,
     perturbed,
@@ -20,6 +22,8 @@ from artery_dae.walls import ExponentialWall, LinearWall
 
 FORCED_RIGHT = EndPressures(10.5, 10.0, 1.0, 2.5, "right")
 FORCED_LEFT_RESISTANCE = Ends(PrescribedPressure(10.0, 0.7, 1.3), ResistanceOutflow(10.0, 3.0))
+WINDKESSEL = Ends(PrescribedPressure(10.0), Windkessel(10.0, 0.5, 4.0, 0.2))
+FORCED_FLOW_WINDKESSEL = Ends(PrescribedFlow(0.5, 0.2, 1.3), Windkessel(10.0, 0.5, 4.0, 0.2))
 
 
 @pytest.mark.parametrize("law", [ExponentialWall, LinearWall])
@@ -52,6 +56,9 @@ CASES = [
     ("staggered", "exponential", 0.0, FORCED_LEFT_RESISTANCE),
     ("paper", "exponential", 2.0, FORCED_RIGHT),
     ("paper", "linear", 0.0, None),
+    ("staggered", "exponential", 2.0, WINDKESSEL),
+    ("paper", "linear", 2.0, WINDKESSEL),
+    ("staggered", "exponential", 2.0, FORCED_FLOW_WINDKESSEL),
 ]
 
 
@@ -59,6 +66,8 @@ CASES = [
 def test_parameter_derivative_matches_central_differences(layout, wall, gamma, ends):
     m = make_model(n=10, pressures=ends, layout=layout, wall=wall, gamma=gamma, Re=5.0)
     y, yp = random_state(m, np.random.default_rng(7))
+    for side, slots in enumerate(m.cond_slots):  # the conditions' own unknowns
+        y[slots], yp[slots] = 10.2 + 0.1 * np.arange(slots.size), 0.3 - side
     t = 0.37
     checked = 0
     for name, value in m.parameters.items():
@@ -76,6 +85,10 @@ def test_parameter_derivative_matches_central_differences(layout, wall, gamma, e
         assert np.abs(d - fd).max() <= 1e-6 * np.abs(fd).max(), name
         checked += 1
     assert checked >= 4
+    # The end conditions' declared fields are model parameters like the wall's.
+    declared = {"r1", "r2", "compliance", "p_out"} if isinstance(m.ends.right, Windkessel) \
+        else set()
+    assert declared <= set(m.parameters)
 
 
 def test_set_parameters_gives_the_residual_of_a_model_built_so():
@@ -122,7 +135,7 @@ def test_set_parameters_refuses_bad_input():
     with pytest.raises(ValueError, match="c = 2.0 is below"):
         m.set_parameters(c=2.0)
     assert m.wall.c == 50.0
-    assert set(MODEL_PARAMETERS) >= set(m.parameters)
+    assert set(model_parameter_names(m)) >= set(m.parameters)
 
 
 def test_end_pressure_derivatives_are_those_of_the_forcing():

@@ -1,10 +1,11 @@
 """The parameters a fit can estimate, their coordinates and their default bounds.
 
 The fit works in coordinates z of the parameters theta: z = log theta for the
-positive ones (c, c1, c3, gamma, eps, St): a relative step is the same step at
-c = 5 and at c = 1000, an estimate stays positive, and the Jacobian's columns
-have comparable sizes; z = theta / scale for dp, which may be of either sign
-(scale: |dp| of the start, at least 1).
+positive ones (c, c1, c3, gamma, eps, St, the Windkessel's r1, r2, compliance, the
+resistance's r_out: those declared with a lower bound 0): a relative step is the
+same step at c = 5 and at c = 1000, an estimate stays positive, and the Jacobian's
+columns have comparable sizes; z = theta / scale for dp and q_in, which may be of
+either sign (scale: |theta| of the start, at least 1).
 
 Default bounds: c in the paper's admissible range [5, 1000]
 (:data:`artery_dae.walls.base.C_ADMISSIBLE_MIN`, ``_MAX``; with
@@ -23,13 +24,16 @@ from typing import Any
 import numpy as np
 
 from ..checks import check_finite
+from ..scenarios import sensitivity_parameters
 from ..spec import RunSpec
 from ..walls.base import C_ADMISSIBLE_MAX, C_ADMISSIBLE_MIN
 
-#: The parameters a fit can estimate (the forward sensitivities' parameters).
-FIT_PARAMETERS = ("c", "c1", "c3", "gamma", "dp", "eps", "St")
-#: Parameters fitted as theta / scale (of either sign); the others as log theta.
-LINEAR = ("dp",)
+#: The parameters a fit can estimate: the forward sensitivities' parameters, from the
+#: components' declarations (:func:`artery_dae.scenarios.sensitivity_parameters`).
+FIT_PARAMETERS = tuple(sensitivity_parameters())
+#: Parameters fitted as theta / scale: those declared without a lower bound (of either
+#: sign: dp, q_in); the others, declared >= 0 or > 0, as log theta.
+LINEAR = tuple(name for name, p in sensitivity_parameters().items() if p.low is None)
 GAMMA_BOUNDS = (1e-2, 1e2)
 
 

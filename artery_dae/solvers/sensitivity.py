@@ -22,42 +22,40 @@ components and solves for the algebraic ones and the differential rates, so
 its sensitivity solves the same linear system as its Newton step with the
 right-hand side -(F_theta + F_y s_differential) (the implicit-function theorem).
 
-Parameters (:data:`SENSITIVITY_PARAMETERS`): the wall's c, c1, c3, gamma
-(gamma > 0 only), and the scenario's dp (the initial pressure drop, which enters
-only the steady initial state: F_dp = 0 during the run), eps and St (forced
-runs only).
+Parameters (:data:`SENSITIVITY_PARAMETERS`): those the components declare with
+``sensitivity=True`` (:func:`artery_dae.scenarios.sensitivity_parameters`): the wall
+law's constants (c, c1, c3, gamma; gamma > 0 only), the scenario's dp (the initial
+pressure drop, which enters only the steady initial state: F_dp = 0 during the run;
+not with a prescribed inflow, whose start carries the inflow instead), eps and St
+(forced runs only), and the end conditions' (the Windkessel's r1, r2, compliance,
+the resistance's r_out, the prescribed inflow's q_in) where the run's conditions
+have them. The run's components with theta_i + i h in a field (copies of the
+model's own, :func:`artery_dae.model_parameters.placed`) give every derivative:
+no stand-in object and no list of names here.
 """
 
 from __future__ import annotations
 
-import cmath
-import copy
 import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..ends import EndCondition, EndPressures, Ends
-from ..layouts import make_model
-from ..model_parameters import (
-    WALL_PARAMETERS,
-    end_pressure_derivatives,
-    forced_side,
-    parameter_derivative,
-)
+from ..ends import Ends
+from ..model_parameters import COMPLEX_STEP, complex_twin, placed, places, replaced
 from ..newton import BandedLU
+from ..scenarios import sensitivity_parameters, users
+from ..walls import WALL_LAWS
 
 if TYPE_CHECKING:
     from ..params import PhysicalParameters
     from ..problem import Problem
     from ..scenarios import Scenario
 
-#: The parameters whose sensitivities a run can compute.
-SENSITIVITY_PARAMETERS = ("c", "c1", "c3", "gamma", "dp", "eps", "St")
+#: The parameters whose sensitivities a run can compute (from the declarations).
+SENSITIVITY_PARAMETERS = tuple(sensitivity_parameters())
 #: Smallest contraction rate the trapezoid's sensitivity iteration assumes from the state's.
 MIN_RATE_ESTIMATE = 1e-3
-#: The complex step h of the sensitivity residual (any h far below sqrt(eps) works).
-COMPLEX_STEP = 1e-30
 #: The trapezoid's linear iteration of (S) stops at this relative tolerance or its rtol,
 #: whichever is larger: the forward difference of the residual is good to about 1e-8.
 TRAPEZOID_SENS_RTOL = 1e-6
@@ -98,17 +96,51 @@ def check_sensitivities(
         raise ValueError("sensitivities: 'gamma' at gamma = 0 is refused: the elastic wall's "
                          "equations of S are algebraic and any gamma > 0 makes them "
                          "differential; admissible: gamma > 0 for a sensitivity to gamma")
-    for name in ("eps", "St"):
-        if name in names and scenario.kind != "forced":
-            raise ValueError(f"sensitivities: {name!r} does not enter a {scenario.kind} run "
-                             "(no end pressure oscillates); admissible: a forced run (3.7), "
-                             "or one of c, c1, c3, gamma, dp")
+    law = physics.wall_law
+    entering = [k for k in SENSITIVITY_PARAMETERS if _refusal(k, law, scenario) is None]
+    for name in names:
+        why = _refusal(name, law, scenario)
+        if why is not None:
+            raise ValueError(f"sensitivities: {name!r} {why}; admissible: one of "
+                             f"{', '.join(entering)}")
     return names
 
 
+def _wall_names() -> set[str]:
+    return {p.name for cls in WALL_LAWS.values() for p in cls.PARAMETERS}
+
+
+def _refusal(name: str, law: Any, scenario: Scenario) -> str | None:
+    """Why parameter ``name`` does not enter a run with this wall law and scenario (the
+    rest of a sentence), or None if it does."""
+    if name in _wall_names():
+        if name not in {p.name for p in law.PARAMETERS if p.sensitivity}:
+            return f"is not a constant of the wall law {law.name!r}"
+        if name == "gamma" and not law.viscous:
+            return "does not enter an elastic wall (gamma = 0)"
+        return None
+    if name in ("eps", "St"):
+        if scenario.kind != "forced":
+            return (f"does not enter a {scenario.kind} run (no end condition "
+                    "oscillates: a forced run (3.7) has it)")
+        return None
+    if name == "dp":
+        if scenario.classes[0].gives == "flux":
+            return (f"does not enter a run with inflow {scenario.inflow!r} (its start is the "
+                    "steady flow of the prescribed inflow, not a pressure drop)")
+        return None
+    kinds = [f"{side} {kind!r}" for side, kind in users(name)]
+    if not any(getattr(scenario, side) == kind for side, kind in users(name)):
+        return f"is an option of {' or '.join(kinds)}, which this run does not use"
+    if getattr(scenario, name) is None:
+        return "is not set in this run"
+    return None
+
+
 def parameter_value(name: str, physics: PhysicalParameters, scenario: Scenario) -> float:
-    """The value of a sensitivity parameter in the run's physics or scenario."""
-    return float(getattr(scenario if name in ("dp", "eps", "St") else physics, name))
+    """The value of a sensitivity parameter: the wall law's constant in the run's physics,
+    the scenario's or an end condition's field in the scenario."""
+    return float(getattr(physics if name in _wall_names() else scenario, name))
 
 
 class SensitivitySystem:
@@ -143,12 +175,11 @@ class SensitivitySystem:
         self.values = np.array([parameter_value(k, problem.physics, problem.scenario)
                                 for k in self.names])
         self.pbar = np.where(self.values != 0.0, np.abs(self.values), 1.0)
-        # The name in the run's model; dp does not enter the run (F_dp = 0).
-        self.model_names = tuple(None if k == "dp" else k for k in self.names)
+        # The name where it enters the run's model; None where it does not (dp: F_dp = 0).
+        self.model_names = tuple(k if places(self.model, k) else None for k in self.names)
         N = self.model.size
         # The complex twin: the same discretisation with complex work buffers.
-        self._twin = copy.copy(self.model)
-        self._twin._allocate(complex)
+        self._twin = complex_twin(self.model)
         self._parts = [self._complex_parts(i) for i in range(self.p)]
         self._yc = np.empty(N, dtype=complex)
         self._ypc = np.empty(N, dtype=complex)
@@ -170,23 +201,13 @@ class SensitivitySystem:
             return False
         model = self.model
         N = model.size
-        twin = copy.copy(model)
-        twin._allocate(complex, batch=self.p)
+        twin = complex_twin(model, batch=self.p)
         values = {}
         for i, name in enumerate(self.model_names):
             if name is not None:  # names are unique: one complex column per parameter
                 values[name] = np.full(self.p, self.values[i], dtype=complex)
                 values[name][i] += 1j * COMPLEX_STEP
-        wall_values = {k: v for k, v in values.items() if k in WALL_PARAMETERS}
-        forcing = {k: v for k, v in values.items() if k in ("eps", "St")}
-        ends = model.ends
-        if forcing:
-            sides = [ends.left, ends.right]
-            side = forced_side(ends)
-            sides[side] = _ComplexForcing(sides[side], forcing)
-            ends = Ends(sides[0], sides[1], ends.clamp)
-        twin.wall = _ComplexWall(model.wall, wall_values) if wall_values else model.wall
-        twin._ends = ends
+        twin.wall, twin.ends = placed(model, values)
         self._batch = (twin, np.empty((N, self.p), dtype=complex),
                        np.empty((N, self.p), dtype=complex), np.empty((N, self.p), dtype=complex))
         rng = np.random.default_rng(0)
@@ -247,19 +268,13 @@ class SensitivitySystem:
 
     # ---------------------------------------------------------------- residual
     def _complex_parts(self, i: int) -> tuple:
-        """(wall, ends) of the complex twin for parameter i: theta_i + i h where it enters
-        the run's residual, the model's own (real) where it does not (dp)."""
-        model, name = self.model, self.model_names[i]
-        value = self.values[i] + 1j * COMPLEX_STEP
-        if name in WALL_PARAMETERS:
-            return _ComplexWall(model.wall, {name: value}), model.ends
-        if name in ("eps", "St"):
-            ends = model.ends
-            sides = [ends.left, ends.right]
-            side = forced_side(ends)
-            sides[side] = _ComplexForcing(sides[side], {name: value})
-            return model.wall, Ends(sides[0], sides[1], ends.clamp)
-        return model.wall, model.ends
+        """(wall, ends) of the complex twin for parameter i: copies of the model's own with
+        theta_i + i h where it enters the run's residual, the model's own where it does not
+        (dp)."""
+        name = self.model_names[i]
+        if name is None:
+            return self.model.wall, self.model.ends
+        return placed(self.model, {name: self.values[i] + 1j * COMPLEX_STEP})
 
     def residual(
         self, t: float, y: np.ndarray, yp: np.ndarray, s: np.ndarray, sp: np.ndarray,
@@ -293,7 +308,7 @@ class SensitivitySystem:
         yc.imag *= COMPLEX_STEP
         ypc.real, ypc.imag = yp, sp
         ypc.imag *= COMPLEX_STEP
-        twin.wall, twin._ends = self._parts[i]
+        twin.wall, twin.ends = self._parts[i]
         self.residual_evals += 1
         twin.residual(t, yc, ypc, self._fc)
         np.multiply(self._fc.imag, 1.0 / COMPLEX_STEP, out=out)
@@ -301,9 +316,20 @@ class SensitivitySystem:
 
     # ---------------------------------------------------------------- the start
     def steady_sensitivities(self) -> np.ndarray:
-        """d y_steady / d theta_i = -G_y^{-1} G_theta_i of the steady initial state, shape
-        (p, size of y_steady): G(y) = F(0, y, 0) of the model with the initial friction
-        and end pressures p_ref + dp, p_ref (:func:`artery_dae.problem.build_problem`).
+        """d y_steady / d theta_i of the steady initial state, shape (p, size of y_steady).
+
+        The steady state solves G(y; theta, p_l, p_r) = F(0, y, 0) = 0 of the problem's
+        ``steady_model`` (the initial friction, constant end pressures p_l, p_r), so
+        dy = -G_y^{-1} (G_theta + G_pl dp_l + G_pr dp_r), the three by the complex step:
+
+        - a pressure inflow: p_l = p_ref + dp, p_r = p_ref (dp_l = 1 for dp, else 0);
+        - a prescribed inflow Q_in (:func:`artery_dae.problem.steady_flow`): p_r = P(Q_in)
+          the outflow's steady pressure, p_l = P + dp_Q with the drop dp_Q such that the
+          steady flow at x = 0 is Q_in; with a = G_y^{-1} G_pl, b = G_y^{-1} G_pr, c =
+          G_y^{-1} G_theta and the flow Q(y) (linear in y), dy = -c - (a + b) dP - a
+          d(dp_Q), and Q(dy) = dQ_in gives d(dp_Q) = -(dQ_in + Q(c) + Q(a + b) dP) / Q(a);
+          dQ_in and dP are the complex steps of the run's conditions (the inflow's value at
+          t0, the outflow's steady pressure of that flow).
 
         Raises
         ------
@@ -311,33 +337,60 @@ class SensitivitySystem:
             The problem has no ``y_steady`` (not made by build_problem).
         """
         pb = self.problem
-        if pb.y_steady is None:
+        if pb.y_steady is None or pb.steady_model is None:
             raise ValueError("problem.y_steady = None: the initial sensitivities need the "
                              "steady state; admissible: a problem from build_problem")
-        ph = pb.physics
-        steady = make_model(ph.replace(Re=pb.scenario.Re_initial), pb.grid,
-                            EndPressures(ph.p_ref + pb.scenario.dp, ph.p_ref))
-        y, zero = pb.y_steady, np.zeros(steady.size)
+        steady, y = pb.steady_model, pb.y_steady
+        zero = np.zeros(steady.size)
         J_y, _ = steady.jacobian_values(0.0, y, zero)
         lu = BandedLU(steady.to_banded(J_y), steady.lband, steady.uband)
+        twin = complex_twin(steady)
+        h = COMPLEX_STEP
+        G = np.empty(steady.size, dtype=complex)
+
+        def solved(values: dict) -> np.ndarray:
+            """G_y^{-1} dG along theta + i h of ``values`` (steady model names)."""
+            twin.wall, twin.ends = placed(steady, values)
+            return lu.solve(twin.residual(0.0, y.astype(complex), zero.astype(complex),
+                                          G).imag / h)
+
+        p_l, p_r = steady.ends.left.p, steady.ends.right.p
+        a = solved({"p_left": p_l + 1j * h})
+        flux = self.model.ends.left.gives == "flux"
+        if flux:
+            # p_right is not a model parameter; its end is a prescribed pressure (the steady
+            # model's), whose field p the complex copy sets.
+            twin.wall, twin.ends = steady.wall, Ends(
+                steady.ends.left, replaced(steady.ends.right, {"p": p_r + 1j * h}),
+                steady.ends.clamp)
+            b = lu.solve(twin.residual(0.0, y.astype(complex), zero.astype(complex), G).imag / h)
+            Q_a, Q_ab = steady.end_flow(a, 0), steady.end_flow(a + b, 0)
         out = np.zeros((self.p, steady.size))
         for i, name in enumerate(self.names):
-            if name in ("eps", "St"):
-                continue  # the forcing starts at t = 0
-            G_theta = parameter_derivative(steady, 0.0, y, zero, "p_left" if name == "dp"
-                                           else name)
-            out[i] = -lu.solve(G_theta)
+            c = solved({name: self.values[i] + 1j * h}) if places(steady, name) else 0.0
+            if not flux:
+                out[i] = -c - (a if name == "dp" else 0.0)
+                continue
+            ends = self._parts[i][1]
+            Q_c = ends.left.value(pb.t0)
+            dQ, dP = np.imag(Q_c) / h, np.imag(ends.right.steady_pressure(Q_c)) / h
+            Q_of_c = steady.end_flow(c, 0) if np.ndim(c) else 0.0
+            d_drop = -(dQ + Q_of_c + Q_ab * dP) / Q_a
+            out[i] = -c - (a + b) * dP - a * d_drop
         return out
 
     def initial(self) -> tuple[np.ndarray, np.ndarray]:
         """The consistent initial sensitivities (s_i(t0), s_i'(t0)), shapes (p, size).
 
-        The consistent start (:func:`artery_dae.problem.consistent_start`) keeps the
-        differential components of the embedded steady state and solves F = 0 for
-        z = (y'_differential, y_algebraic); differentiating, A dz/dtheta =
-        -(F_theta + F_y s_differential) with A its Newton matrix (dF/dy' in the
-        differential columns, dF/dy in the algebraic ones). The algebraic rates are 0,
-        as in the state's start.
+        The state at t0 embeds the steady state (:meth:`SemiDiscreteDAE.embed`: the end
+        conditions' own unknowns from their guesses, which may depend on theta, the
+        Windkessel's P_c = p - R1 Q), differentiated by the complex step of the embedding
+        on the complex twin. The consistent start
+        (:func:`artery_dae.problem.consistent_start`) keeps its differential components and
+        solves F = 0 for z = (y'_differential, y_algebraic); differentiating, A dz/dtheta
+        = -(F_theta + F_y s_differential) with A its Newton matrix (dF/dy' in the
+        differential columns, dF/dy in the algebraic ones), the right-hand side one
+        complex-step residual of (S). The algebraic rates are 0, as in the state's start.
         """
         pb = self.problem
         model = self.model
@@ -349,14 +402,12 @@ class SensitivitySystem:
                       model.lband, model.uband)
         S0 = np.zeros((self.p, N))
         SP0 = np.zeros((self.p, N))
-        for i, name in enumerate(self.model_names):
-            s = np.zeros(N)
-            s[model.layout.core] = steady[i]
-            s = np.where(diff, s, 0.0)
-            rhs = np.bincount(model.rows, J_y * s[model.cols], minlength=N)
-            if name is not None:
-                rhs += parameter_derivative(model, pb.t0, pb.y0, pb.yp0, name)
-            z = lu.solve(-rhs)
+        zero = np.zeros(N)
+        for i in range(self.p):
+            self._twin.wall, self._twin.ends = self._parts[i]
+            embedded = self._twin.embed(pb.y_steady + 1j * COMPLEX_STEP * steady[i])
+            s = np.where(diff, embedded.imag / COMPLEX_STEP, 0.0)
+            z = lu.solve(-self.residual(pb.t0, pb.y0, pb.yp0, s, zero, i))
             S0[i] = np.where(diff, s, z)
             SP0[i] = np.where(diff, z, 0.0)
         return S0, SP0
@@ -422,20 +473,18 @@ class SensitivitySystem:
         model = self.model
         lay = model.layout
         t = np.asarray(t, dtype=float)
-        sides = (model.ends.left, model.ends.right)
         out = {}
         for i, name in enumerate(self.names):
             Si = S[:, i, :]
             ends = []
-            for side, _ in enumerate(sides):
+            complex_ends = self._parts[i][1]
+            for side, cond in enumerate((complex_ends.left, complex_ends.right)):
                 place = model.end_pressure_slot(side)
                 if place is not None:
                     ends.append(Si[:, place])
-                elif self.model_names[i] is None:
-                    ends.append(np.zeros(t.size))
-                else:
-                    ends.append(np.array([end_pressure_derivatives(model.ends, name, tk)[side]
-                                          for tk in t]))
+                else:  # a given end pressure: the complex step of the condition's own
+                    ends.append(np.array([np.imag(cond.pressure(tk)) for tk in t])
+                                / COMPLEX_STEP)
             out[name] = lay.unpack(Si, 0.0, (0.0, 0.0), (ends[0], ends[1]))
         return out
 
@@ -539,44 +588,3 @@ class TrapezoidSensitivities:
         self._older = None if self.previous is None else self.previous[0]
         self.previous = (self.S, self.SP)
         self.S, self.SP = S, np.where(diff, cj * (S - S_k) - SP_k, 0.0)
-
-class _ComplexWall:
-    """The model's wall law with one constant complex (theta + i h): what the layouts'
-    residuals call (``tensions``, ``viscous``, ``viscous_T1``, ``viscous_T2``,
-    ``add_viscous_tensions``), the law's own code on complex numbers."""
-
-    def __init__(self, law, values: dict) -> None:
-        self._type = type(law)
-        self.c, self.c1, self.c3, self.gamma = law.c, law.c1, law.c3, law.gamma
-        for name, value in values.items():  # complex numbers, or arrays over a batch
-            setattr(self, name, value)
-        self.viscous = law.viscous
-
-    def tensions(self, lambda1, lambda2):
-        return self._type.tensions(self, lambda1, lambda2)
-
-    def viscous_T1(self, lambda1_t, lambda2_t):
-        return self._type.viscous_T1(self, lambda1_t, lambda2_t)
-
-    def viscous_T2(self, lambda1_t, lambda2_t):
-        return self._type.viscous_T2(self, lambda1_t, lambda2_t)
-
-    def add_viscous_tensions(self, T1, T2, lambda1_t, lambda2_t) -> None:
-        T1 += self.viscous_T1(lambda1_t, lambda2_t)
-        T2 += self.viscous_T2(lambda1_t, lambda2_t)
-
-
-class _ComplexForcing(EndCondition):
-    """A prescribed pressure p + eps sin(2 pi St t) (3.7) with eps or St complex."""
-
-    kind = "pressure"
-
-    def __init__(self, cond, values: dict) -> None:
-        self.p, self.eps, self.St = cond.p, cond.eps, cond.St
-        for name, value in values.items():  # complex numbers, or arrays over a batch
-            setattr(self, name, value)
-
-    def value(self, t: float, z=None) -> complex:
-        if np.ndim(self.eps) or np.ndim(self.St):
-            return self.p + self.eps * np.sin(2.0 * math.pi * self.St * t)
-        return self.p + self.eps * cmath.sin(2.0 * math.pi * self.St * t)

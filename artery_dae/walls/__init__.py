@@ -5,8 +5,9 @@ BVP and the mode analysis call; each law is a subclass in its own module,
 registered in :data:`WALL_LAWS` under the name ``PhysicalParameters(wall=...)``
 selects. ``docs/model.md``, section "Wall laws", gives their equations.
 
-This package imports nothing of artery_dae but :mod:`artery_dae.checks`, so
-that :mod:`artery_dae.params` can build the law of its parameters.
+This package imports nothing of artery_dae but :mod:`artery_dae.checks` and
+:mod:`artery_dae.declare` (a law declares its constants, :attr:`WallLaw.PARAMETERS`),
+so that :mod:`artery_dae.params` can build the law of its parameters.
 """
 
 from __future__ import annotations

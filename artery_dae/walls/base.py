@@ -30,6 +30,7 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 
 from ..checks import check_bool, check_finite, check_range, shown
+from ..declare import Param
 
 #: The wall parameters the paper calls physically admissible (section 4): 5 <= c <= 1000.
 C_ADMISSIBLE_MIN = 5.0
@@ -130,6 +131,20 @@ class WallLaw(ABC):
 
     #: The law's key in :data:`artery_dae.walls.WALL_LAWS`.
     name: ClassVar[str] = ""
+    #: The law's declared constants (its fields and the PhysicalParameters fields of the
+    #: same names): a sensitivity may be taken to those so flagged, and its dF/dtheta is the
+    #: complex step of the law's own code (:mod:`artery_dae.model_parameters`), so that a
+    #: law's new constant needs its declaration only.
+    PARAMETERS: ClassVar[tuple[Param, ...]] = (
+        Param("c", "stiffness scale of the law (section 2)", low=0.0, low_open=True,
+              dimension="tension", sensitivity=True),
+        Param("c1", "material constant of the exponent Q (section 2)", low=0.0,
+              low_open=True, sensitivity=True),
+        Param("c3", "material constant of the exponent Q (section 2)", low=0.0,
+              sensitivity=True),
+        Param("gamma", "wall viscosity of (2.3); 0: elastic", low=0.0,
+              dimension="tension * time", sensitivity=True),
+    )
 
     def __post_init__(self) -> None:
         check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
@@ -183,7 +198,11 @@ class WallLaw(ABC):
     @property
     def viscous(self) -> bool:
         """True when the wall is viscoelastic (gamma > 0): the rates enter (2.3)."""
-        return self.gamma > 0.0
+        gamma = self.gamma
+        if isinstance(gamma, float):
+            return gamma > 0.0
+        # A complex gamma + i h (or an array of them) in a complex-step derivative.
+        return bool(np.all(np.real(gamma) > 0.0))
 
     @property
     def dT1v_dlambda1t(self) -> float:
