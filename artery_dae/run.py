@@ -167,8 +167,9 @@ def simulate(
         n <= ``n_max``. Not with ``sensitivities``.
     sensitivities : tuple of str
         Parameters whose forward sensitivities dy/dtheta are integrated with the
-        state: names from "c", "c1", "c3", "gamma", "dp", "eps", "St" (eps and St in a
-        forced run only, gamma > 0 only); read them with ``sol.sensitivity("c",
+        state: names from :data:`artery_dae.solvers.sensitivity.SENSITIVITY_PARAMETERS`
+        (the declared ones: c, c1, c3, gamma, dp, eps, St, q_in, r_out, r1, r2,
+        compliance; those that enter the run); read them with ``sol.sensitivity("c",
         "R_mid")`` (``docs/sensitivities.md``).
 
     Raises

@@ -66,6 +66,8 @@ BAD_INPUTS = [
     ["run", "--scenario", "forced", "--st", "-1"],
     ["run", "--scenario", "forced", "--st", "inf"],
     ["run", "--dp", "nan"],
+    # dp does not enter the start of a prescribed inflow (the steady flow of Q_in)
+    ["run", "--inflow", "flow", "--q-in", "0.5", "--sensitivities", "dp"],
     # inconsistent options
     ["run", "--dt-out", "1e-9"],  # 10^10 output times
     ["run", "--n", "100000", "--dt-out", "0.001"],  # 10001 x 399998 output values

@@ -517,3 +517,18 @@ def test_fit_command_refuses_bad_starts_and_missing_files(tmp_path, capsys):
     path = _write(tmp_path / "d.csv", "t,R_mid\n" + _rows())
     code = main(["fit", str(path), "--starts", "c:20", "--out", str(tmp_path / "o")])
     assert code == 2 and "--starts 'c:20' is not a start" in capsys.readouterr().err
+
+
+def test_a_fit_recovers_the_windkessel_r2_and_compliance_from_a_pressure_record():
+    # The end conditions' declared sensitivity fields are fit parameters (log coordinates:
+    # declared > 0), their Jacobian the forward sensitivities of one run.
+    case = ad.RunSpec(inflow="flow", q_in=0.5, outflow="windkessel", r1=0.5, r2=4.0,
+                      compliance=0.2, p_out=10.0, n=20, t_end=1.0, dt_out=0.02, rtol=1e-6,
+                      atol=1e-8)
+    sol = case.build().solve()
+    coords = Coordinates.of(("r2", "compliance"), case)
+    assert np.allclose(coords.to_z([4.0, 0.2]), np.log([4.0, 0.2]))
+    result = fit({"t": sol.t, "p_mid": sol.p_mid}, ("r2", "compliance"),
+                 case.replace(r2=3.0, compliance=0.3))
+    assert result.estimates["r2"] == pytest.approx(4.0, rel=1e-3)
+    assert result.estimates["compliance"] == pytest.approx(0.2, rel=1e-3)

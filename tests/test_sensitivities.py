@@ -23,10 +23,17 @@ IDA_FD = ad.IDAOptions(rtol=1e-10, atol=1e-12)
 TRAP = ad.TrapezoidOptions(dt=2e-3)
 
 
+#: The Windkessel outflow with a prescribed inflow (the start carries Q_in through R1 + R2)
+#: and with the paper's pressure inflow (the start's P_c = p(L) - R1 Q depends on R1).
+FLOW_WK = ad.Scenario(inflow="flow", q_in=0.5, outflow="windkessel", r1=0.5, r2=4.0,
+                      compliance=0.2, p_out=10.0)
+PRESSURE_WK = ad.Scenario(outflow="windkessel", r1=0.5, r2=4.0, compliance=0.2)
+
+
 def _vary(name, value, physics=PHYSICS, scenario=RELAX):
-    if name in ("dp", "eps", "St"):
-        return physics, dataclasses.replace(scenario, **{name: value})
-    return physics.replace(**{name: value}), scenario
+    if hasattr(physics, name):
+        return physics.replace(**{name: value}), scenario
+    return physics, dataclasses.replace(scenario, **{name: value})
 
 
 @pytest.mark.parametrize(("names", "match"), [
@@ -35,10 +42,33 @@ def _vary(name, value, physics=PHYSICS, scenario=RELAX):
     (("c", "c"), "repeats a name"),
     (("eps",), "'eps' does not enter a relaxation run"),
     (3, "is not a sequence"),
+    (("r1",), "'r1' is an option of outflow 'windkessel', which this run does not use; "
+              "admissible: one of c, c1, c3, gamma, dp$"),
 ])
 def test_check_sensitivities_refuses_bad_names(names, match):
     with pytest.raises(ValueError, match=match):
         check_sensitivities(names, PHYSICS, RELAX)
+
+
+def test_sensitivity_names_come_from_the_declarations():
+    # The wall law's, the scenario's and the end conditions' fields declared sensitivity=True,
+    # and nothing else: one list for simulate, --sensitivities and fit --params.
+    from artery_dae.fitting import FIT_PARAMETERS
+    from artery_dae.scenarios import sensitivity_parameters
+    from artery_dae.solvers.sensitivity import SENSITIVITY_PARAMETERS
+
+    declared = sensitivity_parameters()
+    assert SENSITIVITY_PARAMETERS == FIT_PARAMETERS == tuple(declared)
+    assert {"c", "c1", "c3", "gamma", "dp", "eps", "St", "r1", "r2", "compliance", "r_out",
+            "q_in"} == set(declared)
+    assert all(p.sensitivity for p in declared.values())
+    assert check_sensitivities(("r2", "compliance", "q_in"), PHYSICS, FLOW_WK) == (
+        "r2", "compliance", "q_in")
+    # dp does not enter a start that carries a prescribed inflow.
+    with pytest.raises(ValueError, match="sensitivities: 'dp' does not enter a run with "
+                       "inflow 'flow'.*admissible: one of c, c1, c3, gamma, q_in, r1, r2, "
+                       "compliance$"):
+        check_sensitivities(("dp",), PHYSICS, FLOW_WK)
 
 
 def test_gamma_sensitivity_is_refused_at_gamma_zero_before_anything_is_computed():
@@ -49,8 +79,10 @@ def test_gamma_sensitivity_is_refused_at_gamma_zero_before_anything_is_computed(
     assert check_sensitivities(["St", "eps"], PHYSICS, FORCED) == ("St", "eps")
 
 
-@pytest.mark.parametrize(("name", "scenario"), [("c", RELAX), ("c3", RELAX), ("gamma", RELAX),
-                                                ("dp", RELAX), ("St", FORCED)])
+@pytest.mark.parametrize(("name", "scenario"), [
+    ("c", RELAX), ("c3", RELAX), ("gamma", RELAX), ("dp", RELAX), ("St", FORCED),
+    ("r1", FLOW_WK), ("r2", FLOW_WK), ("q_in", FLOW_WK), ("c", FLOW_WK), ("r1", PRESSURE_WK),
+])
 def test_initial_sensitivities_match_differences_of_build_problem(name, scenario):
     problem = build_problem(PHYSICS, GRID, scenario)
     system = SensitivitySystem(problem, (name,))
@@ -128,6 +160,34 @@ def test_whole_run_sensitivities_match_central_differences(method):
         # sensitivities are those of its own discrete map (its differences: same dt).
         err = _fd_error(sol, name, method, IDA_FD if method == "ida" else TRAP)
         assert err < (1e-3 if method == "ida" else 1e-4), (name, err)
+
+
+@pytest.mark.parametrize(("scenario", "names"), [
+    (FLOW_WK, ("r1", "r2", "compliance", "q_in")),
+    (PRESSURE_WK, ("r1", "r2", "compliance")),
+])
+def test_end_condition_sensitivities_match_differences_of_whole_runs(scenario, names, tmp_path):
+    sol = ad.simulate(PHYSICS, GRID, scenario, t_end=0.5, options=IDA, dt_out=0.01,
+                      sensitivities=names)
+    tight = ad.simulate(PHYSICS, GRID, scenario, t_end=0.5, dt_out=0.01, sensitivities=names,
+                        options=ad.IDAOptions(rtol=1e-9, atol=1e-11))
+    for name in names:
+        value = getattr(scenario, name)
+        h = 1e-3 * value
+        runs = [ad.simulate(PHYSICS, GRID, dataclasses.replace(scenario, **{name: v}),
+                            t_end=0.5, options=IDA_FD, dt_out=0.01) for v in (value + h,
+                                                                               value - h)]
+        for field in ("R_mid", "p_mid"):
+            fd = (getattr(runs[0], field) - getattr(runs[1], field)) / (2 * h)
+            got, ref = sol.sensitivity(name, field), tight.sensitivity(name, field)
+            # Measured: at most 2.3e-4 against the differences (r2 with the pressure inflow,
+            # whose sensitivity is 3e-6: the differences' noise), 1.2e-4 against the tight run.
+            assert np.abs(got - fd).max() <= 1e-3 * np.abs(fd).max(), (name, field)
+            assert np.abs(got - ref).max() <= 1e-3 * np.abs(ref).max(), (name, field)
+    # The end pressure p(L) is the Windkessel's own unknown: its sensitivity is that of p(L).
+    assert np.abs(sol.sensitivity("r1", "p")[:, -1]).max() > 0
+    again = ad.Solution.load(sol.save(tmp_path / "s"))
+    assert again == sol and tuple(again.sensitivities) == names
 
 
 def test_forced_run_sensitivities_to_the_forcing_match_differences():

@@ -273,7 +273,9 @@ def fit(
         (:mod:`artery_dae.fitting.record`); t = 0 is the start of the run the case
         defines (the switch from the viscous steady flow to relaxation or forcing).
     params : sequence of str
-        The parameters to estimate, from c, c1, c3, gamma, dp, eps, St.
+        The parameters to estimate, from :data:`artery_dae.fitting.FIT_PARAMETERS` (the
+        sensitivities' declared parameters: c, c1, c3, gamma, dp, eps, St, and the end
+        conditions' q_in, r_out, r1, r2, compliance where the case uses them).
     spec : RunSpec, optional
         The case (the other parameters, the scenario, the grid and the solver);
         default ``RunSpec(**FIT_DEFAULTS)``. Its values of ``params`` are the default
