@@ -300,7 +300,10 @@ def test_fit_reports_progress_per_evaluation_and_per_start(both_fit_progress, so
                   **CASE)
     assert sorted(e.start for e in events) == [1, 2]
     assert all(e.done and e.starts == 2 and e.weights == "given noise" for e in events)
-    assert sorted(e.cost for e in events) == sorted(s["cost"] for s in res.starts)
+    # The same cost summed two ways (scipy's dot, the start row's np.sum of the rescaled
+    # residuals): equal to the last bits, not always bit for bit.
+    assert sorted(e.cost for e in events) == pytest.approx(sorted(s["cost"] for s in
+                                                                  res.starts), rel=1e-13)
 
 
 def test_the_fit_commands_progress_lines_are_throttled_by_the_clock():

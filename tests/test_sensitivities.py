@@ -165,6 +165,8 @@ def test_whole_run_sensitivities_match_central_differences(method):
 @pytest.mark.parametrize(("scenario", "names"), [
     (FLOW_WK, ("r1", "r2", "compliance", "q_in")),
     (PRESSURE_WK, ("r1", "r2", "compliance")),
+    # The forcing of a prescribed inflow (before: refused with a TypeError, no forced side).
+    (dataclasses.replace(FLOW_WK, kind="forced", eps=0.2, St=1.5, end="left"), ("eps", "St")),
 ])
 def test_end_condition_sensitivities_match_differences_of_whole_runs(scenario, names, tmp_path):
     sol = ad.simulate(PHYSICS, GRID, scenario, t_end=0.5, options=IDA, dt_out=0.01,
@@ -185,7 +187,7 @@ def test_end_condition_sensitivities_match_differences_of_whole_runs(scenario, n
             assert np.abs(got - fd).max() <= 1e-3 * np.abs(fd).max(), (name, field)
             assert np.abs(got - ref).max() <= 1e-3 * np.abs(ref).max(), (name, field)
     # The end pressure p(L) is the Windkessel's own unknown: its sensitivity is that of p(L).
-    assert np.abs(sol.sensitivity("r1", "p")[:, -1]).max() > 0
+    assert np.abs(sol.sensitivity(names[0], "p")[:, -1]).max() > 0
     again = ad.Solution.load(sol.save(tmp_path / "s"))
     assert again == sol and tuple(again.sensitivities) == names
 
