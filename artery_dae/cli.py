@@ -78,6 +78,10 @@ def _add_field(parser: argparse.ArgumentParser, info) -> None:
     if info.kind is bool:
         parser.add_argument(*names, dest=info.name, action="store_true", help=info.help)
         return
+    if info.kind is tuple and getattr(info, "count", 0):  # numbers: --taper 1.0 0.8
+        parser.add_argument(*names, dest=info.name, nargs=info.count, type=float,
+                            default=info.default, metavar="X", help=info.help)
+        return
     if info.kind is tuple:  # one or more names: --sensitivities c gamma
         parser.add_argument(*names, dest=info.name, nargs="+", default=info.default,
                             choices=info.choices, metavar="NAME", help=info.help)

@@ -62,9 +62,13 @@ class Option:
     name: str
     kind: type
     choices: tuple | None = None
+    #: For a tuple of numbers (``taper``): how many; 0 for a tuple of names.
+    count: int = 0
 
     def describe(self) -> str:
         """The admissible values in words."""
+        if self.kind is tuple and self.count:
+            return f"an array of {self.count} numbers"
         if self.kind is tuple:
             names = "" if self.choices is None else " from " + ", ".join(
                 repr(c) for c in self.choices)
@@ -99,7 +103,8 @@ FOLDER_CHOICES = {"sensitivities": SENSITIVITY_PARAMETERS}
 def run_options() -> dict[str, Option]:
     """What a config file may set: the fields of the run specification, then the folder's
     options (:data:`FOLDER_OPTIONS`)."""
-    options = {name: Option(name, f.kind, f.choices) for name, f in field_info().items()}
+    options = {name: Option(name, f.kind, f.choices, f.count)
+               for name, f in field_info().items()}
     options.update({name: Option(name, kind, FOLDER_CHOICES.get(name))
                     for name, (kind, _, _) in FOLDER_OPTIONS.items()})
     return options
@@ -217,6 +222,12 @@ def _show(value: Any) -> str:
 def _value(where: str, key: str, value: Any, option: Option) -> Any:
     """``value`` as the option's type, or a ValueError naming key, value and admissible."""
     kind = option.kind
+    if kind is tuple and option.count:
+        if not isinstance(value, list) or len(value) != option.count or not all(
+                isinstance(v, int | float) and not isinstance(v, bool) for v in value):
+            raise ValueError(f"{where}: {key} = {_show(value)} is not an array of "
+                             f"{option.count} numbers; admissible: {option.describe()}")
+        return [float(v) for v in value]
     if kind is tuple:
         return _names(where, key, value, option)
     if isinstance(value, bool):
@@ -307,6 +318,8 @@ def _toml_value(key: str, value: Any) -> str:
         return _toml_string(value)
     if isinstance(value, list | tuple) and all(isinstance(v, str) for v in value):
         return "[" + ", ".join(_toml_string(v) for v in value) + "]"
+    if isinstance(value, list | tuple) and all(isinstance(v, float) for v in value):
+        return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
     raise ValueError(
         f"{key} = {value!r:.80} cannot be written to TOML; admissible: bool, int, float, str, "
         "None, or a list of strings"

@@ -12,6 +12,7 @@ hand-written list.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -29,8 +30,9 @@ class Param:
         The field's name (RunSpec field, TOML key; the flag with dashes).
     help : str
         One line for ``--help``.
-    kind : {float, str}
-        Its type.
+    kind : {float, str, tuple}
+        Its type; tuple: ``count`` finite numbers, each in the admissible interval (a
+        flag taking ``count`` values, a TOML array of numbers).
     arg : str or None
         The component's constructor argument it sets (default: ``name``).
     required : bool
@@ -44,6 +46,8 @@ class Param:
         The physical dimension, in words ("pressure", "pressure / flow rate").
     sensitivity : bool
         Whether a forward sensitivity may be taken to it.
+    count : int
+        The number of values of a tuple field.
     """
 
     name: str
@@ -58,6 +62,7 @@ class Param:
     high_open: bool = False
     dimension: str = ""
     sensitivity: bool = False
+    count: int = 1
 
     @property
     def argument(self) -> str:
@@ -66,8 +71,12 @@ class Param:
 
     def admissible(self) -> str:
         """The admissible values in words."""
-        if self.kind is not float:
+        if self.kind is str:
             return "a string"
+        if self.kind is tuple:
+            one = dataclasses.replace(self, kind=float).admissible()
+            return f"{self.count} numbers in {one}" if self.low is not None or \
+                self.high is not None else f"{self.count} finite numbers"
         if self.low is None and self.high is None:
             return "a finite number"
         lo = "-inf" if self.low is None else f"{self.low:g}"
@@ -80,6 +89,14 @@ class Param:
         if self.kind is float:
             return check_range(self.name, value, self.low, self.high,
                                low_open=self.low_open, high_open=self.high_open)
+        if self.kind is tuple:
+            if isinstance(value, str) or not hasattr(value, "__len__") or \
+                    len(value) != self.count:
+                raise ValueError(f"{self.name} = {shown(value):.80} is not {self.count} "
+                                 f"numbers; admissible: {self.admissible()}")
+            return tuple(check_range(self.name, v, self.low, self.high,
+                                     low_open=self.low_open, high_open=self.high_open)
+                         for v in value)
         if not isinstance(value, str) or not value:
             raise ValueError(f"{self.name} = {shown(value):.80} is not a string; admissible: "
                              f"{self.admissible()}")

@@ -85,6 +85,10 @@ def natural_frequency_estimate(physics: PhysicalParameters | None = None) -> flo
         oscillate).
     """
     physics = PhysicalParameters() if physics is None else physics
+    own = getattr(physics.wall_law, "natural_frequency", None)
+    if own is not None:
+        # A wall family other than the membrane gives its own estimate.
+        return float(own(physics.L))
     s = continuum_dispersion(physics, np.pi / physics.L)[0]
     St = float(np.max(np.abs(s.imag))) / (2.0 * np.pi)
     return St if St > 0.0 else float("nan")

@@ -68,7 +68,8 @@ class Layout:
                             for slots, owns in zip(self.end_slots, end_pressures, strict=True))
         self.x = np.linspace(0.0, self.L, self.n + 1)
         self.x_midpoints = 0.5 * (self.x[1:] + self.x[:-1])
-        self._indices = {f: self._all_indices(f) for f in FIELDS}
+        self._points = {f: self._all_points(f) for f in FIELDS}
+        self._indices = {f: self.index(f, self._points[f]) for f in FIELDS}
 
     def _core_size(self) -> int:
         raise NotImplementedError
@@ -99,13 +100,17 @@ class Layout:
         """Positions of the velocity unknowns."""
         return self.x_midpoints if self.velocity_at_midpoints else self.x
 
-    def _all_indices(self, field: str) -> np.ndarray:
+    def _all_points(self, field: str) -> np.ndarray:
+        """The points at which ``field`` is one of the grid's own unknowns, in order."""
         if field == "u":
-            points = np.arange(self.velocity_points.size)
-        else:
-            points = np.arange(1, self.n)  # the inner nodes: the grid's own unknowns
-        idx = self.index(field, points)
-        return idx[idx >= 0]
+            return np.arange(self.velocity_points.size)
+        points = np.arange(0, self.n + 1)
+        return points[self._core_index(field, points) >= 0]
+
+    def points(self, field: str) -> np.ndarray:
+        """The node numbers (velocity points for u) of the grid's unknowns of ``field``:
+        the inner nodes for a membrane's R, S, p; all nodes for a free end radius."""
+        return self._points[field]
 
     def indices(self, field: str) -> np.ndarray:
         """Positions in y of the grid's unknowns of ``field``, in order along the tube (the
@@ -138,25 +143,29 @@ class Layout:
         y = np.zeros(self.size)  # the end conditions' own unknowns: 0 (see the model)
         y[self.indices("u")] = u
         for name, f in (("R", R), ("S", S), ("p", p)):
-            y[self.indices(name)] = np.asarray(f)[1:-1]
+            y[self.indices(name)] = np.asarray(f)[self.points(name)]
         return y
 
     def nodal_velocity(self, u: np.ndarray) -> np.ndarray:
         """u at the n+1 nodes from the velocity unknowns (shape (..., points))."""
         raise NotImplementedError
 
-    def unpack(self, Y: np.ndarray, R_end: float, S_end: tuple[float, float], p_end) -> dict:
+    def unpack(self, Y: np.ndarray, R_end: tuple[float, float], S_end: tuple[float, float],
+               p_end, rates: bool = False) -> dict:
         """Node fields of shape (..., n+1) from state vectors of shape (..., size).
 
         Parameters
         ----------
         Y : array, shape (..., size)
-        R_end : float
-            R at both ends.
+        R_end : (float, float) or float
+            R at x = 0 and x = L where the wall is clamped (one float: both; a free end
+            radius is an unknown of Y).
         S_end : (float, float)
             S at x = 0 and x = L.
         p_end : (array, array)
             p at x = 0 and x = L, broadcastable to ``Y.shape[:-1]``.
+        rates : bool
+            Y holds rates: a family without S gets S_t = 0, not the undeformed S.
 
         Returns
         -------
@@ -166,13 +175,19 @@ class Layout:
         Y = np.asarray(Y)
         lead = Y.shape[:-1]
         out = {name: np.empty((*lead, self.n + 1)) for name in ("R", "S", "p")}
-        out["R"][..., [0, -1]] = R_end
+        R_end = (R_end, R_end) if np.ndim(R_end) == 0 else R_end
+        out["R"][..., 0] = R_end[0]
+        out["R"][..., -1] = R_end[1]
         out["S"][..., 0] = S_end[0]
         out["S"][..., -1] = S_end[1]
         out["p"][..., 0] = p_end[0]
         out["p"][..., -1] = p_end[1]
+        if not self.points("S").size:
+            # A wall without S (a tube law): the wall particles do not move axially.
+            out["S"][...] = 0.0 if rates else \
+                S_end[0] + (S_end[1] - S_end[0]) * (self.x / self.L)
         for name in ("R", "S", "p"):
-            out[name][..., 1:-1] = Y[..., self.indices(name)]
+            out[name][..., self.points(name)] = Y[..., self.indices(name)]
         u = Y[..., self.indices("u")]
         out["u"] = self.nodal_velocity(u)
         if self.velocity_at_midpoints:

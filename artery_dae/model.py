@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import model_parameters as _parameters
+from .fluid import Friction
 from .grid import Layout
 
 if TYPE_CHECKING:
@@ -31,13 +32,16 @@ if TYPE_CHECKING:
     from .ends import Ends
     from .params import GridParameters, PhysicalParameters
 
-#: Which unknown's row holds which equation.
-ROW_OF = {"M": "u", "C": "R", "X": "S", "P": "p"}
+#: Which unknown's row holds which equation ("E": the wall law at an end node whose
+#: radius is an unknown, a free end radius).
+ROW_OF = {"M": "u", "C": "R", "X": "S", "P": "p", "E": "R"}
 
 
-def check_layout_takes(model_class: type[SemiDiscreteDAE], ends: Ends) -> None:
+def check_layout_takes(model_class: type[SemiDiscreteDAE], ends: Ends,
+                       physics: PhysicalParameters | None = None) -> None:
     """Refuse end conditions the layout cannot take (a flux end in a layout without
-    :attr:`SemiDiscreteDAE.takes_flux`).
+    :attr:`SemiDiscreteDAE.takes_flux`) and a geometry it cannot take (R_u(x) not
+    constant in a layout without :attr:`SemiDiscreteDAE.takes_geometry`).
 
     Raises
     ------
@@ -45,6 +49,10 @@ def check_layout_takes(model_class: type[SemiDiscreteDAE], ends: Ends) -> None:
         Naming the layout, the condition and the admissible layout.
     """
     gives = (ends.left.gives, ends.right.gives)
+    if physics is not None and not physics.geometry.uniform and not model_class.takes_geometry:
+        raise ValueError(
+            f"layout = {model_class.layout_class.name!r} does not take a non-uniform tube "
+            f"({physics.geometry.kind}); admissible: layout = 'staggered'")
     if "flux" in gives and not model_class.takes_flux:
         side = gives.index("flux")
         kind = (ends.left, ends.right)[side].kind
@@ -81,6 +89,11 @@ class SemiDiscreteDAE:
     layout_class: type[Layout] = Layout
     #: Whether the layout takes an end condition that gives the end flux.
     takes_flux: bool = False
+    #: Whether the layout takes an undeformed radius R_u(x) that is not constant.
+    takes_geometry: bool = False
+    #: The pressure of the family's rest state (:meth:`flat_state`): the steady state's
+    #: continuation in the end pressures starts there.
+    rest_pressure_of_p_ref: bool = False
 
     def __init__(self, physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> None:
         self.physics = physics
@@ -92,7 +105,13 @@ class SemiDiscreteDAE:
         # A condition that gives the end flux leaves the end pressure to the layout: one
         # more (algebraic) unknown at that end, first of its places.
         flux = tuple(e.gives == "flux" for e in sides)
-        check_layout_takes(type(self), ends)
+        check_layout_takes(type(self), ends, physics)
+        #: The undeformed tube (R_u(x), the clamp radii).
+        self.geometry = physics.geometry
+        #: R = the clamp radius at x = 0 and x = L where the wall is clamped.
+        self.R_clamp = self.geometry.clamp_radii
+        #: The friction f (3.2) and the wall shear tau (3.3) of the fluid.
+        self.friction = Friction(physics.Re, physics.zeta)
         self.layout = self.layout_class(
             grid.n, physics.L, end_sizes=tuple(e.size + f for e, f in zip(sides, flux,
                                                                           strict=True)),
@@ -101,6 +120,12 @@ class SemiDiscreteDAE:
         )
         self.n = grid.n
         self.dx = self.layout.dx
+        #: R_u at the n+1 nodes and at the n midpoints (constant arrays for the straight
+        #: tube), and their inverses, which the stretches lambda2 = R / R_u read.
+        self.R_u_nodes = self.geometry.radius(self.layout.x)
+        self.R_u_mid = self.geometry.radius(self.layout.x_midpoints)
+        self.inv_R_u_nodes = 1.0 / self.R_u_nodes
+        self.inv_R_u_mid = 1.0 / self.R_u_mid
         self.size = self.layout.size
         # 1/Re, 0 for the inviscid fluid: the friction terms vanish identically.
         self.inv_Re = 0.0 if physics.Re is None else 1.0 / physics.Re
@@ -136,7 +161,7 @@ class SemiDiscreteDAE:
         self._p = np.empty(shape, dtype=dtype)
         self._Rt = np.zeros(shape, dtype=dtype)
         self._St = np.zeros(shape, dtype=dtype)
-        self._R[[0, -1]] = self._ends.clamp.R_end
+        self._R[0], self._R[-1] = self.R_clamp
         self._S[0], self._S[-1] = self._ends.clamp.S_ends(self.physics.L_u)
         self._setup()
 
@@ -194,10 +219,21 @@ class SemiDiscreteDAE:
         """The Jacobian terms of :meth:`_flux_residual` (explicit rows and columns)."""
         raise NotImplementedError
 
+    def end_radius_slot(self, side: int) -> int | None:
+        """The place in y of R at end ``side`` when it is an unknown (a free end radius);
+        None when the wall is clamped there."""
+        place = self.layout.index("R", [0 if side == 0 else self.n])[0]
+        return None if place < 0 else int(place)
+
+    def end_radius(self, y: np.ndarray, side: int):
+        """R at end ``side``: the clamp radius, or the unknown of a free end radius."""
+        place = self.end_radius_slot(side)
+        return self.R_clamp[side] if place is None else y[place]
+
     def end_flow(self, y: np.ndarray, side: int) -> float:
         """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L), from the nodal velocity."""
         points, w = self.layout.end_velocity_weights(side)
-        Q = self._ends.clamp.R_end**2 * (w @ y[self.layout.index("u", points)])
+        Q = self.end_radius(y, side)**2 * (w @ y[self.layout.index("u", points)])
         return Q if np.iscomplexobj(Q) else float(Q)  # complex: the complex-step derivative
 
     # ------------------------------------------------------------ parameters
@@ -239,7 +275,7 @@ class SemiDiscreteDAE:
         p = np.array([self.end_pressures(tk, yk) for tk, yk in zip(t, Y, strict=True)])
         p = p.reshape(len(t), 2)
         clamp = self._ends.clamp
-        return self.layout.unpack(Y, clamp.R_end, clamp.S_ends(self.physics.L_u),
+        return self.layout.unpack(Y, self.R_clamp, clamp.S_ends(self.physics.L_u),
                                   (p[:, 0], p[:, 1]))
 
     def node_rates(self, t: np.ndarray, Y: np.ndarray, YP: np.ndarray) -> dict[str, np.ndarray]:
@@ -261,13 +297,23 @@ class SemiDiscreteDAE:
         p_t = np.array([[e.pressure_rate(tk, yk[s], ypk[s]) if place is None else ypk[place]
                          for e, s, place in zip(sides, slots, places, strict=True)]
                         for tk, yk, ypk in zip(t, Y, YP, strict=True)]).reshape(len(t), 2)
-        return self.layout.unpack(YP, 0.0, (0.0, 0.0), (p_t[:, 0], p_t[:, 1]))
+        return self.layout.unpack(YP, (0.0, 0.0), (0.0, 0.0), (p_t[:, 0], p_t[:, 1]),
+                                  rates=True)
+
+    @property
+    def rest_pressure(self) -> float:
+        """The pressure at which the undeformed tube is at rest (:meth:`flat_state`): 0 for
+        the membrane, p_ref for a tube law."""
+        return self.physics.p_ref if self.rest_pressure_of_p_ref else 0.0
 
     def flat_state(self) -> np.ndarray:
-        """Undeformed tube at rest: R = 1, S = x (L_u / L), u = p = 0."""
+        """Undeformed tube at rest: R = R_u(x), S = x (L_u / L), u = 0, p the rest pressure
+        (:attr:`rest_pressure`)."""
         lay = self.layout
-        return lay.pack(np.zeros(lay.velocity_points.size), np.ones(self.n + 1),
-                        lay.x * (self.physics.L_u / self.physics.L), np.zeros(self.n + 1))
+        R = np.ones(self.n + 1) if self.geometry.uniform else self.R_u_nodes.copy()
+        return lay.pack(np.zeros(lay.velocity_points.size), R,
+                        lay.x * (self.physics.L_u / self.physics.L),
+                        np.full(self.n + 1, self.rest_pressure))
 
     def embed(self, y_grid: np.ndarray) -> np.ndarray:
         """A state of this model from the grid's unknowns of a model with prescribed ends
@@ -320,7 +366,6 @@ class SemiDiscreteDAE:
         c = self._core
         terms = self._jacobian_terms(t, y[c], yp[c])
         lay = self.layout
-        R2 = self._ends.clamp.R_end ** 2
         for side, cond, _, _ in self._flux:
             z, zp = y[self.cond_slots[side]], yp[self.cond_slots[side]]
             terms.extend(self._flux_terms(t, y, yp, side, cond.value(t, z),
@@ -334,8 +379,15 @@ class SemiDiscreteDAE:
             rows, cols = np.repeat(slots, k), np.tile(slots, k)
             terms.append(("y", None, rows, cols, None, dz.ravel()))
             terms.append(("yp", None, rows, cols, None, dzp.ravel()))
+            R_end = self.end_radius(y, side)
             terms.append(("y", None, np.repeat(slots, u_idx.size), np.tile(u_idx, k), None,
-                          (R2 * dQ[:, None] * w[None, :]).ravel()))
+                          (R_end ** 2 * dQ[:, None] * w[None, :]).ravel()))
+            R_slot = self.end_radius_slot(side)
+            if R_slot is not None:
+                # A free end radius: Q = R^2 u depends on it as well.
+                u_end = w @ y[u_idx]
+                terms.append(("y", None, slots, np.full(k, R_slot), None,
+                              2.0 * R_end * u_end * dQ))
         return terms
 
     def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:

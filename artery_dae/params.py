@@ -18,12 +18,15 @@ from .checks import (  # noqa: F401  (re-exported: imported from here by the who
     check_range,
     shown,
 )
+from .declare import insert_fields
+from .geometry import Geometry, geometry_of, geometry_parameters
 from .walls import (  # noqa: F401  (C_ADMISSIBLE_*, GAMMA_MIN_POSITIVE: re-exported)
     C_ADMISSIBLE_MAX,
     C_ADMISSIBLE_MIN,
     GAMMA_MIN_POSITIVE,
     WallLaw,
     make_wall,
+    wall_parameters,
 )
 
 #: Largest number of cells: beyond it memory, not the model, is the limit.
@@ -35,7 +38,15 @@ N_MAX = 1_000_000
 LAYOUT_NAMES: list[str] = []
 
 
+def declared_fields() -> dict[str, tuple[str, Any]]:
+    """The fields of the wall laws' and the geometries' declarations (default None: the
+    class writes the membrane's constants itself, with their defaults)."""
+    declared = {**wall_parameters(), **geometry_parameters()}
+    return {name: (f"{p.kind.__name__} | None", None) for name, p in declared.items()}
+
+
 @dataclass(frozen=True)
+@insert_fields("wall", declared_fields())
 class PhysicalParameters:
     """The physics of the tube, the wall and the fluid (nondimensional).
 
@@ -70,6 +81,14 @@ class PhysicalParameters:
         The wall law, a key of :data:`artery_dae.walls.WALL_LAWS`: "exponential"
         (the paper's, section 2; default). c, gamma, c1 and c3 are its
         parameters; :attr:`wall_law` is the law object, which validates them.
+    zeta : float
+        Exponent of the velocity profile of the friction f = -2 (zeta + 2) u / (Re R^2)
+        and of the wall shear tau = -(zeta + 2) u / (Re R); zeta = 2 (Poiseuille) is the
+        paper's (3.2), (3.3). > 0.
+    (declared fields) : float, tuple or None
+        The constants the wall laws declare beyond c, gamma, c1, c3 and the fields of the
+        geometries (:func:`declared_fields`), None when not set; :attr:`geometry` is the
+        undeformed tube they describe (:mod:`artery_dae.geometry`).
     """
 
     c: float = 50.0
@@ -83,22 +102,30 @@ class PhysicalParameters:
     Re: float | None = None
     allow_inadmissible_c: bool = field(default=False, compare=False)
     wall: str = "exponential"
+    zeta: float = 2.0
 
     def __post_init__(self) -> None:
         check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
         # The law validates its own parameters (c, gamma, c1, c3) and the name.
         law = make_wall(self)
         object.__setattr__(self, "_wall_law", law)
-        values = {
-            "c": law.c,
-            "gamma": law.gamma,
+        L = check_range("L", self.L, 0.0, low_open=True)
+        R_u = check_range("R_u", self.R_u, 0.0, low_open=True)
+        geometry = geometry_of(lambda name: getattr(self, name), L, R_u)
+        object.__setattr__(self, "_geometry", geometry)
+        for name, p in geometry_parameters().items():
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, p.check(getattr(self, name)))
+        # The law's declared constants as the law validated them (another law's keep
+        # their values: RunSpec refuses them away from their defaults).
+        values = {p.name: getattr(law, p.argument) for p in law.PARAMETERS}
+        values.update({
             "p_ref": check_range("p_ref", self.p_ref, 0.0, low_open=True),
-            "c1": law.c1,
-            "c3": law.c3,
-            "L": check_range("L", self.L, 0.0, low_open=True),
-            "R_u": check_range("R_u", self.R_u, 0.0, low_open=True),
-        }
-        L_u = self.L if self.L_u is None else self.L_u
+            "L": L,
+            "R_u": R_u,
+            "zeta": check_range("zeta", self.zeta, 0.0, low_open=True),
+        })
+        L_u = geometry.meridian_length() if self.L_u is None else self.L_u
         values["L_u"] = check_range("L_u", L_u, 0.0, low_open=True)
         if self.Re is not None:
             values["Re"] = check_range("Re", self.Re, 0.0, low_open=True)
@@ -109,6 +136,11 @@ class PhysicalParameters:
     def wall_law(self) -> WallLaw:
         """The wall law object (elastic tensions (2.2), viscous part of (2.3)), built once."""
         return self._wall_law
+
+    @property
+    def geometry(self) -> Geometry:
+        """The undeformed tube: R_u(x), the clamp radii (:mod:`artery_dae.geometry`)."""
+        return self._geometry
 
     @property
     def viscous(self) -> bool:

@@ -63,8 +63,9 @@ def steady_state(
 ) -> tuple[SemiDiscreteDAE, np.ndarray]:
     """Steady state F(y, y' = 0) = 0 under constant end pressures, by Newton.
 
-    The end pressures are reached by continuation from the undeformed tube at
-    zero pressure (an exact solution), so that stiff or soft walls do not
+    The end pressures are reached by continuation from the undeformed tube at its
+    rest pressure (an exact solution: zero for the membrane, p_ref for a tube law,
+    :attr:`SemiDiscreteDAE.rest_pressure`), so that stiff or soft walls do not
     depend on a lucky first guess.
 
     Returns
@@ -78,11 +79,12 @@ def steady_state(
     zero = np.zeros(model.size)
     y = model.flat_state()
     target = np.array([e.p for e in sides])
+    rest = model.rest_pressure
     s, ds = 0.0, 0.25
     halvings = 0
     while s < 1.0:
         s_try = min(1.0, s + ds)
-        model.ends = EndPressures(*(s_try * target))
+        model.ends = EndPressures(*(rest + s_try * (target - rest)))
         result = newton(
             lambda z: model.residual(0.0, z, zero),
             lambda z: model.to_banded(model.jacobian_values(0.0, z, zero)[0]),
@@ -118,9 +120,9 @@ def steady_flow(
     """The steady state of :func:`steady_state` that carries the flow rate Q = R^2 u.
 
     The pressure drop dp of the end pressures (p_out + dp, p_out) is found by the secant
-    method from the Poiseuille drop of the undeformed tube, dp = 8 L Q / Re (friction
-    f = -8 u / (Re R^2), (3.2)), until the steady flow rate at x = 0 is Q to
-    :data:`STEADY_FLOW_RTOL`.
+    method from the Poiseuille drop of the undeformed tube, dp = 2 (zeta + 2) L Q / Re
+    (friction f = -2 (zeta + 2) u / (Re R^2), (3.2) at zeta = 2), until the steady flow
+    rate at x = 0 is Q to :data:`STEADY_FLOW_RTOL`.
 
     Parameters
     ----------
@@ -149,7 +151,7 @@ def steady_flow(
         model, y = steady_state(physics, grid, EndPressures(p_out + dp, p_out))
         return model.end_flow(y, 0), model, y
 
-    dp = 8.0 * physics.L * Q / physics.Re
+    dp = (2.0 * (physics.zeta + 2.0)) * physics.L * Q / physics.Re
     q, model, y = flow(dp)
     if Q == 0.0:
         return model, y, dp

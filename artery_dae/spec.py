@@ -30,12 +30,13 @@ import numpy as np
 
 from .declare import insert_fields
 from .ends import ENDS, INFLOWS, OUTFLOWS
+from .geometry import geometry_parameters
 from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
 from .run import Run
 from .scenarios import SCENARIOS, Scenario, end_parameters, users
 from .solvers import COMMON_OPTION_FIELDS, METHODS, solver_method
-from .walls import WALL_LAWS
+from .walls import WALL_LAWS, wall_parameters, wall_users
 
 #: The fields read only under one choice of another field: (choosing field, choice) ->
 #: the fields it reads. With another choice they must keep their defaults (they would be
@@ -56,17 +57,22 @@ def choice_readers() -> dict[str, list[tuple[str, str]]]:
             readers.setdefault(name, []).append((chooser, choice))
     for name in end_parameters():
         readers.setdefault(name, []).extend(users(name))
+    for name in wall_parameters():
+        # A constant that every law declares (gamma) is read whatever the wall.
+        laws = wall_users(name)
+        if len(laws) < len(WALL_LAWS):
+            readers.setdefault(name, []).extend(("wall", law) for law in laws)
     return readers
 GROUPS = ("physics", "grid", "scenario", "solver", "output")
 
 
 def _field(default: Any, group: str, help: str, kind: type, choices: tuple | None = None,
-           aliases: tuple[str, ...] = (), dimension: str = "", sensitivity: bool = False
-           ) -> Any:
+           aliases: tuple[str, ...] = (), dimension: str = "", sensitivity: bool = False,
+           count: int = 0) -> Any:
     return field(default=default, metadata={"group": group, "help": help, "kind": kind,
                                             "choices": choices, "aliases": aliases,
                                             "dimension": dimension,
-                                            "sensitivity": sensitivity})
+                                            "sensitivity": sensitivity, "count": count})
 
 
 def _end_fields() -> dict[str, tuple[str, Any]]:
@@ -77,8 +83,20 @@ def _end_fields() -> dict[str, tuple[str, Any]]:
             for name, p in end_parameters().items()}
 
 
+def _physics_fields() -> dict[str, tuple[str, Any]]:
+    """The RunSpec fields of the wall laws' constants and the geometries' fields that the
+    class does not write itself (default None: the law's or geometry's own)."""
+    declared = {**wall_parameters(), **geometry_parameters()}
+    return {name: (f"{p.kind.__name__} | None",
+                   _field(None, "physics", p.help, p.kind, dimension=p.dimension,
+                          sensitivity=p.sensitivity,
+                          count=p.count if p.kind is tuple else 0))
+            for name, p in declared.items()}
+
+
 @dataclass(frozen=True)
 @insert_fields("outflow", _end_fields())
+@insert_fields("wall", _physics_fields())
 class RunSpec:
     """The parameters of one run (nondimensional, as in the paper). See the module docstring.
 
@@ -104,8 +122,11 @@ class RunSpec:
     allow_inadmissible_c: bool = _field(
         False, "physics", "accept any c > 0 outside the paper's admissible range 5..1000", bool)
     wall: str = _field("exponential", "physics", "wall law: the paper's exponential strain "
-                       "energy, or its linearisation about the unstrained state", str,
+                       "energy, or its linearisation about the unstrained state (membranes), "
+                       "or another family (docs/model.md, Wall families)", str,
                        tuple(WALL_LAWS))
+    zeta: float = _field(2.0, "physics", "velocity-profile exponent of the friction "
+                         "-2 (zeta + 2) u / (Re R^2) (2: the paper's Poiseuille)", float)
     # grid
     n: int = _field(200, "grid", "number of cells (even, >= 4)", int)
     layout: str = _field(next(iter(LAYOUTS)), "grid", "grid layout: velocity at the midpoints "
@@ -302,6 +323,9 @@ class FieldInfo:
         The physical dimension of a declared field ("pressure"; "" when not declared).
     sensitivity : bool
         Whether a sensitivity may be taken to a declared field.
+    count : int
+        For a tuple of numbers (``taper``): how many (a flag taking that many values, a
+        TOML array of numbers); 0 for a tuple of names.
     """
 
     name: str
@@ -313,6 +337,7 @@ class FieldInfo:
     aliases: tuple[str, ...] = ()
     dimension: str = ""
     sensitivity: bool = False
+    count: int = 0
 
     @property
     def flag(self) -> str:
@@ -322,6 +347,8 @@ class FieldInfo:
         """The admissible values in words."""
         if self.choices is not None:
             return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind is tuple:
+            return f"{self.count} numbers" if self.count else "names"
         return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
                 str: "a string"}[self.kind]
 
@@ -341,7 +368,8 @@ def field_info() -> dict[str, FieldInfo]:
         m = f.metadata
         default = None if f.default is MISSING else f.default
         out[f.name] = FieldInfo(f.name, m["kind"], default, m["group"], m["help"],
-                                m["choices"], m["aliases"], m["dimension"], m["sensitivity"])
+                                m["choices"], m["aliases"], m["dimension"], m["sensitivity"],
+                                m["count"])
     return out
 
 

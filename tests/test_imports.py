@@ -167,8 +167,11 @@ def test_the_bottom_modules_import_nothing_above_them():
     graph = _graph()
     layers = _shown({k: v for k, v in graph.items() if k != TOP})
     params = _closure(graph, "artery_dae.params")
-    assert params <= {"artery_dae.checks", "artery_dae.walls", "artery_dae.walls.base",
-                      "artery_dae.walls.exponential", "artery_dae.walls.linear"}, layers
+    # The checks, the declarations, the wall laws and the geometries (each registered
+    # law or geometry a module of its own).
+    assert all(m in ("artery_dae.checks", "artery_dae.declare", "artery_dae.walls")
+               or m.startswith(("artery_dae.walls.", "artery_dae.geometry"))
+               for m in params), layers
     solution = _closure(graph, "artery_dae.solution")
     assert not {"artery_dae.problem", "artery_dae.newton", "artery_dae.model",
                 "artery_dae.layouts", "artery_dae.solvers"} & solution, layers

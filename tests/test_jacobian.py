@@ -114,3 +114,18 @@ def test_jacobians_of_the_staggered_layout_study_variants(wall, variant, gamma):
         assert change == 0.0
     else:
         assert change > 1e-3
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_jacobian_with_another_velocity_profile(layout):
+    """The friction -2 (zeta + 2) u / (Re R^2) and the wall shear of a profile zeta != 2."""
+    rng = np.random.default_rng(11)
+    model = make_model(n=10, layout=layout, gamma=2.0, Re=1.0, zeta=7.0)
+    assert model.friction.k_force == 18.0 and model.friction.k_shear == 9.0
+    y, yp = random_state(model, rng)
+    J_y, _ = model.jacobian_values(0.0, y, yp)
+    FD_y, _ = fd_jacobians(model, 0.0, y, yp)
+    assert np.abs(model.to_dense(J_y) - FD_y).max() <= 1e-6 * np.abs(FD_y).max()
+    # zeta enters: the residual differs from the paper's profile's.
+    paper = make_model(n=10, layout=layout, gamma=2.0, Re=1.0)
+    assert np.abs(model.residual(0.0, y, yp) - paper.residual(0.0, y, yp)).max() > 1e-3

@@ -34,6 +34,11 @@ LAYOUTS: dict[str, tuple[type[Layout], type[SemiDiscreteDAE]]] = {
 }
 LAYOUT_NAMES.extend(LAYOUTS)  # the names the parameters accept
 
+#: (layout, wall family) -> model class of a family other than the membrane (whose
+#: model is the layout's own, :data:`LAYOUTS`): the family's unknowns, equations and
+#: end rows on that layout (``docs/model.md``, "Wall families").
+FAMILY_MODELS: dict[tuple[str, str], type[SemiDiscreteDAE]] = {}
+
 
 def register_layout(name: str, model_class: type[SemiDiscreteDAE]) -> None:
     """Add a layout under ``name`` (its index layout is ``model_class.layout_class``).
@@ -58,10 +63,29 @@ def make_layout(name: str, n: int, L: float) -> Layout:
     return LAYOUTS[name][0](n, L)
 
 
-def make_model(physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> SemiDiscreteDAE:
-    """The semi-discrete model in the layout that ``grid.layout`` names, with ``ends``."""
-    return LAYOUTS[grid.layout][1](physics, grid, ends)
+def model_class(layout: str, family: str) -> type[SemiDiscreteDAE]:
+    """The model class of wall family ``family`` on ``layout``.
+
+    Raises
+    ------
+    ValueError
+        The layout does not take the family, naming the layouts that do.
+    """
+    if family == "membrane":
+        return LAYOUTS[layout][1]
+    if (layout, family) not in FAMILY_MODELS:
+        takes = [name for name, fam in FAMILY_MODELS if fam == family]
+        raise ValueError(f"layout = {layout!r} does not take a wall of the {family} family; "
+                         f"admissible: layout = {' or '.join(map(repr, takes)) or 'none'}")
+    return FAMILY_MODELS[(layout, family)]
 
 
-__all__ = ["LAYOUTS", "PaperDAE", "PaperLayout", "StaggeredDAE", "StaggeredLayout",
-           "make_layout", "make_model", "register_layout"]
+def make_model(physics: PhysicalParameters, grid: GridParameters,
+               ends: Ends) -> SemiDiscreteDAE:
+    """The semi-discrete model in the layout that ``grid.layout`` names, with ``ends``, for
+    the wall family of ``physics.wall_law``."""
+    return model_class(grid.layout, physics.wall_law.family)(physics, grid, ends)
+
+
+__all__ = ["FAMILY_MODELS", "LAYOUTS", "PaperDAE", "PaperLayout", "StaggeredDAE",
+           "StaggeredLayout", "make_layout", "make_model", "model_class", "register_layout"]

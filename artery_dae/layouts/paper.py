@@ -169,11 +169,12 @@ class PaperDAE(SemiDiscreteDAE):
 
         block = out[1:-1].reshape(n - 1, 4)
         inv_Re = self.inv_Re
+        k_force = self.friction.k_force
         M = bp[:, 0] + uc * uxc + (self._p_hi2 - self._p_lo2) * h2
         X = Rxc * (T1n - T2n) + Rc * (T1_hi - T1_lo) * (1.0 / dx)
         if inv_Re:
-            M += (8.0 * inv_Re) * uc / (Rc * Rc)
-            X += (4.0 * inv_Re) * uc * Rxc
+            M += self.friction.loss(uc, Rc)
+            X += self.friction.k_shear * uc * Rxc
         block[:, 0] = M
         block[:, 1] = 0.5 * Rc * uxc + uc * Rxc
         if Rt is None:
@@ -188,13 +189,13 @@ class PaperDAE(SemiDiscreteDAE):
         out[0] = (
             ut[0]
             + (u0 * (-3.0 * u0 + 4.0 * u1 - u2) + (-3.0 * p[0] + 4.0 * p[1] - p[2])) * h2
-            + 8.0 * inv_Re * u0
+            + k_force * u0
         )
         un, un1, un2 = u[-1], u[-2], u[-3]
         out[-1] = (
             ut[-1]
             + (un * (3.0 * un - 4.0 * un1 + un2) + (3.0 * p[-1] - 4.0 * p[-2] + p[-3])) * h2
-            + 8.0 * inv_Re * un
+            + k_force * un
         )
         return out
 
@@ -210,7 +211,6 @@ class PaperDAE(SemiDiscreteDAE):
         self._load(t, y, yp)
         ph = self.physics
         dx = self.dx
-        inv_Re = self.inv_Re
         u, R, S = self._u, self._R, self._S
         Rt, St = self._Rt, self._St
 
@@ -265,7 +265,8 @@ class PaperDAE(SemiDiscreteDAE):
             if dT1t is not None:
                 midpoint_chain(eq, "yp", *gg, dT1t, dT2t)
 
-        dX_dRxc = T1n - T2n + 4.0 * inv_Re * uc
+        k_force, k_shear = self.friction.k_force, self.friction.k_shear
+        dX_dRxc = T1n - T2n + k_shear * uc
         dP_dRxx = -T1n / (q * sq)
         dP_dRxc = Rxc * (3.0 * Rxx * T1n / q - T2n / Rc) / (q * sq)
         inv_dx2 = 1.0 / (dx * dx)
@@ -273,18 +274,18 @@ class PaperDAE(SemiDiscreteDAE):
             ("y", "X", "inner", "R", -1, -dX_dRxc * h2),
             ("y", "X", "inner", "R", 0, dT1dx),
             ("y", "X", "inner", "R", 1, dX_dRxc * h2),
-            ("y", "X", "inner", "u", 0, 4.0 * inv_Re * Rxc),
+            ("y", "X", "inner", "u", 0, k_shear * Rxc),
             ("y", "P", "inner", "R", -1, dP_dRxx * inv_dx2 - dP_dRxc * h2),
             ("y", "P", "inner", "R", 0, -2.0 * dP_dRxx * inv_dx2 - T2n / (Rc * Rc * sq)),
             ("y", "P", "inner", "R", 1, dP_dRxx * inv_dx2 + dP_dRxc * h2),
             ("y", "P", "inner", "p", 0, -1.0),
             # (M)
             ("y", "M", "inner", "u", -1, -uc * h2),
-            ("y", "M", "inner", "u", 0, uxc + 8.0 * inv_Re / (Rc * Rc)),
+            ("y", "M", "inner", "u", 0, uxc + k_force / (Rc * Rc)),
             ("y", "M", "inner", "u", 1, uc * h2),
             ("y", "M", "inner", "p", -1, -h2),
             ("y", "M", "inner", "p", 1, h2),
-            ("y", "M", "inner", "R", 0, -16.0 * inv_Re * uc / (Rc * Rc * Rc)),
+            ("y", "M", "inner", "R", 0, -2.0 * k_force * uc / (Rc * Rc * Rc)),
             ("yp", "M", "inner", "u", 0, 1.0),
             # (C)
             ("y", "C", "inner", "R", -1, -uc * h2),
@@ -300,7 +301,7 @@ class PaperDAE(SemiDiscreteDAE):
         un, un1, un2 = u[-1], u[-2], u[-3]
         terms.extend([
             ("y", "M", "left", "u", 0, (-3.0 * u0 + 4.0 * u1 - u2) * h2 - 3.0 * u0 * h2
-             + 8.0 * inv_Re),
+             + k_force),
             ("y", "M", "left", "u", 1, 4.0 * u0 * h2),
             ("y", "M", "left", "u", 2, -u0 * h2),
             ("y", "M", "left", "p", 1, 4.0 * h2),
@@ -309,7 +310,7 @@ class PaperDAE(SemiDiscreteDAE):
             ("y", "M", "left", "p", 0, -3.0 * h2),
             ("yp", "M", "left", "u", 0, 1.0),
             ("y", "M", "right", "u", 0, (3.0 * un - 4.0 * un1 + un2) * h2 + 3.0 * un * h2
-             + 8.0 * inv_Re),
+             + k_force),
             ("y", "M", "right", "u", -1, -4.0 * un * h2),
             ("y", "M", "right", "u", -2, un * h2),
             ("y", "M", "right", "p", -1, -4.0 * h2),

@@ -39,24 +39,40 @@ from ..grid import Layout
 from ..model import SemiDiscreteDAE
 from .tensions import TensionDerivatives, midpoint_chain, tension_derivatives
 
-#: Position of each field inside node i's block [R_i S_i p_i v_i] (v_0 comes first, alone).
-_OFFSET = {"R": -3, "S": -2, "p": -1}
-
 
 class StaggeredLayout(Layout):
-    """u at the n midpoints; y = [v_0 | R_i S_i p_i v_i (i = 1..n-1)]."""
+    """u at the n midpoints; y = [v_0 | R_i S_i p_i v_i (i = 1..n-1)] for the membrane.
+
+    The wall family's fields set the blocks (:attr:`NODE_FIELDS` at the inner nodes
+    before v_i, :attr:`END_FIELDS` unknowns at the end nodes as well, first and last):
+
+        y = [END_FIELDS(0) | v_0 | NODE_FIELDS(i) v_i (i = 1..n-1) | END_FIELDS(n)]
+    """
 
     name = "staggered"
     velocity_at_midpoints = True
+    #: The fields at each inner node, in their order before its v_i.
+    NODE_FIELDS: tuple[str, ...] = ("R", "S", "p")
+    #: The fields that are unknowns at the two end nodes as well (a free end radius).
+    END_FIELDS: tuple[str, ...] = ()
 
     def _core_size(self) -> int:
-        return 4 * self.n - 3
+        e, m = len(self.END_FIELDS), len(self.NODE_FIELDS) + 1
+        return 2 * e + 1 + m * (self.n - 1)
 
     def _core_index(self, field: str, points) -> np.ndarray:
         k = np.asarray(points, dtype=np.int64)
+        n, e, m = self.n, len(self.END_FIELDS), len(self.NODE_FIELDS) + 1
         if field == "u":
-            return np.where((k >= 0) & (k <= self.n - 1), 4 * k, -1)
-        return np.where((k >= 1) & (k <= self.n - 1), 4 * k + _OFFSET[field], -1)
+            return np.where((k >= 0) & (k <= n - 1), e + m * k, -1)
+        out = np.full(k.shape, -1, dtype=np.int64)
+        if field in self.NODE_FIELDS:
+            inner = e + 1 + m * (k - 1) + self.NODE_FIELDS.index(field)
+            out = np.where((k >= 1) & (k <= n - 1), inner, out)
+        if field in self.END_FIELDS:
+            at = self.END_FIELDS.index(field)
+            out = np.where(k == 0, at, np.where(k == n, e + 1 + m * (n - 1) + at, out))
+        return out
 
     def nodal_velocity(self, u: np.ndarray) -> np.ndarray:
         """Means of neighbouring midpoints; second-order extrapolation at the end nodes."""
@@ -67,11 +83,11 @@ class StaggeredLayout(Layout):
         out[..., -1] = 1.5 * u[..., -1] - 0.5 * u[..., -2]
         return out
 
-
     def end_velocity_weights(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         # The second-order extrapolation of nodal_velocity.
         points = np.array([0, 1]) if side == 0 else np.array([self.n - 1, self.n - 2])
         return points, np.array([1.5, -0.5])
+
 
 class StaggeredDAE(SemiDiscreteDAE):
     """F(t, y, y') = 0 in the staggered layout (velocity at the midpoints).
@@ -88,6 +104,7 @@ class StaggeredDAE(SemiDiscreteDAE):
 
     layout_class = StaggeredLayout
     takes_flux = True
+    takes_geometry = True
 
     # ------------------------------------------------------------ a flux end
     def _flux_end(self, side: int) -> tuple[int, int]:
@@ -114,7 +131,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         v_at, R_at = self._flux_end(side)
         p_at = self.end_pressure_slot(side)
         v = y[v_at]
-        Rbar = 0.5 * (self._ends.clamp.R_end + y[R_at])
+        Rbar = 0.5 * (self.R_clamp[side] + y[R_at])
         Rbar_t = 0.5 * yp[R_at]
         out[p_at] = out[v_at] - yp[v_at] + (Q_t - 2.0 * Rbar * Rbar_t * v) / (Rbar * Rbar)
         out[v_at] = Rbar * Rbar * v - Q
@@ -123,7 +140,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         v_at, R_at = self._flux_end(side)
         p_at = self.end_pressure_slot(side)
         v = y[v_at]
-        Rbar = 0.5 * (self._ends.clamp.R_end + y[R_at])
+        Rbar = 0.5 * (self.R_clamp[side] + y[R_at])
         Rbar_t = 0.5 * yp[R_at]
         one = np.ones(1, dtype=int)
         p_row, v_row, v_col, R_col = p_at * one, v_at * one, v_at * one, R_at * one
@@ -141,8 +158,15 @@ class StaggeredDAE(SemiDiscreteDAE):
 
     def _setup(self) -> None:
         n = self.n
-        self._point_sets = {"mid": np.arange(n), "inner": np.arange(1, n)}
+        self._point_sets = {"mid": np.arange(n), "inner": np.arange(1, n),
+                            "ends": np.array([0, n])}
         self._ubar = np.empty_like(self._R)
+        # 1 / R_u and 0.5 / R_u for the residual, as columns when it evaluates a batch of
+        # states (shape (size, batch), the complex-step sensitivities).
+        col = (slice(None),) + (None,) * (self._R.ndim - 1)
+        self._inv_R_u_mid = self.inv_R_u_mid[col]
+        self._half_inv_R_u_mid = (0.5 / self.R_u_mid)[col]
+        self._inv_R_u_inner = self.inv_R_u_nodes[1:-1][col]
 
     def _load(self, t: float, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
         """Node buffers from y, y' (boundary data included); returns the midpoint velocities."""
@@ -174,7 +198,6 @@ class StaggeredDAE(SemiDiscreteDAE):
         """
         if out is None:
             out = np.empty(self.size)
-        ph = self.physics
         wall = self.wall
         dx = self.dx
         h2 = 0.5 / dx
@@ -188,14 +211,14 @@ class StaggeredDAE(SemiDiscreteDAE):
         s = np.sqrt(dR * dR * (1.0 / (dx * dx)) + 1.0)
         Rbar = 0.5 * (R[1:] + R[:-1])
         l1 = (s / dS) * dx
-        T1, T2m = wall.tensions(l1, Rbar * (1.0 / ph.R_u))
+        T1, T2m = wall.tensions(l1, Rbar * self._inv_R_u_mid)
         A = (R[2:] - R[:-2]) * h2
         q = A * A + 1.0
         sq = np.sqrt(q)
         if wall.viscous:
             dRt = Rt[1:] - Rt[:-1]
             l1t = (dR * dRt / (s * dx) - (s * dx) * (St[1:] - St[:-1]) / dS) / dS
-            l2t = (Rt[1:] + Rt[:-1]) * (0.5 / ph.R_u)
+            l2t = (Rt[1:] + Rt[:-1]) * self._half_inv_R_u_mid
             T1 += wall.viscous_T1(l1t, l2t)
             T2 = self.hoop_tension(l1, T2m, Rc, Rt[1:-1], l1t, l2t)
         else:
@@ -203,20 +226,79 @@ class StaggeredDAE(SemiDiscreteDAE):
 
         T1n = 0.5 * (T1[1:] + T1[:-1])
         Rxx = (dR[1:] - dR[:-1]) * (1.0 / (dx * dx))
-        F = Rbar * Rbar * v
-        inv_Re = self.inv_Re
 
-        K = 0.5 * ub * ub
-        M = yp[0::4] + (K[1:] - K[:-1] + p[1:] - p[:-1]) * (1.0 / dx)
         X = A * (T1n - T2) + Rc * (T1[1:] - T1[:-1]) * (1.0 / dx)
-        if inv_Re:
-            M += (8.0 * inv_Re) * v / (Rbar * Rbar)
-            X += (4.0 * inv_Re) * ub[1:-1] * A
-        out[0::4] = M
-        out[1::4] = yp[1::4] + (F[1:] - F[:-1]) * h2 / Rc
+        if self.inv_Re:
+            # The wall shear tau R R_x of (3.5.1), tau = -k_shear u / R (3.3).
+            X += self.friction.k_shear * ub[1:-1] * A
+        out[0::4] = self._momentum(yp[0::4], v, ub, p, Rbar)
+        out[1::4] = self._continuity(yp[1::4], v, Rbar, Rc)
         out[2::4] = X
         out[3::4] = (T2 / Rc - Rxx * T1n / q) / sq - p[1:-1]
         return out
+
+    # ------------------------------------------------------------ the fluid
+    def _momentum(self, v_t: np.ndarray, v: np.ndarray, ub: np.ndarray, p: np.ndarray,
+                  Rbar: np.ndarray) -> np.ndarray:
+        """(M) (3.1) at the n midpoints: v_t + (K_(j+1) - K_j + p_(j+1) - p_j) / dx - f,
+        K = ubar^2 / 2 at the nodes, f the friction (3.2) at the midpoint radius Rbar."""
+        K = 0.5 * ub * ub
+        M = v_t + (K[1:] - K[:-1] + p[1:] - p[:-1]) * (1.0 / self.dx)
+        if self.inv_Re:
+            M += self.friction.loss(v, Rbar)
+        return M
+
+    def _continuity(self, R_t: np.ndarray, v: np.ndarray, Rbar: np.ndarray,
+                    Rc: np.ndarray) -> np.ndarray:
+        """(C) (3.4) at the inner nodes in flux form: R_t + (F_(i+1/2) - F_(i-1/2)) /
+        (2 R_i dx), F = Rbar^2 v."""
+        F = Rbar * Rbar * v
+        return R_t + (F[1:] - F[:-1]) * (0.5 / self.dx) / Rc
+
+    def _fluid_terms(self, terms: list, v: np.ndarray, ub: np.ndarray, R: np.ndarray) -> None:
+        """Append the Jacobian terms of (C) at the inner nodes and (M) at the midpoints
+        (R at the n+1 nodes; the terms on a clamped end radius fall outside y)."""
+        n = self.n
+        dx = self.dx
+        h2 = 0.5 / dx
+        Rc = R[1:-1]
+        Rbar = 0.5 * (R[1:] + R[:-1])
+        # (C) in flux form: R_t + (F_(i+1/2) - F_(i-1/2)) / (2 R_i dx), F = Rbar^2 v.
+        Rb_hi, Rb_lo = Rbar[1:], Rbar[:-1]
+        v_hi, v_lo = v[1:], v[:-1]
+        w = h2 / Rc
+        F = Rbar * Rbar * v
+        terms.extend([
+            ("y", "C", "inner", "u", 0, Rb_hi * Rb_hi * w),
+            ("y", "C", "inner", "u", -1, -Rb_lo * Rb_lo * w),
+            ("y", "C", "inner", "R", 1, Rb_hi * v_hi * w),
+            ("y", "C", "inner", "R", -1, -Rb_lo * v_lo * w),
+            ("y", "C", "inner", "R", 0, (Rb_hi * v_hi - Rb_lo * v_lo) * w
+             - (F[1:] - F[:-1]) * w / Rc),
+            ("yp", "C", "inner", "R", 0, 1.0),
+        ])
+
+        # (M) at midpoint j: v_t + (K_(j+1) - K_j + p_(j+1) - p_j) / dx + friction,
+        # K = ubar^2 / 2 with ubar = W v (W: means inside, extrapolation at the ends).
+        j = np.arange(n)
+        W_next_same = np.where(j == n - 1, 1.5, 0.5)   # d ubar_(j+1) / d v_j
+        W_same = np.where(j == 0, 1.5, 0.5)            # d ubar_j / d v_j
+        W_next_prev = np.where(j == n - 1, -0.5, 0.0)  # d ubar_(j+1) / d v_(j-1)
+        W_prev = 0.5                                   # d ubar_j / d v_(j-1), j >= 1
+        W_next_next = 0.5                              # d ubar_(j+1) / d v_(j+1), j <= n-2
+        W_next = np.where(j == 0, -0.5, 0.0)           # d ubar_j / d v_(j+1)
+        u_hi, u_lo = ub[1:], ub[:-1]
+        df_dv, df_dR = self.friction.loss_derivatives(v, Rbar)
+        terms.extend([
+            ("yp", "M", "mid", "u", 0, 1.0),
+            ("y", "M", "mid", "u", 0, (u_hi * W_next_same - u_lo * W_same) / dx + df_dv),
+            ("y", "M", "mid", "u", -1, (u_hi * W_next_prev - u_lo * W_prev) / dx),
+            ("y", "M", "mid", "u", 1, (u_hi * W_next_next - u_lo * W_next) / dx),
+            ("y", "M", "mid", "p", 1, 1.0 / dx),
+            ("y", "M", "mid", "p", 0, -1.0 / dx),
+            ("y", "M", "mid", "R", 0, 0.5 * df_dR),
+            ("y", "M", "mid", "R", 1, 0.5 * df_dR),
+        ])
 
     # ------------------------------------------------------------ T2 hook
     def hoop_tension(
@@ -260,7 +342,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         T2 = 0.5 * (T2e[1:] + T2e[:-1])
         if lambda1_t is not None:
             T2 += self.wall.viscous_T2(0.5 * (lambda1_t[1:] + lambda1_t[:-1]),
-                                       R_t * (1.0 / self.physics.R_u))
+                                       R_t * self._inv_R_u_inner)
         return T2
 
     def hoop_tension_terms(
@@ -305,7 +387,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         """
         wall = self.wall
         viscous = wall.viscous
-        R_u = self.physics.R_u
+        R_u = self.R_u_nodes[1:-1]
         dx = self.dx
         T2 = 0.5 * (mid.T2e[1:] + mid.T2e[:-1])
         if viscous:
@@ -326,15 +408,12 @@ class StaggeredDAE(SemiDiscreteDAE):
 
     # --------------------------------------------------------------- Jacobian
     def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
-        ph = self.physics
         wall = self.wall
         viscous = wall.viscous
         dx = self.dx
         h2 = 0.5 / dx
-        inv_Re = self.inv_Re
         v = self._load(t, y, yp)  # a view of y, which nothing here writes
         R, S, Rt, St, ub = self._R, self._S, self._Rt, self._St, self._ubar.copy()
-        n = self.n
         Rc = R[1:-1]
 
         # Midpoints: T1 and T2 with their derivatives with respect to
@@ -344,7 +423,7 @@ class StaggeredDAE(SemiDiscreteDAE):
         s = np.sqrt(1.0 + a * a)
         l1 = s / b
         Rbar = 0.5 * (R[1:] + R[:-1])
-        mid = tension_derivatives(wall, ph.R_u, a, b, s, l1, Rbar, np.diff(Rt) / dx,
+        mid = tension_derivatives(wall, self.R_u_mid, a, b, s, l1, Rbar, np.diff(Rt) / dx,
                                   np.diff(St) / dx, 0.5 * (Rt[1:] + Rt[:-1]))
         A = (R[2:] - R[:-2]) * h2
         q = 1.0 + A * A
@@ -365,7 +444,8 @@ class StaggeredDAE(SemiDiscreteDAE):
         # ... and through T2 at the node, with the sensitivities dX/dT2, dP/dT2.
         T2 = self.hoop_tension_terms(terms, mid, Rc, Rt[1:-1], {"X": -A, "P": 1.0 / (Rc * sq)})
 
-        dX_dA = T1n - T2 + 4.0 * inv_Re * ub[1:-1]
+        k_shear = self.friction.k_shear
+        dX_dA = T1n - T2 + k_shear * ub[1:-1]
         dP_dRxx = -T1n / (q * sq)
         dP_dA = A * (3.0 * Rxx * T1n / q - T2 / Rc) / (q * sq)
         inv_dx2 = 1.0 / (dx * dx)
@@ -373,50 +453,15 @@ class StaggeredDAE(SemiDiscreteDAE):
             ("y", "X", "inner", "R", -1, -dX_dA * h2),
             ("y", "X", "inner", "R", 0, dT1dx),
             ("y", "X", "inner", "R", 1, dX_dA * h2),
-            ("y", "X", "inner", "u", -1, 2.0 * inv_Re * A),
-            ("y", "X", "inner", "u", 0, 2.0 * inv_Re * A),
+            ("y", "X", "inner", "u", -1, 0.5 * k_shear * A),
+            ("y", "X", "inner", "u", 0, 0.5 * k_shear * A),
             ("y", "P", "inner", "R", -1, dP_dRxx * inv_dx2 - dP_dA * h2),
             ("y", "P", "inner", "R", 0, -2.0 * dP_dRxx * inv_dx2 - T2 / (Rc * Rc * sq)),
             ("y", "P", "inner", "R", 1, dP_dRxx * inv_dx2 + dP_dA * h2),
             ("y", "P", "inner", "p", 0, -1.0),
         ])
 
-        # (C) in flux form: R_t + (F_(i+1/2) - F_(i-1/2)) / (2 R_i dx), F = Rbar^2 v.
-        Rb_hi, Rb_lo = Rbar[1:], Rbar[:-1]
-        v_hi, v_lo = v[1:], v[:-1]
-        w = h2 / Rc
-        F = Rbar * Rbar * v
-        terms.extend([
-            ("y", "C", "inner", "u", 0, Rb_hi * Rb_hi * w),
-            ("y", "C", "inner", "u", -1, -Rb_lo * Rb_lo * w),
-            ("y", "C", "inner", "R", 1, Rb_hi * v_hi * w),
-            ("y", "C", "inner", "R", -1, -Rb_lo * v_lo * w),
-            ("y", "C", "inner", "R", 0, (Rb_hi * v_hi - Rb_lo * v_lo) * w
-             - (F[1:] - F[:-1]) * w / Rc),
-            ("yp", "C", "inner", "R", 0, 1.0),
-        ])
-
-        # (M) at midpoint j: v_t + (K_(j+1) - K_j + p_(j+1) - p_j) / dx + friction,
-        # K = ubar^2 / 2 with ubar = W v (W: means inside, extrapolation at the ends).
-        j = np.arange(n)
-        W_next_same = np.where(j == n - 1, 1.5, 0.5)   # d ubar_(j+1) / d v_j
-        W_same = np.where(j == 0, 1.5, 0.5)            # d ubar_j / d v_j
-        W_next_prev = np.where(j == n - 1, -0.5, 0.0)  # d ubar_(j+1) / d v_(j-1)
-        W_prev = 0.5                                   # d ubar_j / d v_(j-1), j >= 1
-        W_next_next = 0.5                              # d ubar_(j+1) / d v_(j+1), j <= n-2
-        W_next = np.where(j == 0, -0.5, 0.0)           # d ubar_j / d v_(j+1)
-        u_hi, u_lo = ub[1:], ub[:-1]
-        terms.extend([
-            ("yp", "M", "mid", "u", 0, 1.0),
-            ("y", "M", "mid", "u", 0, (u_hi * W_next_same - u_lo * W_same) / dx
-             + 8.0 * inv_Re / (Rbar * Rbar)),
-            ("y", "M", "mid", "u", -1, (u_hi * W_next_prev - u_lo * W_prev) / dx),
-            ("y", "M", "mid", "u", 1, (u_hi * W_next_next - u_lo * W_next) / dx),
-            ("y", "M", "mid", "p", 1, 1.0 / dx),
-            ("y", "M", "mid", "p", 0, -1.0 / dx),
-            ("y", "M", "mid", "R", 0, -8.0 * inv_Re * v / Rbar**3),
-            ("y", "M", "mid", "R", 1, -8.0 * inv_Re * v / Rbar**3),
-        ])
+        self._fluid_terms(terms, v, ub, R)
         if not viscous:
             # S_t does not enter, but keep the pattern of dF/dy' the same for
             # every gamma so that one structure serves all.

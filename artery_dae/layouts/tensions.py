@@ -54,7 +54,7 @@ class TensionDerivatives:
 
 def tension_derivatives(
     law: WallLaw,
-    R_u: float,
+    R_u: float | np.ndarray,
     a: np.ndarray,
     b: np.ndarray,
     s: np.ndarray,
@@ -70,8 +70,8 @@ def tension_derivatives(
     ----------
     law : WallLaw
         The wall law: elastic tensions (2.2) and the viscous part of (2.3).
-    R_u : float
-        Undeformed radius (lambda2 = r / R_u).
+    R_u : float or array
+        Undeformed radius at the points (lambda2 = r / R_u).
     a, b, r : arrays
         R_x, S_x and R at the points.
     s, l1 : arrays
@@ -115,8 +115,8 @@ def tension_derivatives(
         out.dT2["a"] = out.dT2["a"] + k21 * dl1t_da
         out.dT2["b"] = out.dT2["b"] + k21 * dl1t_db
         # d l1t / d at = dl1_da and d l1t / d bt = dl1_db; d l2t / d rt = 1 / R_u.
-        out.dT1t = {"a": k11 * dl1_da, "b": k11 * dl1_db, "r": np.full_like(a, k12 / R_u)}
-        out.dT2t = {"a": k21 * dl1_da, "b": k21 * dl1_db, "r": np.full_like(a, k22 / R_u)}
+        out.dT1t = {"a": k11 * dl1_da, "b": k11 * dl1_db, "r": zero + k12 / R_u}
+        out.dT2t = {"a": k21 * dl1_da, "b": k21 * dl1_db, "r": zero + k22 / R_u}
     return out
 
 

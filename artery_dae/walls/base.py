@@ -30,6 +30,7 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 
 from ..checks import check_bool, check_finite, check_range, shown
+from ..declare import Param
 
 #: The wall parameters the paper calls physically admissible (section 4): 5 <= c <= 1000.
 C_ADMISSIBLE_MIN = 5.0
@@ -130,6 +131,24 @@ class WallLaw(ABC):
 
     #: The law's key in :data:`artery_dae.walls.WALL_LAWS`.
     name: ClassVar[str] = ""
+    #: The wall family: "membrane" (unknowns R and S, the equilibria (X), (P) (3.5),
+    #: clamped ends). The layouts assemble a family's equations (``docs/model.md``).
+    family: ClassVar[str] = "membrane"
+    #: The law's declared constants (physical parameters, RunSpec fields, flags): a
+    #: constant that some law does not declare is refused with it (``spec.py``).
+    PARAMETERS: ClassVar[tuple[Param, ...]] = (
+        Param("c", "wall parameter c of w = c (e^Q - 1)", low=0.0, low_open=True,
+              dimension="tension"),
+        Param("gamma", "wall viscosity gamma of (2.3)", low=0.0, dimension="tension time"),
+        Param("c1", "constant c1 of the exponent Q", low=0.0, low_open=True),
+        Param("c3", "constant c3 of the exponent Q", low=0.0),
+    )
+
+    @classmethod
+    def from_parameters(cls, physics: Any) -> WallLaw:
+        """The law with the constants of ``physics`` (the physical parameters)."""
+        return cls(c=physics.c, gamma=physics.gamma, c1=physics.c1, c3=physics.c3,
+                   allow_inadmissible_c=physics.allow_inadmissible_c)
 
     def __post_init__(self) -> None:
         check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
