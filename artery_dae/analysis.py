@@ -21,12 +21,13 @@ def stretches(sol: Solution) -> tuple[np.ndarray, np.ndarray]:
     Rx = np.diff(sol.R, axis=1) / dx
     Sx = np.diff(sol.S, axis=1) / dx
     lambda1 = np.sqrt(1.0 + Rx * Rx) / Sx
-    lambda2 = 0.5 * (sol.R[:, 1:] + sol.R[:, :-1]) / sol.physics.R_u
+    x_mid = 0.5 * (sol.x[1:] + sol.x[:-1])
+    lambda2 = 0.5 * (sol.R[:, 1:] + sol.R[:, :-1]) / sol.physics.geometry.radius(x_mid)
     return lambda1, lambda2
 
 
 def end_flow_rates(sol: Solution) -> tuple[np.ndarray, np.ndarray]:
-    """Q = R^2 u at x = 0 and x = L over time (R = 1 there, so Q = u)."""
+    """Q = R^2 u at x = 0 and x = L over time (R the end radius, u the end velocity)."""
     Q = sol.flow_rate
     return Q[:, 0], Q[:, -1]
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
+from . import geometry_taper  # noqa: F401  (registers the geometry "taper")
 from .checks import (  # noqa: F401  (re-exported: imported from here by the whole package)
     check_bool,
     check_finite,
