@@ -34,7 +34,7 @@ BAD_FILES = [
     ("t_end = inf", "t_end = inf is not finite"),
     ("t_end = 1.0\nt-end = 2.0", "t-end = 2.0 sets t_end a second time"),
     ("layer = 3", "layer = 3 is not a run option; admissible: L, L_u, R_u, Re, Re_initial, St, "
-     "allow_inadmissible_c, atol, c"),
+     "allow_inadmissible_c, atol, beta, c"),
     ('config = "other.toml"', "config = 'other.toml' is not a run option"),
     ("out = 3", "out = 3 is an integer; admissible: a string"),
     ("[run]\nc = 50", "run = {'c': 50} is not a run option"),
@@ -234,8 +234,9 @@ def test_run_folder_records_config_versions_and_timings(tmp_path, capsys):
     assert record["status"] == "ok" and record["exit_code"] == 0
     assert record["command"] == ["artery-dae", "run", *QUICK, "--c", "30", "--out", str(out)]
     # Every option but those the case leaves unread: the trapezoid's dt, the forcing's
-    # (a relaxation run), the resistance's (a prescribed outflow pressure).
-    unread = {"dt", "eps", "St", "end", *end_parameters()}
+    # (a relaxation run), the resistance's (a prescribed outflow pressure), the tube law's
+    # beta (a membrane).
+    unread = {"dt", "eps", "St", "end", "beta", *end_parameters()}
     assert set(record["config"]) == set(OPTIONS) - unread and record["config"]["c"] == 30.0
     assert record["versions"]["scikit-sundae"] == versions()["scikit-sundae"]
     timings = record["timings"]

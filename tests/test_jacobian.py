@@ -15,9 +15,12 @@ SCENARIO_PRESSURES = {
     "forced-left": EndPressures(10.0, 10.0, eps=1.0, St=2.5, end="left"),
 }
 
+#: The membrane family's laws (the tube law has no tensions: tests/test_tube.py).
+MEMBRANES = sorted(n for n, cls in WALL_LAWS.items() if cls.family == "membrane")
+
 
 LAYOUTS = ["staggered", "paper"]
-WALLS = sorted(WALL_LAWS)
+WALLS = MEMBRANES
 
 
 @pytest.mark.parametrize("wall", WALLS)

@@ -162,9 +162,13 @@ def test_a_field_the_case_leaves_unread_is_refused(changes, words):
 
 def test_unused_fields_follow_the_choices():
     ends = set(end_parameters())
-    assert set(RunSpec().unused_fields()) == {"dt", "eps", "St", "end"} | ends
+    # beta: the tube law's constant, unread with a membrane.
+    assert set(RunSpec().unused_fields()) == {"dt", "eps", "St", "end", "beta"} | ends
     forced = RunSpec(scenario="forced", outflow="resistance", r_out=1.0, end="left")
-    assert set(forced.unused_fields()) == {"dt"} | ends - {"r_out", "p_out"}
+    assert set(forced.unused_fields()) == {"dt", "beta"} | ends - {"r_out", "p_out"}
+    tube = RunSpec(wall="tube", beta=20.0)
+    assert {"c", "c1", "c3"} <= set(tube.unused_fields()) and "gamma" not in \
+        tube.unused_fields() and "beta" not in tube.unused_fields()
     forced.build()  # reads every field it sets
     # p_out is read by two outflows: used by either.
     windkessel = RunSpec(outflow="windkessel", r1=0.5, r2=4.0, compliance=0.2, p_out=9.0)

@@ -7,13 +7,16 @@ from artery_dae import PhysicalParameters
 from artery_dae.layouts.tensions import tension_derivatives
 from artery_dae.walls import WALL_LAWS
 
+#: The membrane family's laws (the tube law has no tensions: tests/test_tube.py).
+MEMBRANES = sorted(n for n, cls in WALL_LAWS.items() if cls.family == "membrane")
+
 
 def evaluate(law, R_u, a, b, r, at, bt, rt):
     s = np.sqrt(1.0 + a * a)
     return tension_derivatives(law, R_u, a, b, s, s / b, r, at, bt, rt)
 
 
-@pytest.mark.parametrize("wall", sorted(WALL_LAWS))
+@pytest.mark.parametrize("wall", MEMBRANES)
 @pytest.mark.parametrize("gamma", [0.0, 2.0, 8.0])
 @pytest.mark.parametrize("R_u", [1.0, 1.1])
 def test_tension_derivatives_against_finite_differences(wall, gamma, R_u):

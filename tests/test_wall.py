@@ -17,6 +17,9 @@ from artery_dae.walls import (
 
 C1, C3 = 11.82, 1.18
 
+#: The membrane family's laws (the tube law has no tensions: tests/test_tube.py).
+MEMBRANES = sorted(n for n, cls in WALL_LAWS.items() if cls.family == "membrane")
+
 
 def law(name: str = "exponential", c: float = 50.0, gamma: float = 2.0) -> WallLaw:
     return WALL_LAWS[name](c=c, gamma=gamma, c1=C1, c3=C3)
@@ -41,7 +44,7 @@ def test_tensions_are_derivatives_of_the_strain_energy(stretches, c):
     np.testing.assert_allclose(T2, dw2 / l1, rtol=1e-6, atol=1e-9 * c)
 
 
-@pytest.mark.parametrize("name", sorted(WALL_LAWS))
+@pytest.mark.parametrize("name", MEMBRANES)
 @pytest.mark.parametrize("c", [5.0, 50.0, 1000.0])
 def test_tension_derivatives_against_finite_differences(stretches, name, c):
     l1, l2 = stretches
@@ -63,7 +66,7 @@ def test_tension_derivatives_against_finite_differences(stretches, name, c):
         np.testing.assert_allclose(analytic, fd, rtol=1e-6, atol=1e-8 * scale)
 
 
-@pytest.mark.parametrize("name", sorted(WALL_LAWS))
+@pytest.mark.parametrize("name", MEMBRANES)
 def test_both_tension_functions_agree(stretches, name):
     l1, l2 = stretches
     wl = law(name)
@@ -73,7 +76,7 @@ def test_both_tension_functions_agree(stretches, name):
     np.testing.assert_allclose(T2, w.T2e, rtol=1e-13)
 
 
-@pytest.mark.parametrize("name", sorted(WALL_LAWS))
+@pytest.mark.parametrize("name", MEMBRANES)
 def test_unstretched_wall_carries_no_tension(name):
     T1, T2 = law(name).tensions(1.0, 1.0)
     assert T1 == 0.0 and T2 == 0.0
@@ -83,7 +86,7 @@ def test_unstretched_wall_stores_no_energy():
     assert law().strain_energy(1.0, 1.0) == 0.0
 
 
-@pytest.mark.parametrize("name", sorted(WALL_LAWS))
+@pytest.mark.parametrize("name", MEMBRANES)
 @pytest.mark.parametrize("gamma", [0.0, 2.0, 8.0])
 def test_viscous_part_is_the_kelvin_voigt_law_of_eq_2_3(name, gamma):
     """T1v = gamma (l1t + l2t / 2), T2v = gamma (l2t + l1t / 2), and their coefficients."""
@@ -139,7 +142,7 @@ def test_unknown_wall_law_is_refused(wall):
         wall_class(wall)
 
 
-@pytest.mark.parametrize("name", sorted(WALL_LAWS))
+@pytest.mark.parametrize("name", MEMBRANES)
 @pytest.mark.parametrize(
     "kwargs, param",
     [({"c": 4.0}, "c"), ({"c": 1001.0}, "c"), ({"c": -1.0}, "c"), ({"gamma": -1.0}, "gamma"),

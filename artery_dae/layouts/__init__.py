@@ -22,6 +22,7 @@ from ..model import SemiDiscreteDAE
 from ..params import LAYOUT_NAMES
 from .paper import PaperDAE, PaperLayout
 from .staggered import StaggeredDAE, StaggeredLayout
+from .staggered_tube import StaggeredTubeDAE
 
 if TYPE_CHECKING:
     from ..ends import Ends
@@ -37,7 +38,9 @@ LAYOUT_NAMES.extend(LAYOUTS)  # the names the parameters accept
 #: (layout, wall family) -> model class of a family other than the membrane (whose
 #: model is the layout's own, :data:`LAYOUTS`): the family's unknowns, equations and
 #: end rows on that layout (``docs/model.md``, "Wall families").
-FAMILY_MODELS: dict[tuple[str, str], type[SemiDiscreteDAE]] = {}
+FAMILY_MODELS: dict[tuple[str, str], type[SemiDiscreteDAE]] = {
+    ("staggered", "tube"): StaggeredTubeDAE,
+}
 
 
 def register_layout(name: str, model_class: type[SemiDiscreteDAE]) -> None:

@@ -32,11 +32,13 @@ from .base import (
 )
 from .exponential import ExponentialWall
 from .linear import LinearWall
+from .tube import TubeLaw
 
 #: name -> wall-law class; the default first.
 WALL_LAWS: dict[str, type[Any]] = {
     "exponential": ExponentialWall,
     "linear": LinearWall,
+    "tube": TubeLaw,
 }
 
 
