@@ -37,6 +37,7 @@ import numpy as np
 
 from .declare import insert_fields
 from .ends import ENDS, INFLOWS, OUTFLOWS
+from .geometry import geometry_parameters
 from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
 from .run import Run, solve_run
@@ -44,7 +45,7 @@ from .scenarios import SCENARIOS, Scenario, end_parameters, users
 from .solvers import COMMON_OPTION_FIELDS, METHODS, solver_method
 from .solvers.base import DT_OUT
 from .solvers.sensitivity import SENSITIVITY_PARAMETERS
-from .walls import WALL_LAWS
+from .walls import WALL_LAWS, wall_parameters, wall_users
 
 #: The fields read only under one choice of another field: (choosing field, choice) ->
 #: the fields it reads. With another choice they must keep their defaults (they would be
@@ -65,6 +66,11 @@ def choice_readers() -> dict[str, list[tuple[str, str]]]:
             readers.setdefault(name, []).append((chooser, choice))
     for name in end_parameters():
         readers.setdefault(name, []).extend(users(name))
+    for name in wall_parameters():
+        # A constant that every law declares (gamma) is read whatever the wall.
+        laws = wall_users(name)
+        if len(laws) < len(WALL_LAWS):
+            readers.setdefault(name, []).extend(("wall", law) for law in laws)
     return readers
 GROUPS = ("physics", "grid", "scenario", "solver", "output", "run")
 #: The fields of group "run": what a run does besides the Run it builds.
@@ -72,12 +78,12 @@ RUN_FIELDS = ("target_error", "sensitivities")
 
 
 def _field(default: Any, group: str, help: str, kind: type, choices: tuple | None = None,
-           aliases: tuple[str, ...] = (), dimension: str = "", sensitivity: bool = False
-           ) -> Any:
+           aliases: tuple[str, ...] = (), dimension: str = "", sensitivity: bool = False,
+           count: int = 0) -> Any:
     return field(default=default, metadata={"group": group, "help": help, "kind": kind,
                                             "choices": choices, "aliases": aliases,
                                             "dimension": dimension,
-                                            "sensitivity": sensitivity})
+                                            "sensitivity": sensitivity, "count": count})
 
 
 def _end_fields() -> dict[str, tuple[str, Any]]:
@@ -88,8 +94,20 @@ def _end_fields() -> dict[str, tuple[str, Any]]:
             for name, p in end_parameters().items()}
 
 
+def _physics_fields() -> dict[str, tuple[str, Any]]:
+    """The RunSpec fields of the wall laws' constants and the geometries' fields that the
+    class does not write itself (default None: the law's or geometry's own)."""
+    declared = {**wall_parameters(), **geometry_parameters()}
+    return {name: (f"{p.kind.__name__} | None",
+                   _field(None, "physics", p.help, p.kind, dimension=p.dimension,
+                          sensitivity=p.sensitivity,
+                          count=p.count if p.kind is tuple else 0))
+            for name, p in declared.items()}
+
+
 @dataclass(frozen=True)
 @insert_fields("outflow", _end_fields())
+@insert_fields("wall", _physics_fields())
 class RunSpec:
     """The parameters of one run (nondimensional, as in the paper). See the module docstring.
 
@@ -115,8 +133,11 @@ class RunSpec:
     allow_inadmissible_c: bool = _field(
         False, "physics", "accept any c > 0 outside the paper's admissible range 5..1000", bool)
     wall: str = _field("exponential", "physics", "wall law: the paper's exponential strain "
-                       "energy, or its linearisation about the unstrained state", str,
+                       "energy, or its linearisation about the unstrained state (membranes), "
+                       "or another family (docs/model.md, Wall families)", str,
                        tuple(WALL_LAWS))
+    zeta: float = _field(2.0, "physics", "velocity-profile exponent of the friction "
+                         "-2 (zeta + 2) u / (Re R^2) (2: the paper's Poiseuille)", float)
     # grid
     n: int = _field(200, "grid", "number of cells (even, >= 4)", int)
     layout: str = _field(next(iter(LAYOUTS)), "grid", "grid layout: velocity at the midpoints "
@@ -338,6 +359,9 @@ class FieldInfo:
         The physical dimension of a declared field ("pressure"; "" when not declared).
     sensitivity : bool
         Whether a sensitivity may be taken to a declared field.
+    count : int
+        For a tuple of numbers (``taper``): how many (a flag taking that many values, a
+        TOML array of numbers); 0 for a tuple of names.
     """
 
     name: str
@@ -349,6 +373,7 @@ class FieldInfo:
     aliases: tuple[str, ...] = ()
     dimension: str = ""
     sensitivity: bool = False
+    count: int = 0
 
     @property
     def flag(self) -> str:
@@ -356,6 +381,8 @@ class FieldInfo:
 
     def describe(self) -> str:
         """The admissible values in words."""
+        if self.kind is tuple and self.count:
+            return f"{self.count} numbers"
         if self.kind is tuple:
             names = "" if self.choices is None else " from " + ", ".join(
                 repr(c) for c in self.choices)
@@ -371,6 +398,9 @@ class FieldInfo:
             return self.kind is bool
         if self.kind is float:
             return isinstance(value, numbers.Real)
+        if self.kind is tuple and self.count:
+            return isinstance(value, list | tuple) and len(value) == self.count and all(
+                isinstance(v, numbers.Real) and not isinstance(v, bool) for v in value)
         if self.kind is tuple:
             return isinstance(value, list | tuple) and all(isinstance(v, str) for v in value)
         return isinstance(value, self.kind)
@@ -383,7 +413,8 @@ def field_info() -> dict[str, FieldInfo]:
         m = f.metadata
         default = None if f.default is MISSING else f.default
         out[f.name] = FieldInfo(f.name, m["kind"], default, m["group"], m["help"],
-                                m["choices"], m["aliases"], m["dimension"], m["sensitivity"])
+                                m["choices"], m["aliases"], m["dimension"], m["sensitivity"],
+                                m["count"])
     return out
 
 

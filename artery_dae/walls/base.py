@@ -131,20 +131,30 @@ class WallLaw(ABC):
 
     #: The law's key in :data:`artery_dae.walls.WALL_LAWS`.
     name: ClassVar[str] = ""
+    #: The wall family: "membrane" (unknowns R and S, the equilibria (X), (P) (3.5),
+    #: clamped ends). The layouts assemble a family's equations (``docs/model.md``).
+    family: ClassVar[str] = "membrane"
     #: The law's declared constants (its fields and the PhysicalParameters fields of the
-    #: same names): a sensitivity may be taken to those so flagged, and its dF/dtheta is the
-    #: complex step of the law's own code (:mod:`artery_dae.model_parameters`), so that a
-    #: law's new constant needs its declaration only.
+    #: same names; RunSpec fields, flags): a constant that some law does not declare is
+    #: refused with it (``spec.py``); a sensitivity may be taken to those so flagged, and
+    #: its dF/dtheta is the complex step of the law's own code
+    #: (:mod:`artery_dae.model_parameters`), so that a law's new constant needs its
+    #: declaration only.
     PARAMETERS: ClassVar[tuple[Param, ...]] = (
-        Param("c", "stiffness scale of the law (section 2)", low=0.0, low_open=True,
+        Param("c", "wall parameter c of w = c (e^Q - 1)", low=0.0, low_open=True,
               dimension="tension", sensitivity=True),
-        Param("c1", "material constant of the exponent Q (section 2)", low=0.0,
-              low_open=True, sensitivity=True),
-        Param("c3", "material constant of the exponent Q (section 2)", low=0.0,
+        Param("c1", "constant c1 of the exponent Q", low=0.0, low_open=True,
               sensitivity=True),
-        Param("gamma", "wall viscosity of (2.3); 0: elastic", low=0.0,
-              dimension="tension * time", sensitivity=True),
+        Param("c3", "constant c3 of the exponent Q", low=0.0, sensitivity=True),
+        Param("gamma", "wall viscosity gamma of (2.3)", low=0.0, dimension="tension time",
+              sensitivity=True),
     )
+
+    @classmethod
+    def from_parameters(cls, physics: Any) -> WallLaw:
+        """The law with the constants of ``physics`` (the physical parameters)."""
+        return cls(c=physics.c, gamma=physics.gamma, c1=physics.c1, c3=physics.c3,
+                   allow_inadmissible_c=physics.allow_inadmissible_c)
 
     def __post_init__(self) -> None:
         check_bool("allow_inadmissible_c", self.allow_inadmissible_c)
