@@ -74,7 +74,7 @@ def test_taper_as_a_run_field_and_its_bad_values(tmp_path):
     from artery_dae.config import load_config
     path = tmp_path / "c.toml"
     path.write_text("taper = [1.0, 0.8]\n")
-    assert load_config(path)["taper"] == [1.0, 0.8]
+    assert load_config(path)["taper"] == (1.0, 0.8)  # an array option is a tuple
     path.write_text("taper = [1.0]\n")
     with pytest.raises(ValueError, match="is not an array of 2 numbers"):
         load_config(path)
