@@ -27,9 +27,22 @@ def stretches(sol: Solution) -> tuple[np.ndarray, np.ndarray]:
 
 
 def end_flow_rates(sol: Solution) -> tuple[np.ndarray, np.ndarray]:
-    """Q = R^2 u at x = 0 and x = L over time (R the end radius, u the end velocity)."""
+    """Q at x = 0 and x = L over time: the flow the end conditions see.
+
+    At a clamped end of the staggered layout (the membrane), the flux Rbar^2 v through
+    the end midpoint (Rbar the mean of the end radius and the next node's): the end half
+    cell keeps the clamp radius, so its volume is fixed and it passes that flux on
+    exactly, where R_end^2 times the extrapolated nodal velocity misses the clamp layer
+    (a few per cent of a carotid's flow at n = 100). Elsewhere (the paper's layout, the
+    tube law's free end radii) Q = R^2 u at the end node.
+    """
     Q = sol.flow_rate
-    return Q[:, 0], Q[:, -1]
+    v = sol.u_midpoints
+    if v is None or sol.physics.wall_law.family != "membrane":
+        return Q[:, 0], Q[:, -1]
+    R = sol.R
+    Rbar_0, Rbar_L = 0.5 * (R[:, 0] + R[:, 1]), 0.5 * (R[:, -1] + R[:, -2])
+    return Rbar_0**2 * v[:, 0], Rbar_L**2 * v[:, -1]
 
 
 #: Warn when the transmural pressure falls below this fraction of p_ref anywhere: the

@@ -236,10 +236,25 @@ class SemiDiscreteDAE:
         return self.R_clamp[side] if place is None else y[place]
 
     def end_flow(self, y: np.ndarray, side: int) -> float:
-        """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L), from the nodal velocity."""
-        points, w = self.layout.end_velocity_weights(side)
-        Q = self.end_radius(y, side)**2 * (w @ y[self.layout.index("u", points)])
+        """Q = R^2 u at end ``side`` (0: x = 0, 1: x = L), the flow an end condition is
+        fed (:meth:`end_flow_gradient`)."""
+        Q = self.end_flow_gradient(y, side)[0]
         return Q if np.iscomplexobj(Q) else float(Q)  # complex: the complex-step derivative
+
+    def end_flow_gradient(self, y: np.ndarray, side: int):
+        """(Q, places in y, dQ/dy there) of the end flow: here R_end^2 times the nodal
+        velocity at the end (an extrapolation of the velocity unknowns); a layout whose
+        end cell conserves the volume overrides it with the flux that cell passes on."""
+        points, w = self.layout.end_velocity_weights(side)
+        u_idx = self.layout.index("u", points)
+        R_end = self.end_radius(y, side)
+        u_end = w @ y[u_idx]
+        R_slot = self.end_radius_slot(side)
+        if R_slot is None:
+            return R_end ** 2 * u_end, u_idx, R_end ** 2 * w
+        # A free end radius: Q = R^2 u depends on it as well.
+        return (R_end ** 2 * u_end, np.append(u_idx, R_slot),
+                np.append(R_end ** 2 * w, 2.0 * R_end * u_end))
 
     # ------------------------------------------------------------ parameters
     @property
@@ -371,29 +386,20 @@ class SemiDiscreteDAE:
         self._p_ends = self.end_pressures(t, y)
         c = self._core
         terms = self._jacobian_terms(t, y[c], yp[c])
-        lay = self.layout
         for side, cond, _, _ in self._flux:
             z, zp = y[self.cond_slots[side]], yp[self.cond_slots[side]]
             terms.extend(self._flux_terms(t, y, yp, side, cond.value(t, z),
                                           cond.value_rate(t, z, zp)))
         for side, cond in self._owned:
             slots = self.cond_slots[side]
-            points, w = lay.end_velocity_weights(side)
-            u_idx = lay.index("u", points)
+            _, cols, dQ_dy = self.end_flow_gradient(y, side)
             dz, dzp, dQ = cond.derivatives(t, y[slots], yp[slots], self.end_flow(y, side))
             k = slots.size
-            rows, cols = np.repeat(slots, k), np.tile(slots, k)
-            terms.append(("y", None, rows, cols, None, dz.ravel()))
-            terms.append(("yp", None, rows, cols, None, dzp.ravel()))
-            R_end = self.end_radius(y, side)
-            terms.append(("y", None, np.repeat(slots, u_idx.size), np.tile(u_idx, k), None,
-                          (R_end ** 2 * dQ[:, None] * w[None, :]).ravel()))
-            R_slot = self.end_radius_slot(side)
-            if R_slot is not None:
-                # A free end radius: Q = R^2 u depends on it as well.
-                u_end = w @ y[u_idx]
-                terms.append(("y", None, slots, np.full(k, R_slot), None,
-                              2.0 * R_end * u_end * dQ))
+            rows, cols_z = np.repeat(slots, k), np.tile(slots, k)
+            terms.append(("y", None, rows, cols_z, None, dz.ravel()))
+            terms.append(("yp", None, rows, cols_z, None, dzp.ravel()))
+            terms.append(("y", None, np.repeat(slots, cols.size), np.tile(cols, k), None,
+                          (dQ[:, None] * dQ_dy[None, :]).ravel()))
         return terms
 
     def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:

@@ -10,6 +10,7 @@ import pytest
 from test_config import BAD_FILES
 
 from artery_dae import RunSpec, Solution, cli
+from artery_dae.analysis import end_flow_rates
 from artery_dae.cli import main
 
 BAD_INPUTS = [
@@ -286,7 +287,7 @@ def test_json_run_writes_data_and_figures(tmp_path):
     assert summary["t_end"] == pytest.approx(0.3)
     sol = Solution.load(out / "solution.npz")
     assert summary["R_mid_final"] == sol.R_mid[-1]
-    assert summary["Q_left_final"] == sol.flow_rate[-1, 0]
+    assert summary["Q_left_final"] == end_flow_rates(sol)[0][-1]  # the end midpoint's flux
     assert sol.t.size == 31 and sol.R.shape == (31, 17)
     for name in ("R_mid.png", "p_mid.png", "R_spacetime.png", "summary.json"):
         assert (out / name).stat().st_size > 0

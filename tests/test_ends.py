@@ -8,6 +8,7 @@ import pytest
 from helpers import fd_jacobians, make_model, random_state
 
 from artery_dae import GridParameters, IDAOptions, PhysicalParameters, RunSpec, Scenario
+from artery_dae.analysis import end_flow_rates
 from artery_dae.ends import EndPressures, Ends, PrescribedPressure, ResistanceOutflow
 from artery_dae.problem import build_problem, consistent_start
 from artery_dae.solvers import solve_ida
@@ -55,7 +56,7 @@ def resistance_run(request):
 
 def test_the_outflow_pressure_follows_the_resistance_law(resistance_run):
     _, sol = resistance_run
-    Q_L = sol.flow_rate[:, -1]
+    Q_L = end_flow_rates(sol)[1]
     # Exact at t = 0 (the consistent start); the other outputs are IDA's interpolants
     # between steps, which keep the linear law to their interpolation error, well below
     # the tolerance's rtol p_ref = 1e-7 (measured: 2e-11).

@@ -126,8 +126,10 @@ def test_stretches_and_flow_rates(sol):
     assert l2[k, j] == pytest.approx(0.5 * (sol.R[k, j] + sol.R[k, j + 1]))
     assert np.all(l2 >= 1.0)
     Q0, QL = end_flow_rates(sol)
-    np.testing.assert_array_equal(Q0, sol.u[:, 0])  # R = 1 at the ends
-    np.testing.assert_array_equal(QL, sol.u[:, -1])
+    # The fluxes through the end midpoints, which the inner nodes' continuity uses.
+    v = sol.u_midpoints
+    np.testing.assert_array_equal(Q0, (0.5 * (sol.R[:, 0] + sol.R[:, 1]))**2 * v[:, 0])
+    np.testing.assert_array_equal(QL, (0.5 * (sol.R[:, -1] + sol.R[:, -2]))**2 * v[:, -1])
 
 
 def test_summary(sol):

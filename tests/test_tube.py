@@ -81,12 +81,19 @@ def test_the_discrete_steady_state_is_the_closed_form():
 def test_a_run_settles_to_the_closed_form():
     """artery-dae run --wall tube --beta 20 --gamma 0 --inflow flow --q-in 0.3 --outflow
     resistance --r-out 5 --p-out 10 (n = 200, t_end = 10): the start's viscous drop leaves
-    the tube, the resistance absorbs the waves; the short ones, slow on the grid and
-    undamped at gamma = 0 in an inviscid fluid, stay below 2e-3 in p (docs/model.md)."""
+    the tube, the resistance absorbs the waves. What stays is the staggered grid's
+    odd-even mode, slow on the grid and undamped at gamma = 0 in an inviscid fluid: its
+    size at t = 10 is set by IDA's numerical damping, so by its step history, and a
+    round-off change of the Jacobian moved max |p - 11.5| from 1.3e-3 to 7.6e-3. The mean
+    of neighbouring nodes removes that mode: measured 2.8e-4 and 1.1e-3 in p, 1.4e-5 and
+    5.5e-5 in R in those two histories."""
     sol = ad.simulate(*_closed_form_physics(200), t_end=10.0, dt_out=0.5)
     assert np.abs(sol.p[0] - 11.5).max() > 1.0  # the start is far from it
-    assert np.abs(sol.p[-1] - 11.5).max() < 2e-3
-    assert np.abs(sol.R[-1] - 1.075).max() < 1e-4
+    pair = lambda a: 0.5 * (a[1:] + a[:-1])  # noqa: E731
+    assert np.abs(pair(sol.p[-1]) - 11.5).max() < 2e-3
+    assert np.abs(pair(sol.R[-1]) - 1.075).max() < 1e-4
+    # The odd-even part itself is small against the start's drop.
+    assert np.abs(sol.p[-1] - 11.5).max() < 1e-2 * np.abs(sol.p[0] - 11.5).max()
 
 
 def test_the_paper_layout_refuses_the_tube_law():

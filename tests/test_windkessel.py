@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from helpers import assert_jacobians_match, random_state
 
+from artery_dae.analysis import end_flow_rates
 from artery_dae.cli import main
 from artery_dae.ends import OUTFLOWS, EndPressures, Ends
 from artery_dae.ends_windkessel import Windkessel
@@ -46,8 +47,8 @@ def windkessel_run():
 def test_the_windkessel_settles_to_its_closed_form(windkessel_run):
     sol = windkessel_run
     Q_steady = (10.0 - 9.0) / (0.5 + 4.0)
-    assert sol.flow_rate[-1, -1] == pytest.approx(Q_steady, rel=1e-6)
-    assert sol.flow_rate[-1, 0] == pytest.approx(Q_steady, rel=1e-6)
+    assert end_flow_rates(sol)[1][-1] == pytest.approx(Q_steady, rel=1e-6)
+    assert end_flow_rates(sol)[0][-1] == pytest.approx(Q_steady, rel=1e-6)
     assert sol.p[-1, -1] == pytest.approx(10.0, rel=1e-6)
     assert np.ptp(sol.p[:, -1]) > 0.1  # it starts away from there
 
@@ -56,7 +57,7 @@ def test_the_windkessel_law_along_the_run(windkessel_run):
     """P_c = p(L) - R1 Q(L) obeys C dP_c/dt = Q - (P_c - p_out) / R2 (differences of the
     outputs: second order in the output spacing)."""
     sol = windkessel_run
-    Q = sol.flow_rate[:, -1]
+    Q = end_flow_rates(sol)[1]
     P_c = sol.p[:, -1] - 0.5 * Q
     dt = np.diff(sol.t)
     lhs = 0.2 * np.diff(P_c) / dt

@@ -113,6 +113,21 @@ class StaggeredDAE(SemiDiscreteDAE):
         lay = self.layout
         return int(lay.index("u", [j])[0]), int(lay.index("R", [i])[0])
 
+    def end_flow_gradient(self, y: np.ndarray, side: int):
+        """The flow an end condition is fed at a clamped end: the flux Rbar^2 v through the
+        end midpoint, which the continuity of the inner node next to it passes on. The end
+        half cell has the clamp radius, so its volume does not change: the flux it passes
+        to the condition is that one, exactly, where R_end^2 times an extrapolated
+        velocity misses the clamp layer (3.5 % of the flow of a carotid at n = 100). A
+        free end radius (the tube law) keeps the nodal form of the base class."""
+        if self.end_radius_slot(side) is not None:
+            return super().end_flow_gradient(y, side)
+        v_at, R_at = self._flux_end(side)
+        Rbar = 0.5 * (self.R_clamp[side] + y[R_at])
+        v = y[v_at]
+        return (Rbar * Rbar * v, np.array([v_at, R_at]),
+                np.array([Rbar * Rbar, Rbar * v]))
+
     def _flux_row(self, side: int) -> int:
         # (M) of the end midpoint moves to the end pressure's row; the velocity's row
         # takes the end cell's mass balance.

@@ -356,6 +356,13 @@ class SensitivitySystem:
 
         p_l, p_r = steady.ends.left.p, steady.ends.right.p
         a = solved({"p_left": p_l + 1j * h})
+        # The inflow's derivative along a direction of y (Q is not linear in y: the end
+        # flux Rbar^2 v of a clamped end).
+        _, Q_cols, Q_grad = steady.end_flow_gradient(y, 0)
+
+        def Q_along(d: np.ndarray) -> float:  # noqa: N802
+            return float(Q_grad @ d[Q_cols])
+
         flux = self.model.ends.left.gives == "flux"
         if flux:
             # p_right is not a model parameter; its end is a prescribed pressure (the steady
@@ -364,7 +371,7 @@ class SensitivitySystem:
                 steady.ends.left, replaced(steady.ends.right, {"p": p_r + 1j * h}),
                 steady.ends.clamp)
             b = lu.solve(twin.residual(0.0, y.astype(complex), zero.astype(complex), G).imag / h)
-            Q_a, Q_ab = steady.end_flow(a, 0), steady.end_flow(a + b, 0)
+            Q_a, Q_ab = Q_along(a), Q_along(a + b)
         out = np.zeros((self.p, steady.size))
         for i, name in enumerate(self.names):
             c = solved({name: self.values[i] + 1j * h}) if places(steady, name) else 0.0
@@ -374,7 +381,7 @@ class SensitivitySystem:
             ends = self._parts[i][1]
             Q_c = ends.left.value(pb.t0)
             dQ, dP = np.imag(Q_c) / h, np.imag(ends.right.steady_pressure(Q_c)) / h
-            Q_of_c = steady.end_flow(c, 0) if np.ndim(c) else 0.0
+            Q_of_c = Q_along(c) if np.ndim(c) else 0.0
             d_drop = -(dQ + Q_of_c + Q_ab * dP) / Q_a
             out[i] = -c - (a + b) * dP - a * d_drop
         return out
