@@ -111,8 +111,8 @@ class Run:
         sensitivities=(),
     ) -> Solution:
         """Build the discretised problem (steady initial state, consistent start) and
-        integrate it; with ``sensitivities`` (names from c, c1, c3, gamma, dp, eps, St,
-        checked first) also the forward sensitivities of the state
+        integrate it; with ``sensitivities`` (names from c, c1, c3, gamma, beta, dp, eps,
+        St, ..., checked first) also the forward sensitivities of the state
         (``Solution.sensitivity``, ``docs/sensitivities.md``).
 
         Raises
@@ -180,7 +180,7 @@ def simulate(
     sensitivities : tuple of str
         Parameters whose forward sensitivities dy/dtheta are integrated with the
         state: names from :data:`artery_dae.solvers.sensitivity.SENSITIVITY_PARAMETERS`
-        (the declared ones: c, c1, c3, gamma, dp, eps, St, q_in, r_out, r1, r2,
+        (the declared ones: c, c1, c3, gamma, beta, dp, eps, St, q_in, r_out, r1, r2,
         compliance; those that enter the run); read them with ``sol.sensitivity("c",
         "R_mid")`` (``docs/sensitivities.md``).
 

@@ -327,7 +327,8 @@ def test_a_list_of_names_is_a_toml_array_of_strings(tmp_path):
     with pytest.raises(ValueError, match=r"^x = \['a', 1\] cannot be written to TOML"):
         dump_toml({"x": ["a", 1]})
     assert OPTIONS["sensitivities"] == Option("sensitivities", tuple, (
-        "c", "c1", "c3", "gamma", "dp", "eps", "St", "q_in", "r_out", "r1", "r2", "compliance"))
+        "c", "c1", "c3", "gamma", "beta", "dp", "eps", "St", "q_in", "r_out", "r1", "r2",
+        "compliance"))
 
 
 @pytest.mark.parametrize("text", ["sensitivities = []", 'sensitivities = ["c", "gamma"]'])

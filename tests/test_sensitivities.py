@@ -59,8 +59,8 @@ def test_sensitivity_names_come_from_the_declarations():
 
     declared = sensitivity_parameters()
     assert SENSITIVITY_PARAMETERS == FIT_PARAMETERS == tuple(declared)
-    assert {"c", "c1", "c3", "gamma", "dp", "eps", "St", "r1", "r2", "compliance", "r_out",
-            "q_in"} == set(declared)
+    assert {"c", "c1", "c3", "gamma", "beta", "dp", "eps", "St", "r1", "r2", "compliance",
+            "r_out", "q_in"} == set(declared)
     assert all(p.sensitivity for p in declared.values())
     assert check_sensitivities(("r2", "compliance", "q_in"), PHYSICS, FLOW_WK) == (
         "r2", "compliance", "q_in")

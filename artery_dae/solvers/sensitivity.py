@@ -326,10 +326,11 @@ class SensitivitySystem:
         - a prescribed inflow Q_in (:func:`artery_dae.problem.steady_flow`): p_r = P(Q_in)
           the outflow's steady pressure, p_l = P + dp_Q with the drop dp_Q such that the
           steady flow at x = 0 is Q_in; with a = G_y^{-1} G_pl, b = G_y^{-1} G_pr, c =
-          G_y^{-1} G_theta and the flow Q(y) (linear in y), dy = -c - (a + b) dP - a
-          d(dp_Q), and Q(dy) = dQ_in gives d(dp_Q) = -(dQ_in + Q(c) + Q(a + b) dP) / Q(a);
-          dQ_in and dP are the complex steps of the run's conditions (the inflow's value at
-          t0, the outflow's steady pressure of that flow).
+          G_y^{-1} G_theta and Q' the flow Q = R_0^2 u(0) linearised at the steady state
+          (Q is linear in y at a clamped end, not at a free end radius), dy = -c - (a + b)
+          dP - a d(dp_Q), and Q'(dy) = dQ_in gives d(dp_Q) = -(dQ_in + Q'(c) + Q'(a + b)
+          dP) / Q'(a); dQ_in and dP are the complex steps of the run's conditions (the
+          inflow's value at t0, the outflow's steady pressure of that flow).
 
         Raises
         ------
@@ -364,7 +365,13 @@ class SensitivitySystem:
                 steady.ends.left, replaced(steady.ends.right, {"p": p_r + 1j * h}),
                 steady.ends.clamp)
             b = lu.solve(twin.residual(0.0, y.astype(complex), zero.astype(complex), G).imag / h)
-            Q_a, Q_ab = steady.end_flow(a, 0), steady.end_flow(a + b, 0)
+
+            def dQ_of(s: np.ndarray) -> float:
+                # Q'(s) by the complex step: with a free end radius (the tube law) Q is
+                # not linear in y, and end_flow(s) would square s's own R_0.
+                return float(np.imag(steady.end_flow(y + 1j * h * s, 0)) / h)
+
+            Q_a, Q_ab = dQ_of(a), dQ_of(a + b)
         out = np.zeros((self.p, steady.size))
         for i, name in enumerate(self.names):
             c = solved({name: self.values[i] + 1j * h}) if places(steady, name) else 0.0
@@ -374,7 +381,7 @@ class SensitivitySystem:
             ends = self._parts[i][1]
             Q_c = ends.left.value(pb.t0)
             dQ, dP = np.imag(Q_c) / h, np.imag(ends.right.steady_pressure(Q_c)) / h
-            Q_of_c = steady.end_flow(c, 0) if np.ndim(c) else 0.0
+            Q_of_c = dQ_of(c) if np.ndim(c) else 0.0
             d_drop = -(dQ + Q_of_c + Q_ab * dP) / Q_a
             out[i] = -c - (a + b) * dP - a * d_drop
         return out

@@ -47,7 +47,8 @@ class TubeLaw:
     family: ClassVar[str] = "tube"
     PARAMETERS: ClassVar[tuple[Param, ...]] = (
         Param("beta", "stiffness beta of the tube law p = p_ref + beta (R / R_u - 1) + "
-              "gamma R_t / R_u (wall tube)", low=0.0, low_open=True, dimension="pressure"),
+              "gamma R_t / R_u (wall tube)", low=0.0, low_open=True, dimension="pressure",
+              sensitivity=True),
         _GAMMA,
     )
 
