@@ -48,13 +48,45 @@ LAMBDA1_MAX = 1.025
 LAMBDA2_MAX = 1.13
 
 
+def family(sol: Solution) -> str:
+    """The wall family of the run's law (:attr:`WallLaw.family`): "membrane" or "tube"."""
+    return getattr(sol.physics.wall_law, "family", "membrane")
+
+
+def deformation(sol: Solution) -> dict[str, float]:
+    """The summary's deformation figures, by wall family.
+
+    The membrane (the paper's model): max_lambda1 and max_lambda2, the largest
+    stretches (:func:`stretches`) over the midpoints and the output times. The tube
+    law has no axial stretch (S is not an unknown, lambda1 from it is meaningless) and
+    no small-deformation regime of the paper: R_min, R_max, p_min and p_max over the
+    nodes and the output times.
+    """
+    if family(sol) == "membrane":
+        lambda1, lambda2 = stretches(sol)
+        return {"max_lambda1": float(lambda1.max()), "max_lambda2": float(lambda2.max())}
+    return {"R_min": float(sol.R.min()), "R_max": float(sol.R.max()),
+            "p_min": float(sol.p.min()), "p_max": float(sol.p.max())}
+
+
+def deformation_line(summary: dict[str, Any]) -> str:
+    """The text summary's line of :func:`deformation`'s figures (ending in a newline)."""
+    if "max_lambda1" in summary:
+        return (f"max lambda1 = {summary['max_lambda1']:.5f}, "
+                f"max lambda2 = {summary['max_lambda2']:.5f}\n")
+    return (f"R from {summary['R_min']:.6g} to {summary['R_max']:.6g}, "
+            f"p from {summary['p_min']:.6g} to {summary['p_max']:.6g}\n")
+
+
 def regime_warnings(sol: Solution) -> list[str]:
     """Where the run leaves the regime the model and the paper describe, one line each.
 
-    The transmural pressure near zero (min p over x and t below
-    :data:`P_MIN_FRACTION` p_ref), and stretches beyond the paper's largest
-    (max lambda1 above :data:`LAMBDA1_MAX`, max lambda2 above
-    :data:`LAMBDA2_MAX`). An empty list when the run stays inside.
+    For the membrane: the transmural pressure near zero (min p over x and t below
+    :data:`P_MIN_FRACTION` p_ref: the membrane goes slack), and stretches beyond the
+    paper's largest (max lambda1 above :data:`LAMBDA1_MAX`, max lambda2 above
+    :data:`LAMBDA2_MAX`). None for the tube law: those are membrane quantities (its
+    p = p_ref + beta (R / R_u - 1) holds at any p and has no axial stretch). An empty
+    list when the run stays inside.
 
     Parameters
     ----------
@@ -67,7 +99,7 @@ def regime_warnings(sol: Solution) -> list[str]:
         The warnings, each naming the value, where and when it occurred, and the
         threshold.
     """
-    if sol.t.size == 0:
+    if sol.t.size == 0 or family(sol) != "membrane":
         return []
     out = []
     p_ref = sol.physics.p_ref
@@ -156,9 +188,10 @@ def settled_profile(sol: Solution) -> tuple[np.ndarray, str]:
 def summary(sol: Solution) -> dict[str, Any]:
     """The run summary printed by ``artery-dae run --json``.
 
-    Keys: success, method, t_end, R_mid_final, Q_left_final, Q_right_final,
-    max_lambda1, max_lambda2 (over the midpoints and the output times),
-    steps, cpu_s, the parameters that identify the run; for relaxation runs
+    Keys: success, method, t_end, R_mid_final, Q_left_final, Q_right_final, the
+    deformation figures of :func:`deformation` (the membrane's max_lambda1,
+    max_lambda2; the tube's R_min, R_max, p_min, p_max), steps, cpu_s, the
+    parameters that identify the run (the wall's c, or the tube's beta); for relaxation runs
     St_star, decay_rate (and their errors) and R_inf from
     :func:`natural_oscillation`, for forced runs amp_R_mid and amp_p_mid from
     :func:`forced_amplitudes` (None, with ``oscillation_note``, when the run
@@ -169,13 +202,16 @@ def summary(sol: Solution) -> dict[str, Any]:
     an accuracy-targeted run ``error_estimate`` and ``chosen``
     (:mod:`artery_dae.targeted`).
     """
-    lambda1, lambda2 = stretches(sol)
     Q_left, Q_right = end_flow_rates(sol)
+    law = sol.physics.wall_law
+    # The law's stiffness: c of the membrane's laws, the tube's beta (c is not its own).
+    stiffness = {"c": sol.physics.c} if family(sol) == "membrane" else {
+        p.name: getattr(law, p.argument) for p in law.PARAMETERS if p.name != "gamma"}
     out = {
         "success": bool(sol.success),
         "method": sol.method,
         "scenario": sol.scenario.kind,
-        "c": sol.physics.c,
+        **stiffness,
         "gamma": sol.physics.gamma,
         "n": sol.grid.n,
         "layout": sol.grid.layout,
@@ -185,8 +221,7 @@ def summary(sol: Solution) -> dict[str, Any]:
         "R_mid_final": float(sol.R_mid[-1]),
         "Q_left_final": float(Q_left[-1]),
         "Q_right_final": float(Q_right[-1]),
-        "max_lambda1": float(lambda1.max()),
-        "max_lambda2": float(lambda2.max()),
+        **deformation(sol),
         "steps": int(sol.stats.get("steps", 0)),
         "cpu_s": float(sol.stats.get("cpu_s", float("nan"))),
         "wall_s": float(sol.stats.get("wall_s", float("nan"))),

@@ -33,6 +33,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 from . import policy
+from .analysis import deformation_line
 from .config import FOLDER_CHOICES, FOLDER_OPTIONS, load_config, run_options
 from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
 from .folder import output_folder
@@ -420,9 +421,7 @@ def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             f"R(L/2) final = {summary['R_mid_final']:.6f}; flow rate Q = R^2 u final: "
             f"left {summary['Q_left_final']:.6g}, right {summary['Q_right_final']:.6g}\n"
             + (f"({summary['outflow_note']})\n" if "outflow_note" in summary else "") +
-            f"max lambda1 = {summary['max_lambda1']:.5f}, "
-            f"max lambda2 = {summary['max_lambda2']:.5f}\n"
-            + _oscillation_line(summary) + _target_line(summary) +
+            deformation_line(summary) + _oscillation_line(summary) + _target_line(summary) +
             _sensitivity_line(summary) +
             f"Wrote {', '.join(files.values())}"
         )
