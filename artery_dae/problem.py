@@ -113,6 +113,8 @@ def steady_state(
 
 #: Relative tolerance of the steady flow rate in :func:`steady_flow`.
 STEADY_FLOW_RTOL = 1e-10
+#: The absolute part of the steady flow's tolerance: the round-off of a flow rate of order 1.
+STEADY_FLOW_ATOL = 1e-14
 #: Most secant steps of :func:`steady_flow`.
 STEADY_FLOW_STEPS = 30
 
@@ -160,8 +162,14 @@ def steady_flow(
         return model, y, dp
     dp_old, q_old = 0.0, 0.0  # no drop, no flow
     for _ in range(STEADY_FLOW_STEPS):
-        if abs(q - Q) <= STEADY_FLOW_RTOL * abs(Q):
+        # The absolute floor: a flow of the size of the steady solve's round-off (an inflow
+        # table that starts at 1e-14) is met as it stands, not chased into a 0/0 step.
+        if abs(q - Q) <= STEADY_FLOW_RTOL * abs(Q) + STEADY_FLOW_ATOL:
             return model, y, dp
+        if q == q_old:
+            raise InitialStateError(
+                f"no steady flow Q = {Q:g} found: the flow rate {q:g} does not change with "
+                f"the pressure drop near {dp:g}")
         dp, dp_old, q_old = dp + (Q - q) * (dp - dp_old) / (q - q_old), dp, q
         q, model, y = flow(dp)
     raise InitialStateError(f"no steady flow Q = {Q:g} found: the flow rate is {q:g} at the "

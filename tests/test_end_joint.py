@@ -98,6 +98,16 @@ def test_steady_flow_carries_the_flow_rate():
         steady_flow(physics.replace(Re=None), grid, 0.2, 11.0)
 
 
+@pytest.mark.parametrize("wall", [{}, {"wall": "tube", "beta": 20.0}])
+def test_a_steady_flow_at_the_round_off_is_met_without_a_zero_division(wall):
+    """An inflow table that starts at 1e-14 (a Gaussian pulse's tail) met a 0/0 secant step:
+    the flow did not change between two drops of that size."""
+    physics = PhysicalParameters(Re=1.0, **wall)
+    model, y, dp = steady_flow(physics, GridParameters(n=40), 1e-14, 10.0)
+    assert abs(model.end_flow(y, 0) - 1e-14) <= 1e-14
+    assert abs(dp) < 1e-10
+
+
 def test_the_paper_layout_refuses_a_flux_end():
     ends = Ends(OscillatingFlux(), PrescribedPressure(10.0))
     with pytest.raises(ValueError, match="^layout = 'paper' does not take an end condition "
