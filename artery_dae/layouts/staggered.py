@@ -176,6 +176,12 @@ class StaggeredDAE(SemiDiscreteDAE):
         self._point_sets = {"mid": np.arange(n), "inner": np.arange(1, n),
                             "ends": np.array([0, n])}
         self._ubar = np.empty_like(self._R)
+        # The weights of ubar = W v in (M)'s Jacobian (means inside, extrapolation at the
+        # ends), fixed by n: d ubar_(j+1)/d v_j, d ubar_j/d v_j, d ubar_(j+1)/d v_(j-1),
+        # d ubar_j/d v_(j+1).
+        j = np.arange(n)
+        self._ubar_weights = (np.where(j == n - 1, 1.5, 0.5), np.where(j == 0, 1.5, 0.5),
+                              np.where(j == n - 1, -0.5, 0.0), np.where(j == 0, -0.5, 0.0))
         # 1 / R_u and 0.5 / R_u for the residual, as columns when it evaluates a batch of
         # states (shape (size, batch), the complex-step sensitivities).
         col = (slice(None),) + (None,) * (self._R.ndim - 1)
@@ -273,7 +279,6 @@ class StaggeredDAE(SemiDiscreteDAE):
     def _fluid_terms(self, terms: list, v: np.ndarray, ub: np.ndarray, R: np.ndarray) -> None:
         """Append the Jacobian terms of (C) at the inner nodes and (M) at the midpoints
         (R at the n+1 nodes; the terms on a clamped end radius fall outside y)."""
-        n = self.n
         dx = self.dx
         h2 = 0.5 / dx
         Rc = R[1:-1]
@@ -295,15 +300,13 @@ class StaggeredDAE(SemiDiscreteDAE):
 
         # (M) at midpoint j: v_t + (K_(j+1) - K_j + p_(j+1) - p_j) / dx + friction,
         # K = ubar^2 / 2 with ubar = W v (W: means inside, extrapolation at the ends).
-        j = np.arange(n)
-        W_next_same = np.where(j == n - 1, 1.5, 0.5)   # d ubar_(j+1) / d v_j
-        W_same = np.where(j == 0, 1.5, 0.5)            # d ubar_j / d v_j
-        W_next_prev = np.where(j == n - 1, -0.5, 0.0)  # d ubar_(j+1) / d v_(j-1)
+        W_next_same, W_same, W_next_prev, W_next = self._ubar_weights
         W_prev = 0.5                                   # d ubar_j / d v_(j-1), j >= 1
         W_next_next = 0.5                              # d ubar_(j+1) / d v_(j+1), j <= n-2
-        W_next = np.where(j == 0, -0.5, 0.0)           # d ubar_j / d v_(j+1)
         u_hi, u_lo = ub[1:], ub[:-1]
-        df_dv, df_dR = self.friction.loss_derivatives(v, Rbar)
+        # Inviscid (the paper's runs): the friction's derivatives are 0, not computed.
+        df_dv, df_dR = (self.friction.loss_derivatives(v, Rbar) if self.friction.k_force
+                        else (0.0, 0.0))
         terms.extend([
             ("yp", "M", "mid", "u", 0, 1.0),
             ("y", "M", "mid", "u", 0, (u_hi * W_next_same - u_lo * W_same) / dx + df_dv),
