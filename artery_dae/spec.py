@@ -42,7 +42,7 @@ from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
 from .run import Run, solve_run
 from .scenarios import SCENARIOS, Scenario, end_parameters, users
-from .solvers import COMMON_OPTION_FIELDS, METHODS, solver_method
+from .solvers import COMMON_OPTION_FIELDS, METHODS, IDAOptions, TrapezoidOptions, solver_method
 from .solvers.base import DT_OUT
 from .solvers.sensitivity import SENSITIVITY_PARAMETERS
 from .walls import WALL_LAWS, wall_parameters, wall_users
@@ -75,6 +75,17 @@ def choice_readers() -> dict[str, list[tuple[str, str]]]:
 GROUPS = ("physics", "grid", "scenario", "solver", "output", "run")
 #: The fields of group "run": what a run does besides the Run it builds.
 RUN_FIELDS = ("target_error", "sensitivities")
+
+
+def _defaults(component: type) -> dict[str, Any]:
+    """The defaults a component declares (its dataclass fields): a RunSpec field takes its
+    default from there, so that each is written once."""
+    return {f.name: f.default for f in fields(component) if f.default is not MISSING}
+
+
+_PHYSICS, _GRID, _SCENARIO = (_defaults(PhysicalParameters), _defaults(GridParameters),
+                              _defaults(Scenario))
+_IDA, _TRAPEZOID = _defaults(IDAOptions), _defaults(TrapezoidOptions)
 
 
 def _field(default: Any, group: str, help: str, kind: type, choices: tuple | None = None,
@@ -116,56 +127,63 @@ class RunSpec:
     """
 
     # physics
-    c: float = _field(50.0, "physics", "wall parameter c of w = c (e^Q - 1) (5..1000)", float)
-    gamma: float = _field(2.0, "physics", "wall viscosity gamma of (2.3) (0, or >= 1e-12)",
+    c: float = _field(_PHYSICS["c"], "physics",
+                      "wall parameter c of w = c (e^Q - 1) (5..1000)", float)
+    gamma: float = _field(_PHYSICS["gamma"], "physics",
+                          "wall viscosity gamma of (2.3) (0, or >= 1e-12)",
                           float)
-    p_ref: float = _field(10.0, "physics", "reference transmural pressure at the ends (3.6)",
+    p_ref: float = _field(_PHYSICS["p_ref"], "physics",
+                          "reference transmural pressure at the ends (3.6)",
                           float)
-    c1: float = _field(11.82, "physics", "constant c1 of the exponent Q", float)
-    c3: float = _field(1.18, "physics", "constant c3 of the exponent Q", float)
-    L: float = _field(2.0, "physics", "tube length", float)
-    R_u: float = _field(1.0, "physics", "undeformed radius (the ends are held at R = 1)",
+    c1: float = _field(_PHYSICS["c1"], "physics", "constant c1 of the exponent Q", float)
+    c3: float = _field(_PHYSICS["c3"], "physics", "constant c3 of the exponent Q", float)
+    L: float = _field(_PHYSICS["L"], "physics", "tube length", float)
+    R_u: float = _field(_PHYSICS["R_u"], "physics",
+                        "undeformed radius (the ends are held at R = 1)",
                         float)
-    L_u: float | None = _field(None, "physics", "undeformed membrane length (default L)",
+    L_u: float | None = _field(_PHYSICS["L_u"], "physics",
+                               "undeformed membrane length (default L)",
                                float)
-    Re: float | None = _field(None, "physics", "Reynolds number of the run's friction "
+    Re: float | None = _field(_PHYSICS["Re"], "physics", "Reynolds number of the run's friction "
                               "(default: inviscid, as in the paper)", float)
     allow_inadmissible_c: bool = _field(
-        False, "physics", "accept any c > 0 outside the paper's admissible range 5..1000", bool)
-    wall: str = _field("exponential", "physics", "wall law: the paper's exponential strain "
+        _PHYSICS["allow_inadmissible_c"], "physics",
+        "accept any c > 0 outside the paper's admissible range 5..1000", bool)
+    wall: str = _field(_PHYSICS["wall"], "physics", "wall law: the paper's exponential strain "
                        "energy, or its linearisation about the unstrained state (membranes), "
                        "or another family (docs/model.md, Wall families)", str,
                        tuple(WALL_LAWS))
-    zeta: float = _field(2.0, "physics", "velocity-profile exponent of the friction "
+    zeta: float = _field(_PHYSICS["zeta"], "physics", "velocity-profile exponent of the friction "
                          "-2 (zeta + 2) u / (Re R^2) (2: the paper's Poiseuille)", float)
     # grid
-    n: int = _field(200, "grid", "number of cells (even, >= 4)", int)
-    layout: str = _field(next(iter(LAYOUTS)), "grid", "grid layout: velocity at the midpoints "
+    n: int = _field(_GRID["n"], "grid", "number of cells (even, >= 4)", int)
+    layout: str = _field(_GRID["layout"], "grid", "grid layout: velocity at the midpoints "
                          "(staggered) or at the nodes (the paper's)", str, tuple(LAYOUTS))
     # scenario
-    scenario: str = _field("relaxation", "scenario",
+    scenario: str = _field(_SCENARIO["kind"], "scenario",
                            "end pressures: (3.6) relaxation or (3.7) forced", str, SCENARIOS)
-    eps: float = _field(1.0, "scenario", "forcing amplitude (forced)", float)
-    St: float = _field(1.0, "scenario", "forcing Strouhal number (forced)", float,
+    eps: float = _field(_SCENARIO["eps"], "scenario", "forcing amplitude (forced)", float)
+    St: float = _field(_SCENARIO["St"], "scenario", "forcing Strouhal number (forced)", float,
                        aliases=("st",))
-    end: str = _field("right", "scenario", "forced end (forced)", str, ENDS)
-    dp: float = _field(1.0, "scenario", "pressure drop of the initial viscous steady flow",
+    end: str = _field(_SCENARIO["end"], "scenario", "forced end (forced)", str, ENDS)
+    dp: float = _field(_SCENARIO["dp"], "scenario",
+                       "pressure drop of the initial viscous steady flow",
                        float)
-    Re_initial: float = _field(1.0, "scenario",
+    Re_initial: float = _field(_SCENARIO["Re_initial"], "scenario",
                                "Reynolds number of the initial steady flow", float)
-    inflow: str = _field("pressure", "scenario", "condition at x = 0: the paper's "
+    inflow: str = _field(_SCENARIO["inflow"], "scenario", "condition at x = 0: the paper's "
                          "prescribed pressure, or another (docs/model.md, End conditions)",
                          str, tuple(INFLOWS))
-    outflow: str = _field("pressure", "scenario", "condition at x = L: the paper's "
+    outflow: str = _field(_SCENARIO["outflow"], "scenario", "condition at x = L: the paper's "
                           "prescribed pressure, a resistance p = p_out + r_out Q, or another "
                           "(docs/model.md, End conditions)", str, tuple(OUTFLOWS))
     # solver
     method: str = _field("ida", "solver", "time integrator: SUNDIALS IDA (adaptive BDF) or "
                          "the fixed-step trapezoidal rule", str, tuple(METHODS))
-    rtol: float = _field(1e-6, "solver", "IDA relative tolerance", float)
-    atol: float = _field(1e-8, "solver", "IDA absolute tolerance", float)
-    max_order: int = _field(5, "solver", "IDA's largest BDF order (1..5)", int)
-    dt: float = _field(1e-3, "solver", "trapezoid time step", float)
+    rtol: float = _field(_IDA["rtol"], "solver", "IDA relative tolerance", float)
+    atol: float = _field(_IDA["atol"], "solver", "IDA absolute tolerance", float)
+    max_order: int = _field(_IDA["max_order"], "solver", "IDA's largest BDF order (1..5)", int)
+    dt: float = _field(_TRAPEZOID["dt"], "solver", "trapezoid time step", float)
     max_steps: int | None = _field(None, "solver",
                                    "step budget (default: the method's)", int)
     max_wall_s: float | None = _field(None, "solver",

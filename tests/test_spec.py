@@ -174,3 +174,21 @@ def test_unused_fields_follow_the_choices():
     windkessel = RunSpec(outflow="windkessel", r1=0.5, r2=4.0, compliance=0.2, p_out=9.0)
     assert "p_out" not in windkessel.unused_fields()
     assert windkessel.unused_fields()["r_out"] == ("outflow", "resistance")
+
+
+def test_the_spec_takes_its_defaults_from_the_components():
+    """Each default is written once: RunSpec's equal those its components declare."""
+    from dataclasses import fields as dc_fields
+
+    from artery_dae import GridParameters, IDAOptions, PhysicalParameters, Scenario
+    from artery_dae.solvers import TrapezoidOptions
+
+    spec = RunSpec()
+    for component, renamed in ((PhysicalParameters, {}), (GridParameters, {}),
+                               (Scenario, {"kind": "scenario"}), (IDAOptions, {}),
+                               (TrapezoidOptions, {"rtol": None, "atol": None})):
+        for f in dc_fields(component):
+            name = renamed.get(f.name, f.name)
+            if name is None or not hasattr(spec, name) or f.name in ("max_steps",):
+                continue
+            assert getattr(spec, name) == f.default, (component.__name__, f.name)
