@@ -334,8 +334,7 @@ def test_a_tube_scene_cannot_run_yet(tmp_path):
 
 @pytest.mark.slow
 def test_the_carotid_membrane_reaches_a_periodic_state(tmp_path):
-    """Until periodic at n = 200: the change falls below 1e-3 within 8 cycles, and the
-    outlet's mean pressure is P_out + (R1 + R2) mean Q(L) (the Windkessel's own balance)."""
+    """Until periodic at n = 200: the change falls below 1e-3 within 8 cycles."""
     result = simulate_scene(load_scene("carotid-membrane"), tmp_path)
     assert result.cycles.periodic and result.cycles.cycles <= 8
     assert result.cycles.last_change < 1e-3
