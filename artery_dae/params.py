@@ -61,7 +61,9 @@ class PhysicalParameters:
         Wall viscosity coefficient of eq. (2.3): 0 (purely elastic wall, S
         algebraic) or at least :data:`GAMMA_MIN_POSITIVE`.
     p_ref : float
-        Reference transmural pressure at both ends, eq. (3.6). Paper: 10.
+        Reference transmural pressure at both ends, eq. (3.6). Paper: 10. > 0 with a
+        membrane law, >= 0 with a tube law (its pressure at R = R_u;
+        ``WallLaw.P_REF_POSITIVE``).
     c1, c3 : float
         Constants of the exponent Q (section 2). Paper: 11.82 and 1.18.
     L : float
@@ -121,7 +123,8 @@ class PhysicalParameters:
         # their values: RunSpec refuses them away from their defaults).
         values = {p.name: getattr(law, p.argument) for p in law.PARAMETERS}
         values.update({
-            "p_ref": check_range("p_ref", self.p_ref, 0.0, low_open=True),
+            # A membrane needs p_ref > 0 (its inflation at the ends); a tube law, >= 0.
+            "p_ref": check_range("p_ref", self.p_ref, 0.0, low_open=law.P_REF_POSITIVE),
             "L": L,
             "R_u": R_u,
             "zeta": check_range("zeta", self.zeta, 0.0, low_open=True),

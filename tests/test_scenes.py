@@ -18,7 +18,12 @@ from artery_dae.scenes.inflow import load_inflow
 from artery_dae.scenes.report import column_names, site_series, summary
 from artery_dae.scenes.scene import BUILTIN, builtin_path, load_scene, scene_from_mapping
 from artery_dae.scenes.simulate import simulate_scene, write_outputs
-from artery_dae.scenes.sources import fourier_inflow, gaussian_inflow, table_error
+from artery_dae.scenes.sources import (
+    GAUSSIAN_FLOOR,
+    fourier_inflow,
+    gaussian_inflow,
+    table_error,
+)
 from artery_dae.spec import FIELD_NAMES
 
 
@@ -62,8 +67,7 @@ def test_the_carotid_in_model_units_is_the_table_of_docs_units():
     assert f["compliance"] == pytest.approx(2.2593, rel=1e-4)
     assert f["q_in_period"] == pytest.approx(372.38, rel=1e-4)
     assert f["wall"] == "tube" and f["zeta"] == 2.0
-    assert not scene.runnable  # beta, zeta: the tube-law kernels are not here yet
-    assert {"beta", "zeta"} <= set(f) - set(FIELD_NAMES)
+    assert set(f) <= set(FIELD_NAMES)  # every field is a run field
 
 
 def test_the_thoracic_aorta_reads_its_cgs_pressure_and_zeta():
@@ -222,6 +226,10 @@ def test_the_gaussian_inflow_is_tabulated_then_held():
     assert table(10.0) == pytest.approx(2.0, rel=1e-8)  # between rows: the Hermite's error
     assert table(100.0) == pytest.approx(g.Q[-1]) and g.Q[-1] < 1e-27
     assert table_error(g) < 1e-6
+    # Below GAUSSIAN_FLOOR of the peak the rows are 0 (a rest start), above it the formula.
+    small = np.abs(g.formula(g.t)) < GAUSSIAN_FLOOR * 2.0
+    assert g.Q[0] == 0.0 and np.all(g.Q[small] == 0.0) and small.any() and not small.all()
+    assert np.array_equal(g.Q[~small], g.formula(g.t)[~small])
 
 
 def test_the_inflow_table_is_written_for_the_flow_inflow(tmp_path):
@@ -327,9 +335,41 @@ def test_the_dataset_has_units(membrane_run, tmp_path):
         assert back["P_mid_mmHg"].attrs["units"] == "mmHg"
 
 
-def test_a_tube_scene_cannot_run_yet(tmp_path):
-    with pytest.raises(ValueError, match=r"needs the run fields \['beta', 'zeta'\]"):
-        simulate_scene(load_scene("carotid"), tmp_path)
+def test_the_single_pulse_runs_with_p_ref_0_and_its_crest_is_z0_q_max(tmp_path):
+    """The tube law with P_d = 0; at the inlet of a simple wave p = Z0 Q (linear theory:
+    20.63 Pa; at n = 1000 the grid's dispersion keeps it within 1 %: 0.63 %, and 5 % at
+    n = 400; docs/scenes.md)."""
+    scene = load_scene("single-pulse")
+    assert scene.fields["p_ref"] == 0.0
+    sc = scene.scaling
+    run = simulate_scene(scene, tmp_path, n=1000, t_end=sc.to_model(0.15, "time"),
+                         dt_out=sc.to_model(5e-4, "time"))
+    sol = run.solution
+    P_in = sc.from_model(sol.p[:, 0], "pressure")
+    phys = scene.physical
+    Z0 = phys["blood.density"] * phys["vessel.wave_speed"] / (
+        math.pi * phys["vessel.radius"] ** 2)
+    assert P_in.max() == pytest.approx(Z0 * phys["inflow.peak"], rel=1e-2)
+    assert abs(P_in[0]) < 1e-9 * P_in.max()  # the rest start: Q(0) = 0 (GAUSSIAN_FLOOR)
+    s = run.summary()
+    assert s["units"]["pressure"] == "Pa" and s["sites"]["in"]["systolic"] == \
+        pytest.approx(P_in.max(), rel=1e-12)
+
+
+def test_a_cycle_of_the_thoracic_aorta_carries_the_inflows_mean_flow(tmp_path):
+    """One cycle of a tube scene with the Windkessel (coarse): the inlet carries the
+    series' mean flow (the table to its stated error), the outlet's P = P_c + R1 Q."""
+    scene = load_scene("thoracic-aorta")
+    spec = scene.run_spec(tmp_path).replace(n=20, rtol=1e-5, atol=1e-7)
+    assert spec.build().physics.wall == "tube"
+    run = run_cycles(spec, scene.cycles.period, count=1, samples=400)
+    sol = run.solution
+    Q_in = sol.R[:, 0] ** 2 * sol.u[:, 0]
+    mean_in = np.trapezoid(Q_in, sol.t) / scene.cycles.period
+    assert mean_in == pytest.approx(scene.inflow.mean, rel=2e-3)
+    # From the steady start at P_out + (R1 + R2) Q_in(0) the Windkessel charges.
+    series = site_series(sol, scene)
+    assert series["P_out"][-1] > 10 * series["P_out"][0]
 
 
 @pytest.mark.slow

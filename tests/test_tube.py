@@ -12,7 +12,7 @@ from artery_dae.newton import newton
 from artery_dae.params import GridParameters, PhysicalParameters
 from artery_dae.scenarios import Scenario
 from artery_dae.spec import RunSpec
-from artery_dae.walls import TubeLaw
+from artery_dae.walls import WALL_LAWS, TubeLaw
 
 ENDS = {
     "pressure": EndPressures(10.5, 10.0, eps=1.0, St=2.0),
@@ -118,3 +118,16 @@ def test_the_end_radii_of_a_forced_run_follow_the_law():
     np.testing.assert_allclose(10.0 + 20.0 * (sol.R[:, [0, -1]] - 1.0), sol.p[:, [0, -1]],
                                rtol=1e-9)
     assert np.ptp(sol.R[:, -1]) > 1e-3  # the forced end's radius moves
+
+
+def test_p_ref_0_is_a_tube_laws_reference_pressure_not_a_membranes():
+    """The tube law's p_ref is its pressure at R = R_u, any value >= 0 (the benchmark's
+    single pulse has P_d = 0); a membrane needs p_ref > 0 to be inflated at its ends."""
+    assert TubeLaw.P_REF_POSITIVE is False and WALL_LAWS["exponential"].P_REF_POSITIVE
+    ph = PhysicalParameters(wall="tube", beta=72.0, gamma=0.0, p_ref=0.0)
+    assert ph.p_ref == 0.0 and ph.wall_law.pressure(1.0, 0.0, 1.0) == 0.0
+    for wall in ("exponential", "linear"):
+        with pytest.raises(ValueError, match=r"^p_ref = 0\.0 is out of range"):
+            PhysicalParameters(wall=wall, p_ref=0.0)
+    with pytest.raises(ValueError, match=r"^p_ref = -1\.0 is out of range"):
+        PhysicalParameters(wall="tube", beta=72.0, p_ref=-1.0)

@@ -30,16 +30,13 @@ from artery_dae.scaling import Scaling, characteristic_impedance, wave_speed
 from artery_dae.scenes import inflow as fourier
 from artery_dae.scenes.membrane import unstrained_radius
 from artery_dae.scenes.sources import ModelInflow, fourier_inflow, gaussian_inflow
-from artery_dae.spec import FIELD_NAMES, RunSpec
+from artery_dae.spec import RunSpec
 from artery_dae.walls import C_ADMISSIBLE_MAX, C_ADMISSIBLE_MIN
 
 #: The built-in scenes: name -> file in ``artery_dae/scenes/builtin``.
 BUILTIN = {name: f"{name}.toml" for name in (
     "pontrelli", "single-pulse", "single-pulse-viscous", "carotid", "thoracic-aorta",
     "carotid-membrane")}
-
-#: The fields a tube-law scene gives that RunSpec does not have yet (issue 22's kernels).
-TUBE_FIELDS = ("beta", "taper", "zeta")
 
 #: Cycle-to-cycle change of the midpoint pressure, relative to its pulse pressure, below
 #: which a run "until periodic" stops (docs/scenes.md).
@@ -108,8 +105,8 @@ class Scene:
         The units its outputs are shown in.
     fields : dict
         The nondimensional run fields, by RunSpec's names, without the inflow table's
-        file (:meth:`spec_fields` adds it); tube-law scenes also have ``wall = "tube"``,
-        ``beta``, ``zeta`` and ``taper`` (:data:`TUBE_FIELDS`).
+        file (:meth:`spec_fields` adds it); tube-law scenes have ``wall = "tube"``,
+        ``beta`` and ``zeta`` (and ``taper`` for a tapered vessel).
     inflow : ModelInflow or None
         The prescribed inflow in model units.
     cycles : Cycles
@@ -131,12 +128,6 @@ class Scene:
     outputs: tuple[str, ...] = OUTPUTS
     physical: dict[str, float] = field(default_factory=dict)
 
-    @property
-    def runnable(self) -> bool:
-        """True when every field is a RunSpec field today (the membrane and the paper's
-        scenes; a tube-law scene needs the tube-law kernels)."""
-        return set(self.fields) <= set(FIELD_NAMES)
-
     def spec_fields(self, inflow_file: str | os.PathLike | None = None) -> dict[str, Any]:
         """The run fields with the inflow's table file (``q_in_file``), written first by
         :meth:`write_inflow`: what RunSpec (or the lead's CLI) takes."""
@@ -156,17 +147,7 @@ class Scene:
         return self.inflow.write(path)
 
     def run_spec(self, folder: str | os.PathLike) -> RunSpec:
-        """The RunSpec of the scene, its inflow table written to ``folder/inflow.csv``.
-
-        Raises
-        ------
-        ValueError
-            A tube-law scene, whose fields RunSpec does not have yet.
-        """
-        if not self.runnable:
-            missing = sorted(set(self.fields) - set(FIELD_NAMES))
-            raise ValueError(f"scene = {self.name!r} needs the run fields {missing}, which "
-                             "this version does not have; admissible: a membrane scene")
+        """The RunSpec of the scene, its inflow table written to ``folder/inflow.csv``."""
         path = None
         if self.inflow is not None:
             path = self.write_inflow(Path(folder) / "inflow.csv")

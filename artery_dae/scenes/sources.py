@@ -7,8 +7,10 @@ three-point slopes, periodic or held after its end). A scene's inflow is one of
 - ``"fourier"``: the benchmark's series (:class:`~artery_dae.scenes.inflow.FourierInflow`),
   sampled here at :data:`SAMPLES_PER_PERIOD` equally spaced times of a period;
 - ``"gaussian"``: Q = Q_peak exp(-((t - t_peak) / width)^2) (the benchmark's single pulse),
-  sampled over [0, t_peak + :data:`GAUSSIAN_SPAN` width] and then held (at e^-64 of the
-  peak);
+  sampled over [0, t_peak + :data:`GAUSSIAN_SPAN` width] and then held, its rows below
+  :data:`GAUSSIAN_FLOOR` of the peak set to 0 (the start is then the rest state: the
+  benchmark's pulse has Q(0) = e^-25 of its peak, a steady flow below the resolution of
+  the steady-flow solve, whose secant step then divides by zero);
 - ``"table"``: the scene's own table, its rows used as they are.
 
 The interpolation error of a sampled formula is measured by :func:`table_error` (the
@@ -34,6 +36,8 @@ SAMPLES_PER_PERIOD = 4096
 GAUSSIAN_SPAN = 8.0
 #: Samples of a Gaussian pulse's table.
 GAUSSIAN_SAMPLES = 2048
+#: A Gaussian pulse's rows below this fraction of its peak are 0 (the module docstring).
+GAUSSIAN_FLOOR = 1e-9
 
 
 @dataclass(frozen=True)
@@ -103,12 +107,14 @@ def fourier_inflow(series, source: str, samples: int = SAMPLES_PER_PERIOD) -> Mo
 def gaussian_inflow(peak: float, t_peak: float, width: float,
                     samples: int = GAUSSIAN_SAMPLES) -> ModelInflow:
     """Q = peak exp(-((t - t_peak) / width)^2) (model units), tabulated from 0 to
-    t_peak + :data:`GAUSSIAN_SPAN` widths and held after."""
+    t_peak + :data:`GAUSSIAN_SPAN` widths and held after, rows below
+    :data:`GAUSSIAN_FLOOR` of the peak set to 0."""
 
     def formula(t):
         return peak * np.exp(-(((np.asarray(t, dtype=float) - t_peak) / width) ** 2))
 
     t, Q = sample(formula, 0.0, t_peak + GAUSSIAN_SPAN * width, samples)
+    Q[np.abs(Q) < GAUSSIAN_FLOOR * abs(peak)] = 0.0
     return ModelInflow("gaussian", t, Q, None, formula,
                        f"gaussian(peak={peak:.6g}, t_peak={t_peak:.6g}, width={width:.6g})")
 

@@ -134,6 +134,10 @@ class WallLaw(ABC):
     #: The wall family: "membrane" (unknowns R and S, the equilibria (X), (P) (3.5),
     #: clamped ends). The layouts assemble a family's equations (``docs/model.md``).
     family: ClassVar[str] = "membrane"
+    #: Whether the reference pressure p_ref must be > 0 with this law: a membrane is
+    #: inflated by p_ref to its radius at the ends (T2e / R = p_ref), so p_ref = 0 leaves
+    #: it slack; a tube law's p_ref is only the pressure at R = R_u and may be 0.
+    P_REF_POSITIVE: ClassVar[bool] = True
     #: The law's declared constants (its fields and the PhysicalParameters fields of the
     #: same names; RunSpec fields, flags): a constant that some law does not declare is
     #: refused with it (``spec.py``); a sensitivity may be taken to those so flagged, and

@@ -45,6 +45,9 @@ class TubeLaw:
     p_ref: float
     name: ClassVar[str] = "tube"
     family: ClassVar[str] = "tube"
+    #: p_ref is the pressure at R = R_u, any value >= 0 (the benchmark's single pulse
+    #: has P_d = 0; :attr:`artery_dae.walls.base.WallLaw.P_REF_POSITIVE`).
+    P_REF_POSITIVE: ClassVar[bool] = False
     PARAMETERS: ClassVar[tuple[Param, ...]] = (
         Param("beta", "stiffness beta of the tube law p = p_ref + beta (R / R_u - 1) + "
               "gamma R_t / R_u (wall tube)", low=0.0, low_open=True, dimension="pressure"),
@@ -54,7 +57,7 @@ class TubeLaw:
     def __post_init__(self) -> None:
         object.__setattr__(self, "beta", check_range("beta", self.beta, 0.0, low_open=True))
         object.__setattr__(self, "gamma", check_gamma(self.gamma))
-        object.__setattr__(self, "p_ref", check_range("p_ref", self.p_ref))
+        object.__setattr__(self, "p_ref", check_range("p_ref", self.p_ref, 0.0))
 
     @classmethod
     def from_parameters(cls, physics: Any) -> TubeLaw:
