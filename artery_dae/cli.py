@@ -1,4 +1,8 @@
-"""Command line: ``artery-dae run``, ``modes``, ``converge``, ``compare`` and ``fit``.
+"""Command line: ``artery-dae run``, ``modes``, ``converge``, ``compare``, ``fit``, ``scenes``.
+
+``run --scene NAME_OR_FILE`` runs a physiological scene in physical units (a built-in
+scene, ``artery-dae scenes`` lists them, or a scene file; ``docs/scenes.md``): the flags
+given override the scene's fields (:func:`artery_dae.scenes.simulate.run_scene_to_folder`).
 
 ``converge`` and ``compare`` take the case options of ``run`` (the same flags and
 ``--config`` files) and run the studies of :mod:`artery_dae.studies`; ``fit`` takes
@@ -38,6 +42,8 @@ from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
 from .folder import output_folder
 from .problem import InitialStateError
 from .runner import run_to_folder
+from .scenes.scene import BUILTIN, load_scene
+from .scenes.simulate import run_scene_to_folder
 from .solvers import METHODS
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, FieldInfo, RunSpec, field_info
@@ -134,6 +140,15 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     run.add_argument("--config", metavar="FILE.toml", default=None,
                      help="read these options from a TOML file (keys as the flags, with "
                      "underscores: t_end = 5.0); flags given here override it")
+    run.add_argument("--scene", metavar="NAME_OR_FILE", default=None,
+                     help="run a physiological scene in physical units: a built-in scene "
+                     "(artery-dae scenes lists them) or a scene file (docs/scenes.md); the "
+                     "flags given here override its fields (in model units: --n 100); "
+                     "writes probes.csv, summary.json, fields.nc, last_cycle.png, "
+                     "inflow.csv and scene.toml into --out")
+    sub.add_parser("scenes", help="list the built-in scenes, one line each",
+                   description="List the built-in physiological scenes (run one with "
+                   "artery-dae run --scene NAME): name and title, one line each.")
     modes = sub.add_parser(
         "modes",
         help="linear modes about the static state (no time integration)",
@@ -397,7 +412,50 @@ def _study_spec(args: argparse.Namespace) -> RunSpec:
     return _case_spec(args).replace(**dict.fromkeys(policy.RUN_ONLY))
 
 
+def _scenes() -> int:
+    width = max(map(len, BUILTIN))
+    for name in BUILTIN:
+        print(f"{name:<{width}}  {load_scene(name).title}")
+    return 0
+
+
+def _run_scene(args: argparse.Namespace) -> int:
+    """``run --scene``: the scene, the flags given as its changes; the summary printed."""
+    if args.config is not None:
+        raise ValueError(f"config = {args.config!r} with scene = {args.scene!r}; admissible: "
+                         "--config or --scene (a scene file holds the whole case)")
+    scene = load_scene(args.scene)
+    fields = field_info()
+    changes = {name: getattr(args, name) for name in sorted(args.given) if name in fields}
+
+    def progress(cycle: int, change: float) -> None:
+        print(f"{PROG}: {scene.name}: cycle {cycle}, change {change:.3g}", file=sys.stderr,
+              flush=True)
+
+    with _solving():
+        result, paths = run_scene_to_folder(scene, args.out, changes=changes,
+                                            figures=not args.no_plots, progress=progress)
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    u = summary["units"]
+    mid = summary["sites"]["mid"]
+    cycles = summary.get("cycles")
+    ran = (f"{cycles['cycles']} cycles (periodic: {cycles['periodic']}, last change "
+           f"{_fmt(cycles['last_change'])})" if cycles else "one run")
+    print(f"{scene.name}: {ran}, {result.solution.stats['steps']} steps "
+          f"({result.solution.stats['cpu_s']:.1f} s CPU).\n"
+          f"midpoint, last cycle: P {mid['systolic']:.4g}/{mid['diastolic']:.4g} "
+          f"(mean {mid['mean']:.4g}) {u['pressure']}, peak Q {mid['peak_flow']:.4g} "
+          f"{u['flow']}, dr {mid['dr_max']:.4g} {u['length']}\n"
+          f"Wrote {', '.join(str(p) for p in paths.values())}")
+    return 0
+
+
 def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    if args.scene is not None:
+        return _run_scene(args)
     progress = _Progress()
     folder = {name: getattr(args, name) for name in FOLDER_OPTIONS}
     try:
@@ -671,6 +729,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _compare(args)
         if args.command == "fit":
             return _fit(args)
+        if args.command == "scenes":
+            return _scenes()
     except (_UsageError, ValueError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2

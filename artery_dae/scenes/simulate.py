@@ -1,27 +1,36 @@
-"""Run a scene and write its outputs: the two functions the CLI's ``--scene`` calls.
+"""Run a scene and write its outputs: what ``artery-dae run --scene`` does.
 
-:func:`simulate_scene` runs a :class:`~artery_dae.scenes.scene.Scene`: a periodic scene
-cycle after cycle (:func:`~artery_dae.scenes.cycles.run_cycles`, a fixed count or until
-periodic), another (the single pulse, the paper's run) as one run. :func:`write_outputs`
-writes what the scene asks for (``run.outputs``): ``probes.csv``, ``summary.json``,
-``fields.nc`` and ``last_cycle.png`` (:mod:`artery_dae.scenes.report`).
+:func:`run_scene_to_folder` is the command line's call: the changes checked, the scene
+run and its outputs written with a copy of the scene file. :func:`simulate_scene` runs a
+:class:`~artery_dae.scenes.scene.Scene`: a periodic scene cycle after cycle
+(:func:`~artery_dae.scenes.cycles.run_cycles`, a fixed count or until periodic), another
+(the single pulse, the paper's run) as one run. :func:`write_outputs` writes what the
+scene asks for (``run.outputs``): ``probes.csv``, ``summary.json``, ``fields.nc`` and
+``last_cycle.png`` (:mod:`artery_dae.scenes.report`).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from artery_dae.folder import output_folder
 from artery_dae.scenes import report
 from artery_dae.scenes.cycles import CycleRun, run_cycles
 from artery_dae.scenes.scene import Scene
 from artery_dae.solution import Solution
-from artery_dae.spec import RunSpec
+from artery_dae.spec import FIELD_NAMES, RunSpec
+
+#: RunSpec fields that a periodic scene sets from its cycles ([run] cycles, samples).
+CYCLE_FIELDS = ("t_end", "dt_out")
+#: RunSpec's run options, which a scene's run does not take (yet).
+SCENE_REFUSED = ("target_error", "sensitivities")
 
 #: The file of each output.
 OUTPUT_FILES = {"probes": "probes.csv", "summary": "summary.json", "netcdf": "fields.nc",
@@ -40,6 +49,29 @@ class SceneRun:
         """:func:`artery_dae.scenes.report.summary` with the cycle log."""
         log = None if self.cycles is None else self.cycles.log()
         return report.summary(self.solution, self.scene, log)
+
+
+def check_changes(scene: Scene, changes: dict[str, Any]) -> None:
+    """Refuse changes that a scene's run would not apply: a name that is not a RunSpec
+    field, t_end or dt_out in a periodic scene (its cycles set them), the run options
+    :data:`SCENE_REFUSED`.
+
+    Raises
+    ------
+    ValueError
+        Naming the field and what is admissible.
+    """
+    for name, value in changes.items():
+        if name not in FIELD_NAMES:
+            raise ValueError(f"{name} = {value!r:.80} is not a run field; admissible: "
+                             f"{', '.join(sorted(FIELD_NAMES))}")
+        if name in CYCLE_FIELDS and scene.cycles.period is not None:
+            raise ValueError(f"{name} = {value!r:.80} with the periodic scene "
+                             f"{scene.name!r}, whose cycles set it; admissible: no {name} "
+                             "(the scene file's [run] cycles and samples_per_cycle)")
+        if name in SCENE_REFUSED and value is not None:
+            raise ValueError(f"{name} = {value!r:.80} is not an option of a scene's run; "
+                             f"admissible: no {name} with a scene")
 
 
 def scene_spec(scene: Scene, folder: str | os.PathLike, **changes: Any) -> RunSpec:
@@ -70,6 +102,7 @@ def simulate_scene(scene: Scene, folder: str | os.PathLike | None = None, *,
     InitialStateError, SolverFailure
         As a run's.
     """
+    check_changes(scene, changes)
     with tempfile.TemporaryDirectory() as tmp:
         spec = scene_spec(scene, tmp if folder is None else folder, **changes)
         c = scene.cycles
@@ -104,3 +137,36 @@ def write_outputs(result: SceneRun, folder: str | os.PathLike,
             report.plot_last_cycle(sol, scene, path)
         paths[name] = path
     return paths
+
+
+def run_scene_to_folder(scene: Scene, out: str | os.PathLike, *,
+                        changes: dict[str, Any] | None = None, figures: bool = True,
+                        progress: Callable[[int, float], None] | None = None
+                        ) -> tuple[SceneRun, dict[str, Path]]:
+    """Run ``scene`` with ``changes`` (RunSpec fields, :func:`check_changes`) and write
+    its outputs into ``out`` (created; an earlier scene run's files removed): the scene's
+    outputs (without the figure if not ``figures``), its inflow table ``inflow.csv`` and
+    the scene file copied as ``scene.toml``.
+
+    Returns
+    -------
+    (SceneRun, dict of output name -> path)
+
+    Raises
+    ------
+    ValueError
+        Bad changes or an unusable folder (nothing written); and as :func:`simulate_scene`.
+    """
+    changes = dict(changes or {})
+    check_changes(scene, changes)
+    with tempfile.TemporaryDirectory() as tmp:
+        scene_spec(scene, tmp, **changes).build()  # every field checked before any write
+    folder = output_folder(out, "scene")
+    result = simulate_scene(scene, folder, progress=progress, **changes)
+    wanted = tuple(o for o in scene.outputs if figures or o != "figures")
+    paths = write_outputs(result, folder, wanted)
+    if Path(scene.source).is_file():
+        paths["scene"] = Path(shutil.copyfile(scene.source, folder / "scene.toml"))
+    if scene.inflow is not None:
+        paths["inflow"] = folder / "inflow.csv"
+    return result, paths
