@@ -303,6 +303,10 @@ def test_probes_and_summary_are_in_the_scenes_units(membrane_run, tmp_path):
                                                rel=1e-9)
     assert series["Q_mid"][5] == pytest.approx(
         sol.R[5, mid] ** 2 * sol.u[5, mid] * sc.flow * 1e6, rel=1e-9)
+    # The inlet's flow is the one prescribed (the flux through the clamped end midpoint).
+    table = scene.inflow.flow_table()
+    prescribed = np.array([table(t) for t in sol.t]) * sc.flow * 1e6
+    assert series["Q_in"] == pytest.approx(prescribed, rel=1e-6, abs=1e-9 * prescribed.max())
     s = summary(sol, scene, run.log())
     m = s["sites"]["mid"]
     assert m["systolic"] - m["diastolic"] == pytest.approx(m["pulse"])

@@ -3,7 +3,9 @@
 The sites are the inlet, the midpoint and the outlet (nodes 0, n/2, n). At each:
 
 - P: the transmural pressure p times the pressure scale (docs/units.md: no offset);
-- Q: the flow pi r^2 U, i.e. the model's Q = R^2 u times the flow scale pi R0^2 U0;
+- Q: the flow pi r^2 U, i.e. the model's Q = R^2 u times the flow scale pi R0^2 U0 (at
+  the inlet and outlet the flow the end conditions see, :func:`artery_dae.analysis.
+  end_flow_rates`: a clamped membrane's flux through the end midpoint);
 - dr: the radius change from its minimum over the last cycle, as the benchmark reports it
   (R - min over the last cycle of R, times R0).
 
@@ -21,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from artery_dae.analysis import end_flow_rates
 from artery_dae.export import _import
 from artery_dae.scenes.scene import Scene
 from artery_dae.solution import Solution
@@ -69,10 +72,14 @@ def site_series(sol: Solution, scene: Scene) -> dict[str, np.ndarray]:
     ``P_in`` ...), over the whole run."""
     mask = last_cycle(sol, scene)
     out = {"t": _convert(scene, sol.t, "time")}
+    # At the ends, the flow the end conditions see (a clamped membrane's: the flux
+    # through the end midpoint, not R^2 u with u extrapolated across the clamp layer).
+    ends = dict(zip(("in", "out"), end_flow_rates(sol), strict=True))
     for site, k in site_nodes(sol).items():
         R = sol.R[:, k]
+        Q = ends[site] if site in ends else R**2 * sol.u[:, k]
         out[f"P_{site}"] = _convert(scene, sol.p[:, k], "pressure")
-        out[f"Q_{site}"] = _convert(scene, R**2 * sol.u[:, k], "flow")
+        out[f"Q_{site}"] = _convert(scene, Q, "flow")
         out[f"dr_{site}"] = _convert(scene, R - R[mask].min(), "length")
     return out
 
