@@ -24,7 +24,7 @@ from artery_dae.scenes.sources import (
     gaussian_inflow,
     table_error,
 )
-from artery_dae.spec import FIELD_NAMES
+from artery_dae.spec import FIELD_NAMES, RunSpec
 
 
 def carotid_text() -> str:
@@ -382,3 +382,40 @@ def test_the_carotid_membrane_reaches_a_periodic_state(tmp_path):
     result = simulate_scene(load_scene("carotid-membrane"), tmp_path)
     assert result.cycles.periodic and result.cycles.cycles <= 8
     assert result.cycles.last_change < 1e-3
+
+
+def test_the_charged_start_begins_at_the_windkessels_mean_pressure(tmp_path):
+    """charged_start: the steady flow of Q_in(0) ending at P_out + (R1 + R2) mean Q, the
+    capacitor at that less R1 Q_in(0); the run's own start ends at (R1 + R2) Q_in(0)."""
+    from artery_dae.scenes.cycles import charged_start
+
+    scene = load_scene("thoracic-aorta")
+    assert scene.cycles.start == "charged"
+    f = scene.fields
+    run = scene.run_spec(tmp_path).replace(n=20).build()
+    problem = run.problem()
+    charged = charged_start(problem, scene.inflow.mean)
+    model = problem.model
+    Q0 = scene.inflow.flow_table()(0.0)
+    p = model.layout.indices("p")
+    expected = f["p_out"] + (f["r1"] + f["r2"]) * scene.inflow.mean
+    # To the consistent start, which re-solves the algebraic p(L) = P_c + R1 Q(L) with the
+    # run's end flux (by 2e-5 to 5e-5 here, model units, in a mean of 13.4): the level is
+    # the point, not the digits.
+    assert charged.y0[p][-1] == pytest.approx(expected, abs=1e-4)
+    assert problem.y0[p][-1] == pytest.approx(f["p_out"] + (f["r1"] + f["r2"]) * Q0,
+                                              abs=1e-4)
+    assert abs(problem.y0[p][-1] - expected) > 0.1 * expected  # the two starts differ
+    P_c = charged.y0[model.cond_slots[1]][1]
+    assert P_c == pytest.approx(expected - f["r1"] * Q0, abs=1e-4)
+    assert np.max(np.abs(model.residual(0.0, charged.y0, charged.yp0))) < 1e-8
+    with pytest.raises(ValueError, match="start = 'charged' with inflow 'pressure'"):
+        charged_start(RunSpec(n=8, t_end=0.1).build().problem(), 1.0)
+
+
+def test_a_bad_start_is_refused(tmp_path):
+    text = carotid_text().replace("tolerance = 1e-3", 'tolerance = 1e-3\nstart = "cold"')
+    with pytest.raises(ValueError, match=r"run\.start = 'cold' is not known"):
+        load_text(text, tmp_path)
+    steady = carotid_text().replace("tolerance = 1e-3", 'tolerance = 1e-3\nstart = "steady"')
+    assert load_text(steady, tmp_path).cycles.start == "steady"

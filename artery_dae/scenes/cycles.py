@@ -17,6 +17,16 @@ benchmark's 1D codes differ from one another) or after ``max_cycles``; a fixed c
 exactly that many. The cycles' outputs are joined into one Solution (the first output of
 each later cycle, the previous cycle's last, dropped), with the statistics summed.
 
+The start (``start="charged"``, the default with a Windkessel outflow): the steady flow
+carrying Q_in(0) that ends at the periodic mean pressure p_out + (R1 + R2) mean Q_in
+rather than at p_out + (R1 + R2) Q_in(0), the Windkessel's capacitor charged to it less
+R1 Q_in(0) (a state of the run, not its steady state: P_c then relaxes). The benchmark's
+"run from a mean-flow state": the level of the pressure, which the steady start misses
+by the pulse's share of the mean, does not have to build up over the Windkessel's time
+constant, which with the tube's own compliance is about twice a cycle in the thoracic
+aorta (``docs/scenes.md``: cycles to the periodic state either way). ``start="steady"``
+is the run's own start.
+
 The restart costs IDA a new start at each cycle (order 1, a small first step): a few
 dozen steps against the thousands of a cycle (``docs/scenes.md``).
 """
@@ -30,12 +40,15 @@ from typing import Any
 
 import numpy as np
 
-from artery_dae.problem import consistent_start
+from artery_dae.problem import Problem, consistent_start, steady_flow
 from artery_dae.solution import FIELD_NAMES, Solution
 from artery_dae.solvers.driver import drive
 from artery_dae.solvers.ida import IDAStepper
 from artery_dae.spec import RunSpec
 from artery_dae.threads import one_blas_thread
+
+#: The starts of :func:`run_cycles` (the module docstring).
+STARTS = ("charged", "steady")
 
 #: The statistics that add up over the cycles.
 _ADDED = ("steps", "residual_evals", "jacobian_evals", "nonlinear_iters",
@@ -106,9 +119,38 @@ def cycle_change(p_now: np.ndarray, p_before: np.ndarray) -> float:
     return diff / pulse if pulse > 0 else (0.0 if diff == 0 else float("inf"))
 
 
+def charged_start(problem: Problem, mean_flow: float) -> Problem:
+    """The problem started from the steady flow carrying Q_in(0) that ends at the
+    Windkessel's periodic mean pressure p_out + (R1 + R2) ``mean_flow`` (module docstring).
+
+    Raises
+    ------
+    ValueError
+        An inflow that does not prescribe the flow, or an outflow without
+        ``steady_pressure`` (not a Windkessel or resistance).
+    InitialStateError
+        No steady flow found.
+    """
+    ends = problem.model.ends
+    left, right = ends.left, ends.right
+    if left.gives != "flux" or not hasattr(right, "steady_pressure"):
+        raise ValueError(f"start = 'charged' with inflow {left.kind!r} and outflow "
+                         f"{right.kind!r}; admissible: a prescribed flow into a resistance "
+                         "or a Windkessel")
+    Q0 = left.value(problem.t0)
+    initial = problem.physics.replace(Re=problem.scenario.Re_initial)
+    with one_blas_thread():
+        steady, y_steady, _ = steady_flow(initial, problem.grid, Q0,
+                                          right.steady_pressure(mean_flow))
+        y0, yp0 = consistent_start(problem.model, problem.t0, problem.model.embed(y_steady))
+    return dataclasses.replace(problem, y0=y0, yp0=yp0, y_steady=y_steady,
+                               steady_model=steady)
+
+
 def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
                tolerance: float = 1e-3, max_cycles: int = 30, samples: int = 200,
-               progress: Callable[[int, float], None] | None = None) -> CycleRun:
+               progress: Callable[[int, float], None] | None = None,
+               mean_flow: float | None = None) -> CycleRun:
     """Integrate ``spec`` cycle after cycle (module docstring).
 
     Parameters
@@ -127,6 +169,9 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
         Output intervals a cycle.
     progress : callable(cycle, change), optional
         Called after each cycle.
+    mean_flow : float, optional
+        The inflow's mean over a period: start from :func:`charged_start` (None: the
+        run's own steady start).
 
     Raises
     ------
@@ -150,6 +195,8 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
         raise ValueError(f"tolerance = {tolerance!r} is out of range; admissible: > 0")
     run = spec.replace(t_end=period, dt_out=period / samples).build()
     problem = run.problem()
+    if mean_flow is not None:
+        problem = charged_start(problem, mean_flow)
     total = count if count is not None else max_cycles
     last: dict[str, Any] = {}
     stepper = _keeping(last)

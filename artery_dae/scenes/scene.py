@@ -57,7 +57,7 @@ _KEYS = {
                "width"},
     "outflow": {"kind", "R1", "R2", "C", "P_out", "R"},
     "run": {"cycles", "tolerance", "max_cycles", "duration", "n", "rtol", "atol",
-            "samples_per_cycle", "outputs"},
+            "samples_per_cycle", "outputs", "start"},
     "output": {"pressure", "flow", "length", "time"},
 }
 OUTPUTS = ("probes", "summary", "netcdf", "figures")
@@ -81,6 +81,9 @@ class Cycles:
         Model time of a run without a period.
     samples : int
         Output times a cycle (or over ``duration``).
+    start : {"charged", "steady"}
+        The first cycle's start (:func:`artery_dae.scenes.cycles.charged_start`, or the
+        run's own steady start); "charged" needs a Windkessel or resistance outflow.
     """
 
     period: float | None
@@ -89,6 +92,7 @@ class Cycles:
     max_cycles: int = MAX_CYCLES
     duration: float | None = None
     samples: int = SAMPLES_PER_CYCLE
+    start: str = "charged"
 
 
 @dataclass(frozen=True)
@@ -515,7 +519,8 @@ def _cycles(run: _Table, scaling: Scaling, inflow: ModelInflow) -> Cycles:
     if not tolerance > 0:
         raise ValueError(f"run.tolerance = {tolerance!r} is out of range; admissible: > 0")
     return Cycles(period=inflow.period, count=count, tolerance=tolerance,
-                  max_cycles=run.integer("max_cycles", MAX_CYCLES, 1), samples=samples)
+                  max_cycles=run.integer("max_cycles", MAX_CYCLES, 1), samples=samples,
+                  start=run.choice("start", ("charged", "steady"), "charged"))
 
 
 def _solver_fields(run: _Table, cycles: Cycles) -> dict[str, Any]:

@@ -108,8 +108,10 @@ def simulate_scene(scene: Scene, folder: str | os.PathLike | None = None, *,
         c = scene.cycles
         if c.period is None:
             return SceneRun(scene, spec.build().solve())
+        mean_flow = scene.inflow.mean if c.start == "charged" else None
         cycles = run_cycles(spec, c.period, count=c.count, tolerance=c.tolerance,
-                            max_cycles=c.max_cycles, samples=c.samples, progress=progress)
+                            max_cycles=c.max_cycles, samples=c.samples, progress=progress,
+                            mean_flow=mean_flow)
         return SceneRun(scene, cycles.solution, cycles)
 
 
