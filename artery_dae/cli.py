@@ -2,7 +2,7 @@
 
 ``run --scene NAME_OR_FILE`` runs a physiological scene in physical units (a built-in
 scene, ``artery-dae scenes`` lists them, or a scene file; ``docs/scenes.md``): the flags
-given override the scene's fields (:func:`artery_dae.scenes.simulate.run_scene_to_folder`).
+given override the scene's fields (:func:`artery_dae.scenes.runner.run_scene_to_folder`).
 
 ``converge`` and ``compare`` take the case options of ``run`` (the same flags and
 ``--config`` files) and run the studies of :mod:`artery_dae.studies`; ``fit`` takes
@@ -42,8 +42,8 @@ from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
 from .folder import output_folder
 from .problem import InitialStateError
 from .runner import run_to_folder
+from .scenes.runner import run_scene_to_folder
 from .scenes.scene import BUILTIN, load_scene
-from .scenes.simulate import run_scene_to_folder
 from .solvers import METHODS
 from .solvers.trapezoid import StepWarning
 from .spec import GROUPS, FieldInfo, RunSpec, field_info
@@ -143,7 +143,9 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     run.add_argument("--scene", metavar="NAME_OR_FILE", default=None,
                      help="run a physiological scene in physical units: a built-in scene "
                      "(artery-dae scenes lists them) or a scene file (docs/scenes.md); the "
-                     "flags given here override its fields (in model units: --n 100); "
+                     "flags given here override its fields (in model units: --n 100; "
+                     "--target-error is then the midpoint pressure's error in the scene's "
+                     "pressure unit, 0.05 for mmHg); "
                      "writes probes.csv, summary.json, fields.nc, last_cycle.png, "
                      "inflow.csv and scene.toml into --out")
     sub.add_parser("scenes", help="list the built-in scenes, one line each",
@@ -449,8 +451,20 @@ def _run_scene(args: argparse.Namespace) -> int:
           f"midpoint, last cycle: P {mid['systolic']:.4g}/{mid['diastolic']:.4g} "
           f"(mean {mid['mean']:.4g}) {u['pressure']}, peak Q {mid['peak_flow']:.4g} "
           f"{u['flow']}, dr {mid['dr_max']:.4g} {u['length']}\n"
+          + _scene_target_line(summary) +
           f"Wrote {', '.join(str(p) for p in paths.values())}")
     return 0
+
+
+def _scene_target_line(summary: dict) -> str:
+    est = summary.get("target_error")
+    if est is None:
+        return ""
+    c, parts = est["chosen"], est["parts"]
+    return (f"target {est['target']:g} {est['unit']}: estimate {est['estimate']:.3g} "
+            f"(space {parts['space']:.2g}, time {parts['time']:.2g}, periodic "
+            f"{parts['periodic']:.2g}) at n = {c['n']}, rtol {c['rtol']:g}, tolerance "
+            f"{c['tolerance']:.3g}{'' if est['met'] else ' (not met)'}\n")
 
 
 def _run(args: argparse.Namespace, argv: Sequence[str]) -> int:

@@ -19,7 +19,7 @@ COMMAND_FILES: dict[str, tuple[str, ...]] = {
     "converge": ("convergence.csv", "convergence.json", "convergence.png"),
     "compare": ("work_precision.csv", "work_precision.json", "work_precision.png"),
     "fit": ("fit.json", "fit.png"),
-    # run --scene (artery_dae.scenes.simulate.run_scene_to_folder)
+    # run --scene (artery_dae.scenes.runner.run_scene_to_folder)
     "scene": ("probes.csv", "summary.json", "fields.nc", "last_cycle.png", "inflow.csv",
               "scene.toml"),
 }

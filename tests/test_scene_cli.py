@@ -97,8 +97,11 @@ def test_a_bad_scene_file_is_one_line_and_exit_2(edit, rows, words, tmp_path, ca
 @pytest.mark.parametrize("argv, words", [
     (["--scene", "carotid", "--t-end", "5"], "t_end = 5.0 with the periodic scene"),
     (["--scene", "carotid", "--dt-out", "0.5"], "dt_out = 0.5 with the periodic scene"),
-    (["--scene", "carotid", "--target-error", "1e-3"], "target_error = 0.001 is not an "
-     "option of a scene's run"),
+    (["--scene", "carotid", "--target-error", "-1"], "target_error = -1.0 is out of range"),
+    (["--scene", "carotid", "--target-error", "0.1", "--n", "100"],
+     "n = 100 with target_error"),
+    (["--scene", "single-pulse", "--target-error", "0.1"], "which has no period"),
+    (["--scene", "carotid", "--sensitivities", "r1"], "is not an option of a scene's run"),
     (["--scene", "nowhere"], "scene = 'nowhere' cannot be read"),
     (["--scene", "carotid", "--n", "7"], "n = 7 is odd"),
 ])
@@ -115,3 +118,17 @@ def test_a_scene_and_a_config_file_are_refused_together(tmp_path, capsys):
     line = _one_error_line(main(["run", "--scene", "carotid", "--config", str(config),
                                  "--out", str(tmp_path / "o")]), capsys)
     assert "--config or --scene" in line
+
+
+def test_run_scene_to_a_target_error_reports_its_estimate(tmp_path, capsys):
+    """The membrane carotid to 0.5 mmHg: pilots at n = 50 and 100, then the chosen run."""
+    out = tmp_path / "o"
+    assert main(["run", "--scene", "carotid-membrane", "--target-error", "0.5",
+                 "--out", str(out), "--json", "--no-plots"]) == 0
+    est = json.loads(capsys.readouterr().out)["target_error"]
+    assert est["target"] == 0.5 and est["unit"] == "mmHg" and est["met"]
+    parts = est["parts"]
+    assert all(0 <= v <= 0.5 / 3 for v in parts.values())
+    assert est["estimate"] == pytest.approx(sum(parts.values()))
+    assert est["chosen"]["n"] >= est["pilot"]["n"] == 50
+    assert json.loads((out / "summary.json").read_text())["target_error"] == est

@@ -419,3 +419,17 @@ def test_a_bad_start_is_refused(tmp_path):
         load_text(text, tmp_path)
     steady = carotid_text().replace("tolerance = 1e-3", 'tolerance = 1e-3\nstart = "steady"')
     assert load_text(steady, tmp_path).cycles.start == "steady"
+
+
+def test_the_targets_choices_from_the_estimates():
+    from artery_dae.scenes.targeted import RATIO_BOUNDS, periodic_tolerance, space_n
+
+    # d / 3 (2 n_p / n)^2 <= budget: d = 0.3, n_p = 50, budget 0.01 -> n >= 100 sqrt(10).
+    n = space_n(0.3, 50, 0.01)
+    assert n == 318 and 0.3 / 3 * (100 / n) ** 2 <= 0.01 < 0.3 / 3 * (100 / (n - 2)) ** 2
+    assert space_n(1e-9, 50, 0.01) == 50  # never below the pilot
+    with pytest.raises(ValueError, match="budget = 0"):
+        space_n(0.3, 50, 0)
+    tol, r = periodic_tolerance([float("nan"), 0.4, 0.04, 0.004], 40.0, 0.01)
+    assert r == pytest.approx(0.1) and tol * 40.0 * r / (1 - r) == pytest.approx(0.01)
+    assert periodic_tolerance([float("nan"), 0.5], 40.0, 0.01)[1] == RATIO_BOUNDS[1]

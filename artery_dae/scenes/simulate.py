@@ -1,7 +1,6 @@
-"""Run a scene and write its outputs: what ``artery-dae run --scene`` does.
+"""Run a scene and write its outputs.
 
-:func:`run_scene_to_folder` is the command line's call: the changes checked, the scene
-run and its outputs written with a copy of the scene file. :func:`simulate_scene` runs a
+:func:`simulate_scene` runs a
 :class:`~artery_dae.scenes.scene.Scene`: a periodic scene cycle after cycle
 (:func:`~artery_dae.scenes.cycles.run_cycles`, a fixed count or until periodic), another
 (the single pulse, the paper's run) as one run. :func:`write_outputs` writes what the
@@ -13,14 +12,12 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from artery_dae.folder import output_folder
 from artery_dae.scenes import report
 from artery_dae.scenes.cycles import CycleRun, run_cycles
 from artery_dae.scenes.scene import Scene
@@ -29,7 +26,8 @@ from artery_dae.spec import FIELD_NAMES, RunSpec
 
 #: RunSpec fields that a periodic scene sets from its cycles ([run] cycles, samples).
 CYCLE_FIELDS = ("t_end", "dt_out")
-#: RunSpec's run options, which a scene's run does not take (yet).
+#: RunSpec's run options, which a scene's run does not take (target_error: the run to a
+#: target, :mod:`artery_dae.scenes.targeted`).
 SCENE_REFUSED = ("target_error", "sensitivities")
 
 #: The file of each output.
@@ -39,16 +37,22 @@ OUTPUT_FILES = {"probes": "probes.csv", "summary": "summary.json", "netcdf": "fi
 
 @dataclass
 class SceneRun:
-    """A scene's run: the solution, and the cycles' log when it ran cycles."""
+    """A scene's run: the solution, the cycles' log when it ran cycles, and the error
+    estimate of a run to a target (:mod:`artery_dae.scenes.targeted`)."""
 
     scene: Scene
     solution: Solution
     cycles: CycleRun | None = None
+    estimate: dict[str, Any] | None = None
 
     def summary(self) -> dict[str, Any]:
-        """:func:`artery_dae.scenes.report.summary` with the cycle log."""
+        """:func:`artery_dae.scenes.report.summary` with the cycle log (and the estimate
+        as ``target_error``)."""
         log = None if self.cycles is None else self.cycles.log()
-        return report.summary(self.solution, self.scene, log)
+        out = report.summary(self.solution, self.scene, log)
+        if self.estimate is not None:
+            out["target_error"] = self.estimate
+        return out
 
 
 def check_changes(scene: Scene, changes: dict[str, Any]) -> None:
@@ -140,35 +144,3 @@ def write_outputs(result: SceneRun, folder: str | os.PathLike,
         paths[name] = path
     return paths
 
-
-def run_scene_to_folder(scene: Scene, out: str | os.PathLike, *,
-                        changes: dict[str, Any] | None = None, figures: bool = True,
-                        progress: Callable[[int, float], None] | None = None
-                        ) -> tuple[SceneRun, dict[str, Path]]:
-    """Run ``scene`` with ``changes`` (RunSpec fields, :func:`check_changes`) and write
-    its outputs into ``out`` (created; an earlier scene run's files removed): the scene's
-    outputs (without the figure if not ``figures``), its inflow table ``inflow.csv`` and
-    the scene file copied as ``scene.toml``.
-
-    Returns
-    -------
-    (SceneRun, dict of output name -> path)
-
-    Raises
-    ------
-    ValueError
-        Bad changes or an unusable folder (nothing written); and as :func:`simulate_scene`.
-    """
-    changes = dict(changes or {})
-    check_changes(scene, changes)
-    with tempfile.TemporaryDirectory() as tmp:
-        scene_spec(scene, tmp, **changes).build()  # every field checked before any write
-    folder = output_folder(out, "scene")
-    result = simulate_scene(scene, folder, progress=progress, **changes)
-    wanted = tuple(o for o in scene.outputs if figures or o != "figures")
-    paths = write_outputs(result, folder, wanted)
-    if Path(scene.source).is_file():
-        paths["scene"] = Path(shutil.copyfile(scene.source, folder / "scene.toml"))
-    if scene.inflow is not None:
-        paths["inflow"] = folder / "inflow.csv"
-    return result, paths
