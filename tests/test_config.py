@@ -52,7 +52,9 @@ def write(tmp_path, text: str | bytes, name: str = "case.toml"):
 
 
 def test_the_keys_are_the_run_flags():
-    flags = {a.dest for a in _parsers()[1]._actions if a.option_strings} - {"help", "config"}
+    # --config and --scene name the case's file: no key of a config file.
+    flags = {a.dest for a in _parsers()[1]._actions if a.option_strings} - {
+        "help", "config", "scene"}
     assert set(OPTIONS) == flags
     assert OPTIONS["n"] == Option("n", int) and OPTIONS["c"].kind is float
     assert OPTIONS["method"].choices == ("ida", "trapezoid") and OPTIONS["json"].kind is bool
