@@ -154,7 +154,7 @@ def test_a_resistance_outflow_brakes_the_through_flow_as_the_summary_says():
                            s["outflow_note"]).group(1))
     assert "settles towards Q = (p_ref - p_out) / r_out = 0.1 " in s["outflow_note"]
     late = sol.t >= 1.0  # after the ringing; the gap to 0.1 decays as e^(-rate t)
-    gap = 0.1 - sol.flow_rate[late, 0]
+    gap = 0.1 - end_flow_rates(sol)[0][late]  # the flux through the end cell
     measured = -np.polyfit(sol.t[late], np.log(gap), 1)[0]
     assert measured == pytest.approx(rate, rel=0.03)
     assert s["Q_left_final"] == pytest.approx(0.1, abs=0.04 * np.exp(-rate * 3.0))

@@ -326,10 +326,11 @@ class SensitivitySystem:
         - a prescribed inflow Q_in (:func:`artery_dae.problem.steady_flow`): p_r = P(Q_in)
           the outflow's steady pressure, p_l = P + dp_Q with the drop dp_Q such that the
           steady flow at x = 0 is Q_in; with a = G_y^{-1} G_pl, b = G_y^{-1} G_pr, c =
-          G_y^{-1} G_theta and the flow Q(y) (linear in y), dy = -c - (a + b) dP - a
-          d(dp_Q), and Q(dy) = dQ_in gives d(dp_Q) = -(dQ_in + Q(c) + Q(a + b) dP) / Q(a);
-          dQ_in and dP are the complex steps of the run's conditions (the inflow's value at
-          t0, the outflow's steady pressure of that flow).
+          G_y^{-1} G_theta and Q' the flow Q = R_0^2 u(0) linearised at the steady state
+          (Q is linear in y at a clamped end, not at a free end radius), dy = -c - (a + b)
+          dP - a d(dp_Q), and Q'(dy) = dQ_in gives d(dp_Q) = -(dQ_in + Q'(c) + Q'(a + b)
+          dP) / Q'(a); dQ_in and dP are the complex steps of the run's conditions (the
+          inflow's value at t0, the outflow's steady pressure of that flow).
 
         Raises
         ------

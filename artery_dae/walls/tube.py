@@ -50,7 +50,8 @@ class TubeLaw:
     P_REF_POSITIVE: ClassVar[bool] = False
     PARAMETERS: ClassVar[tuple[Param, ...]] = (
         Param("beta", "stiffness beta of the tube law p = p_ref + beta (R / R_u - 1) + "
-              "gamma R_t / R_u (wall tube)", low=0.0, low_open=True, dimension="pressure"),
+              "gamma R_t / R_u (wall tube)", low=0.0, low_open=True, dimension="pressure",
+              sensitivity=True),
         _GAMMA,
     )
 
