@@ -10,7 +10,8 @@ three-point slopes, periodic or held after its end). A scene's inflow is one of
   sampled over [0, t_peak + :data:`GAUSSIAN_SPAN` width] and then held, its rows below
   :data:`GAUSSIAN_FLOOR` of the peak set to 0 (the start is then the rest state: the
   benchmark's pulse has Q(0) = e^-25 of its peak, a steady flow below the resolution of
-  the steady-flow solve, whose secant step then divides by zero);
+  the steady-flow solve, whose secant step divided by zero before it met such a flow with
+  an absolute tolerance);
 - ``"table"``: the scene's own table, its rows used as they are.
 
 The interpolation error of a sampled formula is measured by :func:`table_error` (the
