@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from .provenance import versions as provenance_versions
-from .spec import field_info
+from .spec import describe_values, field_info
 
 #: Parser destinations that are not run options (never read from a file).
 NOT_OPTIONS = ("help", "config", "command")
@@ -65,17 +65,8 @@ class Option:
     count: int = 0
 
     def describe(self) -> str:
-        """The admissible values in words."""
-        if self.kind is tuple and self.count:
-            return f"an array of {self.count} numbers"
-        if self.kind is tuple:
-            names = "" if self.choices is None else " from " + ", ".join(
-                repr(c) for c in self.choices)
-            return f"an array of strings{names}"
-        if self.choices is not None:
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
-                str: "a string"}[self.kind]
+        """The admissible values in words (a tuple is a TOML array)."""
+        return describe_values(self.kind, self.choices, self.count, toml=True)
 
 
 #: Options of ``artery-dae run`` that are not part of the run itself but of its folder:

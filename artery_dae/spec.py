@@ -399,16 +399,7 @@ class FieldInfo:
 
     def describe(self) -> str:
         """The admissible values in words."""
-        if self.kind is tuple and self.count:
-            return f"{self.count} numbers"
-        if self.kind is tuple:
-            names = "" if self.choices is None else " from " + ", ".join(
-                repr(c) for c in self.choices)
-            return f"a list of names{names}"
-        if self.choices is not None:
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
-                str: "a string"}[self.kind]
+        return describe_values(self.kind, self.choices, self.count)
 
     def accepts_type(self, value: Any) -> bool:
         """Whether ``value`` has this field's type (TOML's types)."""
@@ -422,6 +413,21 @@ class FieldInfo:
         if self.kind is tuple:
             return isinstance(value, list | tuple) and all(isinstance(v, str) for v in value)
         return isinstance(value, self.kind)
+
+
+def describe_values(kind: type, choices: tuple | None, count: int = 0,
+                    toml: bool = False) -> str:
+    """The admissible values of a field in words: those of a flag, or (``toml``) of a
+    config file's key, whose tuples are TOML arrays."""
+    if kind is tuple and count:
+        return f"an array of {count} numbers" if toml else f"{count} numbers"
+    if kind is tuple:
+        names = "" if choices is None else " from " + ", ".join(repr(c) for c in choices)
+        return f"an array of strings{names}" if toml else f"a list of names{names}"
+    if choices is not None:
+        return "one of " + ", ".join(repr(c) for c in choices)
+    return {bool: "true or false", int: "an integer", float: "a finite number (or integer)",
+            str: "a string"}[kind]
 
 
 def field_info() -> dict[str, FieldInfo]:

@@ -192,3 +192,14 @@ def test_the_spec_takes_its_defaults_from_the_components():
             if name is None or not hasattr(spec, name) or f.name in ("max_steps",):
                 continue
             assert getattr(spec, name) == f.default, (component.__name__, f.name)
+
+
+def test_describe_values_in_flag_and_toml_words():
+    from artery_dae.spec import describe_values
+
+    assert describe_values(tuple, None, 2) == "2 numbers"
+    assert describe_values(tuple, None, 2, toml=True) == "an array of 2 numbers"
+    assert describe_values(tuple, ("c",), toml=True) == "an array of strings from 'c'"
+    assert describe_values(tuple, ("c",)) == "a list of names from 'c'"
+    assert describe_values(str, ("a", "b")) == "one of 'a', 'b'"
+    assert describe_values(float, None) == "a finite number (or integer)"
