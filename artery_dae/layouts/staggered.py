@@ -197,7 +197,11 @@ class StaggeredDAE(SemiDiscreteDAE):
         self._p[0], self._p[-1] = self._p_ends
         self._Rt[1:-1] = yp[1::4]
         self._St[1:-1] = yp[2::4]
-        v = y[0::4]
+        return self._load_velocity(y[0::4])
+
+    def _load_velocity(self, v: np.ndarray) -> np.ndarray:
+        """ubar at the nodes from the midpoint velocities v (means inside, second-order
+        extrapolation at the ends, as :meth:`StaggeredLayout.nodal_velocity`); returns v."""
         ub = self._ubar
         ub[1:-1] = 0.5 * (v[1:] + v[:-1])
         ub[0] = 1.5 * v[0] - 0.5 * v[1]

@@ -55,12 +55,7 @@ class StaggeredTubeDAE(StaggeredDAE):
         Rt[1:-1] = yp[2:-1:3]
         self._p[1:-1] = y[3::3]
         self._p[0], self._p[-1] = self._p_ends
-        v = y[1::3]
-        ub = self._ubar
-        ub[1:-1] = 0.5 * (v[1:] + v[:-1])
-        ub[0] = 1.5 * v[0] - 0.5 * v[1]
-        ub[-1] = 1.5 * v[-1] - 0.5 * v[-2]
-        return v
+        return self._load_velocity(y[1::3])
 
     def _core_residual(self, t, y, yp, out=None):
         if out is None:
