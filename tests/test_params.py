@@ -245,7 +245,7 @@ def test_a_registered_layout_is_a_name_the_grid_accepts():
     from artery_dae.layouts import LAYOUTS, StaggeredDAE, register_layout
     from artery_dae.params import LAYOUT_NAMES
 
-    assert LAYOUT_NAMES == list(LAYOUTS) == ["staggered", "paper"]
+    assert LAYOUT_NAMES == list(LAYOUTS) == ["staggered", "paper", "staggered4"]
     with pytest.raises(ValueError, match="^layout = 'variant' is not known"):
         GridParameters(layout="variant")
 
@@ -255,7 +255,7 @@ def test_a_registered_layout_is_a_name_the_grid_accepts():
     register_layout("variant", Variant)
     try:
         assert GridParameters(layout="variant").layout == "variant"
-        assert LAYOUT_NAMES == list(LAYOUTS) == ["staggered", "paper", "variant"]
+        assert LAYOUT_NAMES == list(LAYOUTS) == ["staggered", "paper", "staggered4", "variant"]
         with pytest.raises(ValueError, match="^name = 'variant' is taken"):
             register_layout("variant", Variant)
         assert LAYOUT_NAMES.count("variant") == 1

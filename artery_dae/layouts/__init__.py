@@ -22,6 +22,7 @@ from ..model import SemiDiscreteDAE
 from ..params import LAYOUT_NAMES
 from .paper import PaperDAE, PaperLayout
 from .staggered import StaggeredDAE, StaggeredLayout
+from .staggered4 import Staggered4DAE
 from .staggered_tube import StaggeredTubeDAE
 
 if TYPE_CHECKING:
@@ -32,6 +33,7 @@ if TYPE_CHECKING:
 LAYOUTS: dict[str, tuple[type[Layout], type[SemiDiscreteDAE]]] = {
     "staggered": (StaggeredLayout, StaggeredDAE),
     "paper": (PaperLayout, PaperDAE),
+    "staggered4": (Staggered4DAE.layout_class, Staggered4DAE),
 }
 LAYOUT_NAMES.extend(LAYOUTS)  # the names the parameters accept
 

@@ -1,0 +1,100 @@
+"""The fourth-order staggered layout (issue 23): stencils, closures, Jacobian, refusals."""
+
+import numpy as np
+import pytest
+from helpers import assert_jacobians_match, make_model, random_state
+
+from artery_dae.ends import EndPressures
+from artery_dae.layouts import LAYOUTS
+from artery_dae.layouts.staggered4 import (
+    Operator,
+    closure_orders,
+    operators,
+    stencil_weights,
+    truncation_order,
+)
+from artery_dae.params import GridParameters, PhysicalParameters
+
+
+def test_interior_stencils_are_the_fourth_order_ones():
+    assert np.allclose(stencil_weights([-1.5, -0.5, 0.5, 1.5], 0.0, 1) * 24,
+                       [1, -27, 27, -1])
+    assert np.allclose(stencil_weights([-1.5, -0.5, 0.5, 1.5], 0.0, 0) * 16, [-1, 9, 9, -1])
+    assert np.allclose(stencil_weights([-2, -1, 0, 1, 2], 0.0, 1) * 12, [1, -8, 0, 8, -1])
+    assert np.allclose(stencil_weights([-2, -1, 0, 1, 2], 0.0, 2) * 12, [-1, 16, -30, 16, -1])
+    assert truncation_order([-1.5, -0.5, 0.5, 1.5], 0.0, 1) == 4
+    assert truncation_order([0, 1, 2], 0.5, 1) == 2
+
+
+def test_every_closure_is_of_order_four():
+    assert closure_orders() == {name: (4, 4) for name in
+                                ("n2m_d", "n2m_i", "m2n_d", "m2n_i", "d1", "d2")}
+
+
+@pytest.mark.parametrize("name", ["n2m_d", "n2m_i", "m2n_d", "m2n_i", "d1", "d2"])
+def test_operators_converge_at_order_four_up_to_the_ends(name):
+    # f = sin(3x) + x^5 on [0, 2]: the largest error over all rows (closures included).
+    def f(x, k):
+        return [np.sin(3 * x) + x**5, 3 * np.cos(3 * x) + 5 * x**4,
+                -9 * np.sin(3 * x) + 20 * x**3][k]
+
+    errs = []
+    for n in (20, 40, 80):
+        dx = 2.0 / n
+        op = operators(n, dx)[name]
+        nodes, mids = np.arange(n + 1) * dx, (np.arange(n) + 0.5) * dx
+        src = mids if name.startswith("m2n") else nodes
+        tgt = {"n2m": mids, "m2n": nodes if name == "m2n_i" else nodes[1:-1]}.get(
+            name[:3], nodes[1:-1])
+        k = {"d": 1, "i": 0, "1": 1, "2": 2}[name[-1]]
+        errs.append(np.abs(op(f(src, 0)) - f(tgt, k)).max())
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert orders.min() > 3.7, orders
+
+
+def test_operator_applies_along_the_first_axis_of_a_batch():
+    op = Operator(np.arange(6) + 0.5, np.arange(7.0), 1, 4, 5, 0.1)
+    f = np.random.default_rng(0).random((7, 3))
+    assert np.allclose(op(f), np.stack([op(f[:, j]) for j in range(3)], axis=1))
+
+
+@pytest.mark.parametrize("gamma", [0.0, 2.0])
+@pytest.mark.parametrize("Re", [None, 1.0])
+@pytest.mark.parametrize("forced", [False, True])
+def test_jacobian_matches_finite_differences(gamma, Re, forced):
+    pressures = EndPressures(10.0, 10.0, eps=1.0, St=2.5, end="right") if forced else None
+    model = make_model(n=12, pressures=pressures, layout="staggered4", c=50.0, gamma=gamma,
+                       Re=Re)
+    rng = np.random.default_rng(3)
+    for t in (0.0, 0.13):
+        y, yp = random_state(model, rng)
+        assert_jacobians_match(model, t, y, yp)
+
+
+def test_the_band_is_the_stencils_reach():
+    model = make_model(n=16, layout="staggered4", c=50.0, gamma=2.0)
+    # Node i's equations reach nodes i - 5 .. i + 5 at the closures (4 unknowns a node).
+    assert 12 <= model.lband <= 24 and 12 <= model.uband <= 24
+    assert make_model(n=40, layout="staggered4").lband == model.lband
+
+
+def test_the_default_layout_stays_staggered():
+    assert next(iter(LAYOUTS)) == "staggered"
+    assert GridParameters().layout == "staggered"
+
+
+@pytest.mark.parametrize("ends", [{"outflow": "resistance", "r_out": 20.0},
+                                  {"inflow": "flow", "q_in": 0.05}])
+def test_flux_and_owned_end_conditions_are_refused(ends):
+    from artery_dae.spec import RunSpec
+
+    with pytest.raises(ValueError, match="layout = 'staggered4' does not take"):
+        RunSpec(n=20, layout="staggered4", **ends).build().problem()
+
+
+def test_too_few_cells_are_refused():
+    from artery_dae.layouts import make_model as build
+
+    with pytest.raises(ValueError, match="n = 6"):
+        build(PhysicalParameters(), GridParameters(n=6, layout="staggered4"),
+              EndPressures(10.0, 10.0))
