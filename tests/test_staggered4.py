@@ -98,3 +98,19 @@ def test_too_few_cells_are_refused():
     with pytest.raises(ValueError, match="n = 6"):
         build(PhysicalParameters(), GridParameters(n=6, layout="staggered4"),
               EndPressures(10.0, 10.0))
+
+
+def test_static_membrane_converges_at_order_four():
+    """The discrete static membrane's R(1) against the continuous BVP (c = 5, whose clamped-end
+    layers are resolved from n = 64): observed order above 3.5 between n = 64 and 128."""
+    from artery_dae.problem import steady_state
+    from artery_dae.reference import static_membrane
+
+    ph = PhysicalParameters(c=5.0)
+    exact = static_membrane(ph, tol=1e-10).sol(1.0)[0]
+    err = []
+    for n in (64, 128):
+        model, y = steady_state(ph.replace(Re=1.0), GridParameters(n=n, layout="staggered4"),
+                                EndPressures(ph.p_ref, ph.p_ref))
+        err.append(abs(model.fields(0.0, y)["R"][n // 2] - exact))
+    assert np.log2(err[0] / err[1]) > 3.5, err

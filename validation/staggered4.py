@@ -45,11 +45,7 @@ def study(scenario: str, rtol: float, t_end: float) -> None:
     rich = [(16.0 * b - a) / 15.0 for a, b in zip(fine, finer, strict=True)]
     for k, name in enumerate(("R(1,t)", "p(1,t)")):
         for label, ref in ((f"n = {FINEST}", finer[k]), ("Richardson 400/800", rich[k])):
-            grids = GRIDS if label != f"n = {FINEST}" else GRIDS[:-1] + (GRIDS[-1],)
-            errs = np.array([np.abs(runs[n][k] - ref).max() for n in grids])
-            if label.startswith("n ="):
-                errs, grids = errs[:-1], grids[:-1] if ref is finer[k] else grids
-                errs = np.array([np.abs(runs[n][k] - ref).max() for n in GRIDS])
+            errs = np.array([np.abs(runs[n][k] - ref).max() for n in GRIDS])
             orders = np.log2(errs[:-1] / errs[1:])
             print(f"  {name} against {label}: errors " +
                   " ".join(f"n={n}: {e:.3e}" for n, e in zip(GRIDS, errs, strict=True)) +

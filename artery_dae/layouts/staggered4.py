@@ -135,11 +135,31 @@ class Operator:
             self.W[r, :c.size] = w / dx**order
         #: The truncation order of each row's stencil.
         self.orders = np.array(orders)
+        # The interior rows share one stencil, shifted: applied as a sum of slices (the
+        # residual's per-step cost); the few closure rows by indexing.
+        first = self.cols[:, 0] - np.arange(len(rows))
+        inner = np.array([c.size == width for c in rows])
+        shift = int(np.median(first[inner]))
+        inner &= first == shift
+        idx = np.flatnonzero(inner)
+        self._lo, self._hi, self._shift = int(idx[0]), int(idx[-1]) + 1, shift
+        self._w = self.W[idx[idx.size // 2], :width].copy()
+        if not np.allclose(self.W[self._lo:self._hi, :width], self._w, rtol=1e-12, atol=0):
+            raise RuntimeError("the interior rows do not share one stencil")
+        self._edge = np.flatnonzero(~((np.arange(len(rows)) >= self._lo)
+                                      & (np.arange(len(rows)) < self._hi)))
 
     def __call__(self, f: np.ndarray) -> np.ndarray:
-        g = f[self.cols]  # (rows, K, *batch)
-        W = self.W.reshape(self.W.shape + (1,) * (f.ndim - 1))
-        return (W * g).sum(axis=1)
+        lo, hi, c0 = self._lo, self._hi, self._shift
+        out = np.empty((self.W.shape[0], *f.shape[1:]), dtype=np.result_type(f, float))
+        acc = self._w[0] * f[lo + c0:hi + c0]
+        for k in range(1, self._w.size):
+            acc += self._w[k] * f[lo + c0 + k:hi + c0 + k]
+        out[lo:hi] = acc
+        e = self._edge
+        W = self.W[e].reshape(self.W[e].shape + (1,) * (f.ndim - 1))
+        out[e] = (W * f[self.cols[e]]).sum(axis=1)
+        return out
 
 
 def operators(n: int, dx: float) -> dict[str, Operator]:
@@ -207,6 +227,7 @@ class Staggered4DAE(SemiDiscreteDAE):
                              f"admissible: even n >= {N_MIN}")
         self._twin = None
         self._band = None
+        self._seeds: dict[int, np.ndarray] = {}
         super().__init__(physics, grid, ends)
 
     def _setup(self) -> None:
@@ -236,30 +257,33 @@ class Staggered4DAE(SemiDiscreteDAE):
         v = y[0::4]
         Rc = R[1:-1]
 
-        # The midpoints: R_x, S_x, R and the tensions (2.3).
-        a = ops["n2m_d"](R)
-        b = ops["n2m_d"](S)
-        Rbar = ops["n2m_i"](R)
+        # The midpoints: R_x, S_x, R and the tensions (2.3). Fields that go through the
+        # same stencil are stacked on axis 1: one call per stencil (the per-step cost).
+        viscous = wall.viscous
+        d = ops["n2m_d"](np.stack((R, S, Rt, St) if viscous else (R, S), axis=1))
+        m = ops["n2m_i"](np.stack((R, Rt), axis=1) if viscous else R[:, None])
+        a, b, Rbar = d[:, 0], d[:, 1], m[:, 0]
         s = np.sqrt(1.0 + a * a)
         l1 = s / b
         T1, T2e = wall.tensions(l1, Rbar * self._inv_R_u_mid)
-        T2 = ops["m2n_i"](T2e)[1:-1]
-        if wall.viscous:
-            at = ops["n2m_d"](Rt)
-            bt = ops["n2m_d"](St)
+        if viscous:
+            at, bt = d[:, 2], d[:, 3]
             l1t = a * at / (b * s) - s * bt / (b * b)
-            l2t = ops["n2m_i"](Rt) * self._inv_R_u_mid
-            T1 = T1 + wall.viscous_T1(l1t, l2t)
+            T1 = T1 + wall.viscous_T1(l1t, m[:, 1] * self._inv_R_u_mid)
+            nodal = ops["m2n_i"](np.stack((T1, v, T2e, l1t), axis=1))
             # The viscous part of T2 at the node, as in the staggered layout.
-            T2 = T2 + wall.viscous_T2(ops["m2n_i"](l1t)[1:-1], Rt[1:-1] * self._inv_R_u_inner)
-
-        T1n = ops["m2n_i"](T1)[1:-1]
-        T1x = ops["m2n_d"](T1)
+            T2 = nodal[1:-1, 2] + wall.viscous_T2(nodal[1:-1, 3],
+                                                  Rt[1:-1] * self._inv_R_u_inner)
+        else:
+            nodal = ops["m2n_i"](np.stack((T1, v, T2e), axis=1))
+            T2 = nodal[1:-1, 2]
+        T1n, ub = nodal[1:-1, 0], nodal[:, 1]
+        grad = ops["m2n_d"](np.stack((T1, Rbar * Rbar * v), axis=1))
+        T1x = grad[:, 0]
         A = ops["d1"](R)
         Rxx = ops["d2"](R)
         q = 1.0 + A * A
         sq = np.sqrt(q)
-        ub = ops["m2n_i"](v)
 
         X = A * (T1n - T2) + Rc * T1x
         M = yp[0::4] + ops["n2m_d"](0.5 * ub * ub + p)
@@ -267,7 +291,7 @@ class Staggered4DAE(SemiDiscreteDAE):
             X = X + self.friction.k_shear * ub[1:-1] * A
             M = M + self.friction.loss(v, Rbar)
         out[0::4] = M
-        out[1::4] = yp[1::4] + ops["m2n_d"](Rbar * Rbar * v) * 0.5 / Rc
+        out[1::4] = yp[1::4] + grad[:, 1] * 0.5 / Rc
         out[2::4] = X
         out[3::4] = (T2 / Rc - Rxx * T1n / q) / sq - p[1:-1]
         return out
@@ -291,8 +315,11 @@ class Staggered4DAE(SemiDiscreteDAE):
         shape (size, colours), by the complex step."""
         N = y.size
         twin = self._complex_twin(colours)
-        seed = np.zeros((N, colours))
-        seed[np.arange(N), np.arange(N) % colours] = COMPLEX_STEP
+        seed = self._seeds.get(colours)
+        if seed is None:
+            seed = np.zeros((N, colours))
+            seed[np.arange(N), np.arange(N) % colours] = COMPLEX_STEP
+            self._seeds[colours] = seed
         Yc = y[:, None] + 1j * seed
         YPc = np.repeat(yp[:, None].astype(complex), colours, axis=1)
         out = np.empty((N, colours), dtype=complex)
