@@ -169,11 +169,12 @@ class GridParameters:
         (so that the mid-tube point x = L/2 is a node), at least 4 (the
         stencils reach two nodes inwards from each end) and at most
         :data:`N_MAX`.
-    layout : {"staggered", "paper"}
+    layout : {"staggered", "paper", "staggered4"}
         Where the unknowns live (``docs/layouts.md``). "staggered" (default):
         the velocity at the midpoints and the viscous part of T2 at the
         nodes, with no undamped grid-scale modes. "paper": the paper's
-        layout, u at the nodes.
+        layout, u at the nodes. "staggered4": the staggered unknowns with
+        fourth-order stencils (n >= 8, prescribed end pressures only).
     """
 
     n: int = 200

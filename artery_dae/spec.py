@@ -141,7 +141,9 @@ class RunSpec:
     # grid
     n: int = _field(200, "grid", "number of cells (even, >= 4)", int)
     layout: str = _field(next(iter(LAYOUTS)), "grid", "grid layout: velocity at the midpoints "
-                         "(staggered) or at the nodes (the paper's)", str, tuple(LAYOUTS))
+                         "(staggered), at the nodes (the paper's), or staggered with "
+                         "fourth-order stencils (staggered4, prescribed end pressures only)",
+                         str, tuple(LAYOUTS))
     # scenario
     scenario: str = _field("relaxation", "scenario",
                            "end pressures: (3.6) relaxation or (3.7) forced", str, SCENARIOS)

@@ -114,3 +114,15 @@ def test_static_membrane_converges_at_order_four():
                                 EndPressures(ph.p_ref, ph.p_ref))
         err.append(abs(model.fields(0.0, y)["R"][n // 2] - exact))
     assert np.log2(err[0] / err[1]) > 3.5, err
+
+
+@pytest.mark.slow
+def test_relaxation_run_converges_at_order_above_three_and_a_half():
+    """R(1, t), max over t in [0, 2], of the relaxation (c = 50, gamma = 2) at n = 100 and 200
+    against n = 400 (IDA rtol 1e-10: the time error, about 1e-11, does not show)."""
+    from artery_dae import RunSpec
+
+    R = {n: np.asarray(RunSpec(n=n, layout="staggered4", t_end=2.0, dt_out=0.01, rtol=1e-10,
+                               atol=1e-12).build().solve().R_mid) for n in (100, 200, 400)}
+    err = [np.abs(R[n] - R[400]).max() for n in (100, 200)]
+    assert np.log2(err[0] / err[1]) > 3.5, err
