@@ -126,3 +126,23 @@ def test_relaxation_run_converges_at_order_above_three_and_a_half():
                                atol=1e-12).build().solve().R_mid) for n in (100, 200, 400)}
     err = [np.abs(R[n] - R[400]).max() for n in (100, 200)]
     assert np.log2(err[0] / err[1]) > 3.5, err
+
+
+@pytest.mark.parametrize("name", ["c", "gamma", "eps"])
+def test_parameter_derivative_batches_the_complex_residual(name):
+    """dF/dtheta (the sensitivities' complex step on the layout's residual) against central
+    differences of the residual in the parameter."""
+    pressures = EndPressures(10.0, 10.0, eps=1.0, St=2.5, end="right")
+    model = make_model(n=12, pressures=pressures, layout="staggered4", c=50.0, gamma=2.0)
+    y, yp = random_state(model, np.random.default_rng(5))
+    t = 0.13
+    value = model.parameters[name]
+    h = 1e-6 * max(1.0, abs(value))
+    with model.with_parameters(**{name: value + h}):
+        up = model.residual(t, y, yp)
+    with model.with_parameters(**{name: value - h}):
+        dn = model.residual(t, y, yp)
+    fd = (up - dn) / (2 * h)
+    got = model.parameter_derivative(t, y, yp, name)
+    assert np.abs(got - fd).max() <= 1e-6 * max(1.0, np.abs(fd).max())
+    assert np.abs(fd).max() > 0.0
