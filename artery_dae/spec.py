@@ -158,7 +158,9 @@ class RunSpec:
     # grid
     n: int = _field(_GRID["n"], "grid", "number of cells (even, >= 4)", int)
     layout: str = _field(_GRID["layout"], "grid", "grid layout: velocity at the midpoints "
-                         "(staggered) or at the nodes (the paper's)", str, tuple(LAYOUTS))
+                         "(staggered), at the nodes (the paper's), or staggered with "
+                         "fourth-order stencils (staggered4, prescribed end pressures only)",
+                         str, tuple(LAYOUTS))
     # scenario
     scenario: str = _field(_SCENARIO["kind"], "scenario",
                            "end pressures: (3.6) relaxation or (3.7) forced", str, SCENARIOS)
