@@ -40,6 +40,8 @@ from . import policy
 from .analysis import deformation_line
 from .config import FOLDER_CHOICES, FOLDER_OPTIONS, load_config, run_options
 from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
+from .fitting.physical import read_physical_record
+from .fitting.scene_fit import fit_scene
 from .folder import output_folder
 from .problem import InitialStateError
 from .runner import run_to_folder
@@ -247,6 +249,11 @@ def _fit_parser(sub) -> argparse.ArgumentParser:
     parser.add_argument("--config", metavar="FILE.toml", default=None,
                      help="read the case options from a TOML file (as for run); flags "
                      "given here override it")
+    parser.add_argument("--scene", metavar="NAME_OR_FILE", default=None,
+                     help="fit a physiological scene's parameters (e.g. --params r2 "
+                     "compliance) to a record in physical units: a header with units in "
+                     "brackets (t [s], P_mid [mmHg], R_mid [mm]); t = 0 is the start of the "
+                     "scene's run; the case flags given override the scene's fields")
     parser.set_defaults(**FIT_DEFAULTS)
     return parser
 
@@ -609,21 +616,40 @@ def _fit(args: argparse.Namespace) -> int:
     from .fitting import charts
 
     _refuse_run_only(args)
-    spec = _study_spec(args)
+    scene = None
+    if args.scene is not None:
+        if args.config is not None:
+            raise ValueError(f"config = {args.config!r} with scene = {args.scene!r}; "
+                             "admissible: --config or --scene (a scene file holds the case)")
+        scene = load_scene(args.scene)
+        if scene.scaling is None:
+            raise ValueError(f"scene = {args.scene!r} is nondimensional; admissible: a "
+                             "scene in physical units (fit its records without --scene)")
     try:
-        record = read_record(args.data)
+        record = (read_record(args.data) if scene is None
+                  else read_physical_record(args.data, scene.scaling))
     except OSError as exc:
         raise ValueError(f"data = {args.data!r} cannot be read ({exc.strerror or exc}); "
                          "admissible: a readable CSV file") from None
     noise = {k: v for k, v in (("R_mid", args.noise_R), ("p_mid", args.noise_p))
              if v is not None}
     starts = None if args.starts is None else [_start(text) for text in args.starts]
+    options = {"noise": noise, "starts": starts, "jacobian": args.jacobian,
+               "max_nfev": args.max_nfev, "progress": _FitProgressLines()}
     out = output_folder(args.out, args.command)
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
-            result = fit(record, args.params, spec, noise=noise, starts=starts,
-                             jacobian=args.jacobian, max_nfev=args.max_nfev,
-                             progress=_FitProgressLines())
+            if scene is None:
+                result, lines, extra = fit(record, args.params, _study_spec(args),
+                                           **options), [], {}
+            else:
+                fields = field_info()
+                changes = {name: getattr(args, name) for name in sorted(args.given)
+                           if name in fields}
+                done = fit_scene(record, scene, args.params, changes=changes, **options)
+                result = done.result
+                lines = done.summary_lines()[len(result.summary_lines()):]
+                extra = {"scene": scene.name, "physical": done.physical}
         except RuntimeError as exc:
             print(f"{PROG}: error: {exc}", file=sys.stderr)
             return 1
@@ -632,13 +658,13 @@ def _fit(args: argparse.Namespace) -> int:
         files["figure"] = str(out / "fit.png")
         charts.plot_fit(result, files["figure"])
     result.save(files["result"])
-    doc = {**result.to_dict(series=False), "files": files}
+    doc = {**result.to_dict(series=False), **extra, "files": files}
     if args.json:
         print(json.dumps(doc))
         return 0
     print(f"fit of {', '.join(result.params)} to {args.data} ({record.t.size} times, "
           f"{', '.join(record.names)}): {result.runs} runs, {result.wall_s:.1f} s")
-    print("\n".join(result.summary_lines()))
+    print("\n".join(result.summary_lines() + lines))
     print(f"Wrote {', '.join(files.values())}")
     return 0
 

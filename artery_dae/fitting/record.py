@@ -167,23 +167,51 @@ def read_record(path: str | os.PathLike) -> Record:
     """
     path = Path(path)
     where = f" in {path}"
-    with path.open(newline="") as fh:
-        rows = list(csv.reader(fh))
-    rows = [r for r in rows if any(cell.strip() for cell in r)]
-    if not rows:
-        raise ValueError(f"no header{where}; admissible: a CSV file whose first line names "
-                         f"the columns (t and one or more of {SERIES_HELP})")
-    header = [h.strip() for h in rows[0]]
+    header, rows = read_table(path)
     if "t" not in header:
         raise ValueError(f"no column 't'{where} (columns: {', '.join(header)}); admissible: "
                          f"a column t and one or more of {SERIES_HELP}")
-    wanted = [h for h in header if h in _MID or _AT_X.match(h)]
+    wanted = [h for h in header if is_series(h)]
     if not wanted:
         raise ValueError(f"no series column{where} (columns: {', '.join(header)}); "
                          f"admissible: one or more of {SERIES_HELP}")
-    columns: dict[str, list[float]] = {h: [] for h in ["t", *wanted]}
-    index = {h: header.index(h) for h in columns}
-    for line, row in enumerate(rows[1:], start=2):
+    columns = table_columns(rows, {h: header.index(h) for h in ["t", *wanted]}, where)
+    return Record(columns["t"], {h: columns[h] for h in wanted}, source=str(path))
+
+
+def is_series(name: str) -> bool:
+    """Whether ``name`` is a series column (:data:`SERIES_HELP`)."""
+    return name in _MID or bool(_AT_X.match(name))
+
+
+def read_table(path: Path) -> tuple[list[str], list[list[str]]]:
+    """The stripped header and the non-blank rows after it of a CSV file.
+
+    Raises
+    ------
+    ValueError
+        No header (an empty file).
+    """
+    with path.open(newline="") as fh:
+        rows = [r for r in csv.reader(fh) if any(cell.strip() for cell in r)]
+    if not rows:
+        raise ValueError(f"no header in {path}; admissible: a CSV file whose first line "
+                         f"names the columns (t and one or more of {SERIES_HELP})")
+    return [h.strip() for h in rows[0]], rows[1:]
+
+
+def table_columns(rows: list[list[str]], index: Mapping[str, int],
+                  where: str) -> dict[str, np.ndarray]:
+    """The numbers of each named column (name -> its index in a row) of ``rows``, the
+    rows after the header (line 2 on).
+
+    Raises
+    ------
+    ValueError
+        A cell that is missing or not a number, naming the column and the line.
+    """
+    columns: dict[str, list[float]] = {h: [] for h in index}
+    for line, row in enumerate(rows, start=2):
         for h, j in index.items():
             cell = row[j].strip() if j < len(row) else ""
             try:
@@ -192,8 +220,7 @@ def read_record(path: str | os.PathLike) -> Record:
                 shown = repr(cell) if cell else "missing"
                 raise ValueError(f"{h} on line {line}{where} is {shown}, not a number; "
                                  "admissible: a number in every cell") from None
-    return Record(np.array(columns["t"]), {h: np.array(columns[h]) for h in wanted},
-                  source=str(path))
+    return {h: np.array(v) for h, v in columns.items()}
 
 
 def as_record(data: Any) -> Record:
@@ -221,5 +248,5 @@ def as_record(data: Any) -> Record:
     if "t" not in data:
         raise ValueError(f"no 't' in data (keys: {', '.join(map(str, data))}); admissible: "
                          f"t and one or more of {SERIES_HELP}")
-    series = {str(k): v for k, v in data.items() if k in _MID or _AT_X.match(str(k))}
+    series = {str(k): v for k, v in data.items() if is_series(str(k))}
     return Record(data["t"], series)
