@@ -20,11 +20,11 @@ from artery_dae.fitting.scene_fit import fit_scene, physical_estimates
 from artery_dae.scenes.scene import load_scene
 
 MMHG = 133.322387415  # Pa
-#: The fit's grid: coarse, for speed; the record is made on the same grid and tolerances,
+#: The fit's grid: coarse, for speed. The record is made on the same grid and tolerances,
 #: so a noiseless record is the model at the true values up to IDA's rtol 1e-6 and the
-#: CSV's 17 digits: the fit must recover r2 and C to well within 1e-3 (the shift a
-#: relative error of 1e-6 in p_mid can cause through the sensitivities' conditioning,
-#: correlation of r2 and C below 0.99, is below 1e-4).
+#: CSV's 17 digits: the estimates may differ from the truth by the solver's error only
+#: (measured: r2 +9e-8, C -1.2e-6 relative, correlation 0.78), so 1e-3 leaves a factor
+#: ~1000 of margin yet fails on a wrong unit or scale (a factor of 133 or 1e6).
 N = 40
 TOL = 1e-3
 
