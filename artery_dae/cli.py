@@ -273,12 +273,6 @@ def _study_parser(sub, name: str, help_text: str, description: str,
     return study
 
 
-def _spec(args: argparse.Namespace, groups: tuple[str, ...] = GROUPS) -> RunSpec:
-    """The run specification of the parsed flags (the fields of ``groups``)."""
-    return RunSpec(**{name: getattr(args, name) for name, info in field_info().items()
-                      if info.group in groups})
-
-
 def _args_spec(args: argparse.Namespace) -> RunSpec:
     """The run specification of every field the subcommand has flags for (the others at
     their defaults)."""
@@ -290,7 +284,7 @@ def _modes(args: argparse.Namespace) -> int:
     # scipy.sparse.linalg); allowed in tests/test_imports.py's START_UP_IMPORTS.
     from .modes import linear_modes, lowest_oscillatory_mode
 
-    spec = _spec(args, ("physics", "grid"))
+    spec = _args_spec(args)  # modes has the physics and grid flags only
     physics = spec.physics()
     found = linear_modes(physics, spec.grid(), k=args.k)
     low = lowest_oscillatory_mode(found)

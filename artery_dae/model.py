@@ -392,8 +392,8 @@ class SemiDiscreteDAE:
                                           cond.value_rate(t, z, zp)))
         for side, cond in self._owned:
             slots = self.cond_slots[side]
-            _, cols, dQ_dy = self.end_flow_gradient(y, side)
-            dz, dzp, dQ = cond.derivatives(t, y[slots], yp[slots], self.end_flow(y, side))
+            Q, cols, dQ_dy = self.end_flow_gradient(y, side)
+            dz, dzp, dQ = cond.derivatives(t, y[slots], yp[slots], float(Q))
             k = slots.size
             rows, cols_z = np.repeat(slots, k), np.tile(slots, k)
             terms.append(("y", None, rows, cols_z, None, dz.ravel()))
