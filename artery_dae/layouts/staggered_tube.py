@@ -14,7 +14,16 @@ R_u(x) (``docs/model.md``, "The tube law on the staggered grid"):
   law(R_end, R_end') - p_end = 0 (the end radius follows the law);
 - at an end whose condition gives the flux Q, the layout owns p_end: (E) moves to
   p_end's row, and R_end's row takes the end half cell's mass balance
-  R_0 R_0' dx = Q - F_(1/2) (left), R_n R_n' dx = F_(n-1/2) - Q (right).
+  R_0 R_0' dx = Q - F_(1/2) (left), R_n R_n' dx = F_(n-1/2) - Q (right); (M) at the end
+  midpoint takes the end node's kinetic energy from the given flux,
+  K_end = (Q / R_end^2)^2 / 2, in place of the extrapolated velocity's.
+
+Why the flux's K_end: with the extrapolation 1.5 v_0 - 0.5 v_1 at a flux end, the
+frozen spectrum about a steady flow has growing grid-scale modes (the thoracic aorta at
+n = 100, about its peak flow: growth rate 0.039 in model time; the elastic run's
+odd-even part grew 3.7 times a cycle), and elastic scenes found no periodic state; with
+K_end from Q every mode there decays (rate -0.0025 and below; ``docs/layouts.md``, "The
+flux end's kinetic energy").
 """
 
 from __future__ import annotations
@@ -95,6 +104,10 @@ class StaggeredTubeDAE(StaggeredDAE):
         return (int(lay.index("R", [node])[0]), int(lay.index("R", [inner])[0]),
                 int(lay.index("u", [mid])[0]), sign)
 
+    def _next_velocity_place(self, side: int) -> int:
+        """The place of the velocity at the midpoint next to the end midpoint."""
+        return int(self.layout.index("u", [1 if side == 0 else self.n - 2])[0])
+
     def _flux_row(self, side: int) -> int:
         # The end law moves to the end pressure's row; R_end's row takes the half cell.
         return self.end_radius_slot(side)
@@ -107,6 +120,11 @@ class StaggeredTubeDAE(StaggeredDAE):
         Rend = y[R_at]
         Rbar = 0.5 * (Rend + y[Ri_at])
         out[R_at] = yp[R_at] + sign * (Rbar * Rbar * y[v_at] - Q) / (Rend * self.dx)
+        # (M) of the end midpoint: K_end of the flux for the extrapolated one, which the
+        # core residual used (it enters (M) as -K_0 / dx on the left, +K_n / dx on the right).
+        u_ex = 1.5 * y[v_at] - 0.5 * y[self._next_velocity_place(side)]
+        u_Q = Q / (Rend * Rend)
+        out[v_at] += sign * 0.5 * (u_ex * u_ex - u_Q * u_Q) / self.dx
 
     def _flux_terms(self, t, y, yp, side, Q, Q_t) -> list:
         R_at, Ri_at, v_at, sign = self._flux_places(side)
@@ -114,7 +132,12 @@ class StaggeredTubeDAE(StaggeredDAE):
         Rbar = 0.5 * (Rend + y[Ri_at])
         c = sign / (Rend * self.dx)
         G = Rbar * Rbar * v - Q
-        row = np.array([R_at])
+        row, v_row = np.array([R_at]), np.array([v_at])
+        # K_end of the flux in (M): its derivative in R_end, less the extrapolated
+        # velocity's in the two velocities it weighs (the core's terms of K_end).
+        v_in = self._next_velocity_place(side)
+        u_ex = 1.5 * v - 0.5 * y[v_in]
+        u_Q = Q / (Rend * Rend)
 
         def col(at):
             return np.array([at])
@@ -124,4 +147,8 @@ class StaggeredTubeDAE(StaggeredDAE):
             ("y", None, row, col(R_at), None, np.array([c * Rbar * v - c * G / Rend])),
             ("y", None, row, col(Ri_at), None, np.array([c * Rbar * v])),
             ("y", None, row, col(v_at), None, np.array([c * Rbar * Rbar])),
+            ("y", None, v_row, col(R_at), None,
+             np.array([sign * 2.0 * u_Q * u_Q / (Rend * self.dx)])),
+            ("y", None, v_row, col(v_at), None, np.array([sign * 1.5 * u_ex / self.dx])),
+            ("y", None, v_row, col(v_in), None, np.array([-sign * 0.5 * u_ex / self.dx])),
         ]
