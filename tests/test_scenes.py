@@ -433,3 +433,14 @@ def test_the_targets_choices_from_the_estimates():
     tol, r = periodic_tolerance([float("nan"), 0.4, 0.04, 0.004], 40.0, 0.01)
     assert r == pytest.approx(0.1) and tol * 40.0 * r / (1 - r) == pytest.approx(0.01)
     assert periodic_tolerance([float("nan"), 0.5], 40.0, 0.01)[1] == RATIO_BOUNDS[1]
+
+
+def test_a_scenes_max_order_reaches_the_run_and_is_checked(tmp_path):
+    text = with_line(carotid_text(), "rtol", "1e-6\nmax_order = 2")
+    scene = load_text(text, tmp_path)
+    assert scene.fields["max_order"] == 2
+    assert scene.run_spec(tmp_path).max_order == 2
+    with pytest.raises(ValueError, match=r"run\.max_order = 6 is out of range"):
+        load_text(with_line(carotid_text(), "rtol", "1e-6\nmax_order = 6"), tmp_path)
+    with pytest.raises(ValueError, match=r"run\.max_order = 0 is out of range"):
+        load_text(with_line(carotid_text(), "rtol", "1e-6\nmax_order = 0"), tmp_path)

@@ -57,7 +57,7 @@ _KEYS = {
                "width"},
     "outflow": {"kind", "R1", "R2", "C", "P_out", "R"},
     "run": {"cycles", "tolerance", "max_cycles", "duration", "n", "rtol", "atol",
-            "samples_per_cycle", "outputs", "start"},
+            "max_order", "samples_per_cycle", "outputs", "start"},
     "output": {"pressure", "flow", "length", "time"},
 }
 OUTPUTS = ("probes", "summary", "netcdf", "figures")
@@ -532,6 +532,12 @@ def _solver_fields(run: _Table, cycles: Cycles) -> dict[str, Any]:
         value = run.number(key, None, low=0.0)
         if value is not None:
             fields[key] = value
+    max_order = run.integer("max_order", None, 1)
+    if max_order is not None:
+        if max_order > 5:
+            raise ValueError(f"run.max_order = {max_order} is out of range; admissible: an "
+                             "integer in 1..5 (IDA's largest BDF order)")
+        fields["max_order"] = max_order
     span = cycles.period if cycles.period is not None else cycles.duration
     fields["dt_out"] = span / cycles.samples
     fields["t_end"] = span if cycles.count is None else span * cycles.count
