@@ -304,9 +304,14 @@ def test_probes_and_summary_are_in_the_scenes_units(membrane_run, tmp_path):
     assert series["Q_mid"][5] == pytest.approx(
         sol.R[5, mid] ** 2 * sol.u[5, mid] * sc.flow * 1e6, rel=1e-9)
     # The inlet's flow is the one prescribed (the flux through the clamped end midpoint).
+    # Rbar^2 v = Q is an algebraic row, which IDA's Newton iteration meets to its own test
+    # (the weighted update norm below 0.33 at rtol 1e-6): a few rtol, not round-off
+    # (measured: 1.47e-6 at one of the 121 outputs, numpy 2.4.6, scikit-sundae 1.2.0).
     table = scene.inflow.flow_table()
     prescribed = np.array([table(t) for t in sol.t]) * sc.flow * 1e6
-    assert series["Q_in"] == pytest.approx(prescribed, rel=1e-6, abs=1e-9 * prescribed.max())
+    rtol = scene.run_spec(tmp_path).rtol
+    assert series["Q_in"] == pytest.approx(prescribed, rel=5 * rtol,
+                                           abs=1e-9 * prescribed.max())
     s = summary(sol, scene, run.log())
     m = s["sites"]["mid"]
     assert m["systolic"] - m["diastolic"] == pytest.approx(m["pulse"])
@@ -377,6 +382,19 @@ def test_a_cycle_of_the_thoracic_aorta_carries_the_inflows_mean_flow(tmp_path):
 
 
 @pytest.mark.slow
+def test_the_elastic_thoracic_aorta_reaches_a_periodic_state(tmp_path):
+    """The benchmark's elastic wall, until periodic at the scene's n and tolerances: the
+    change falls below 1e-3 within 14 cycles (measured 12 at n = 200, rtol 1e-6). Before
+    the tube law's flux end took K_end from Q (staggered_tube.py) the changes stayed
+    at 0.66 to 0.90 and the odd-even part grew 3 to 4.5 times a cycle."""
+    scene = load_scene("thoracic-aorta")
+    assert scene.fields.get("gamma", 0.0) == 0.0
+    result = simulate_scene(scene, tmp_path)
+    assert result.cycles.periodic and result.cycles.cycles <= 14
+    assert result.cycles.last_change < 1e-3
+
+
+@pytest.mark.slow
 def test_the_carotid_membrane_reaches_a_periodic_state(tmp_path):
     """Until periodic at n = 200: the change falls below 1e-3 within 8 cycles."""
     result = simulate_scene(load_scene("carotid-membrane"), tmp_path)
@@ -436,11 +454,10 @@ def test_the_targets_choices_from_the_estimates():
 
 
 def test_a_scenes_max_order_reaches_the_run_and_is_checked(tmp_path):
-    text = with_line(carotid_text(), "rtol", "1e-6\nmax_order = 2")
-    scene = load_text(text, tmp_path)
-    assert scene.fields["max_order"] == 2
-    assert scene.run_spec(tmp_path).max_order == 2
-    with pytest.raises(ValueError, match=r"run\.max_order = 6 is out of range"):
-        load_text(with_line(carotid_text(), "rtol", "1e-6\nmax_order = 6"), tmp_path)
-    with pytest.raises(ValueError, match=r"run\.max_order = 0 is out of range"):
-        load_text(with_line(carotid_text(), "rtol", "1e-6\nmax_order = 0"), tmp_path)
+    assert load_scene("carotid").fields["max_order"] == 2  # the elastic scenes' choice
+    scene = load_text(with_line(carotid_text(), "max_order", "3"), tmp_path)
+    assert scene.fields["max_order"] == 3
+    assert scene.run_spec(tmp_path).max_order == 3
+    for bad in ("6", "0"):
+        with pytest.raises(ValueError, match=rf"run\.max_order = {bad} is out of range"):
+            load_text(with_line(carotid_text(), "max_order", bad), tmp_path)

@@ -14,6 +14,12 @@
                  and the overlaid figure docs/figures/scene_carotid_membrane.png.
 ``targeted``     the run to 0.5 and 0.05 mmHg (artery_dae.scenes.targeted) against a
                  reference (--n, rtol 1e-8, periodic to 1e-6): the true error.
+``tolerances``   each scene of --scenes at --n: two cycles (the same charged start) at
+                 rtol 1e-4 .. 1e-7, atol / rtol = 0.01, 1, 10 and IDA's max_order 5 and 2,
+                 against rtol 1e-9, atol 1e-11: steps and CPU a cycle, max |dP_mid|
+                 (mmHg), max |dQ_mid| over the peak flow and max |ddr_mid| over the peak
+                 dr of the second cycle (the scenes' [run] rtol and atol
+                 are chosen from it, docs/scenes.md "Tolerances").
 ``convergence``  carotid: the midpoint pressure of the last of a fixed number of cycles at
                  n, 2n, 4n (rtol fixed) and at rtol, rtol / 10, rtol / 100 (n fixed);
                  max differences and the observed orders.
@@ -82,7 +88,7 @@ def crest(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
 
 # -------------------------------------------------------------------- linear theory
 
-def linear(n: int, rtol: float = 1e-6, dt_out_s: float = 5e-4) -> None:
+def linear(n: int, rtol: float = 1e-6, dt_out_s: float = 5e-4, **changes) -> None:
     print(f"Single pulse against linear theory (n = {n}, rtol = {rtol:g}, outputs every "
           f"{dt_out_s * 1e3:g} ms to 1 s)")
     for name in ("single-pulse", "single-pulse-viscous"):
@@ -94,7 +100,7 @@ def linear(n: int, rtol: float = 1e-6, dt_out_s: float = 5e-4) -> None:
         with tempfile.TemporaryDirectory() as tmp:
             # To 1 s: the crest reaches the midpoint (5 m) at about 0.86 s.
             run = simulate_scene(scene, tmp, n=n, dt_out=dt_out, rtol=rtol, atol=rtol / 100,
-                                 t_end=sc.to_model(1.0, "time"))
+                                 t_end=sc.to_model(1.0, "time"), **changes)
         cpu = time.process_time() - t0
         sol = run.solution
         mid = sol.grid.n // 2
@@ -258,7 +264,9 @@ def last_cycle_p(name: str, n: int, rtol: float, cycles: int) -> tuple[np.ndarra
     scene = load_scene(name)
     t0 = time.process_time()
     with tempfile.TemporaryDirectory() as tmp:
-        spec = scene.run_spec(tmp).replace(n=n, rtol=rtol, atol=rtol / 100)
+        spec = scene.run_spec(tmp)
+        # The scene's atol / rtol and max_order kept: rtol scales both tolerances.
+        spec = spec.replace(n=n, rtol=rtol, atol=rtol * spec.atol / spec.rtol)
         run = run_cycles(spec, scene.cycles.period, count=cycles,
                          samples=scene.cycles.samples)
     sol = run.solution
@@ -268,11 +276,11 @@ def last_cycle_p(name: str, n: int, rtol: float, cycles: int) -> tuple[np.ndarra
                "cpu_s": time.process_time() - t0}
 
 
-def convergence(n: int, cycles: int, rtol: float = 1e-6) -> None:
-    print(f"carotid convergence: {cycles} cycles, midpoint P of the last (mmHg)")
+def convergence(n: int, cycles: int, rtol: float = 1e-6, name: str = "carotid") -> None:
+    print(f"{name} convergence: {cycles} cycles, midpoint P of the last (mmHg)")
     ps = {}
     for m in (n, 2 * n, 4 * n):
-        p, info = last_cycle_p("carotid", m, rtol, cycles)
+        p, info = last_cycle_p(name, m, rtol, cycles)
         ps[("n", m)] = p
         print(f"    n={m} rtol={rtol:g}: max {p.max():.5f} min {p.min():.5f}; "
               f"{info['steps']} steps, {info['cpu_s']:.0f} s", flush=True)
@@ -284,7 +292,7 @@ def convergence(n: int, cycles: int, rtol: float = 1e-6) -> None:
     emit({"part": "convergence-space", "n": n, "d1": d1, "d2": d2,
           "order": math.log2(d1 / d2)})
     for r in (rtol / 10, rtol / 100):
-        p, info = last_cycle_p("carotid", n, r, cycles)
+        p, info = last_cycle_p(name, n, r, cycles)
         ps[("rtol", r)] = p
         print(f"    n={n} rtol={r:g}: max {p.max():.5f} min {p.min():.5f}; "
               f"{info['steps']} steps, {info['cpu_s']:.0f} s", flush=True)
@@ -295,6 +303,51 @@ def convergence(n: int, cycles: int, rtol: float = 1e-6) -> None:
           f"{e2:.3g} mmHg, observed order in rtol {math.log10(e1 / e2):.2f}")
     emit({"part": "convergence-time", "n": n, "rtol": rtol, "e1": e1, "e2": e2,
           "order": math.log10(e1 / e2)})
+
+
+# ------------------------------------------------------------------ tolerances
+
+def two_cycles(name: str, n: int, rtol: float, atol: float,
+               max_order: int = 5) -> tuple[dict, dict]:
+    """P_mid (mmHg), Q_mid (ml/s) and dr_mid (mm) over the second of two cycles from the
+    charged start, and the run's steps and CPU a cycle."""
+    scene = load_scene(name)
+    with tempfile.TemporaryDirectory() as tmp:
+        spec = scene.run_spec(tmp).replace(n=n, rtol=rtol, atol=atol, max_order=max_order)
+        run = run_cycles(spec, scene.cycles.period, count=2, samples=scene.cycles.samples,
+                         mean_flow=scene.inflow.mean)
+    sol = run.solution
+    series = report.site_series(sol, scene)
+    mask = report.last_cycle(sol, scene)
+    return ({"P": series["P_mid"][mask], "Q": series["Q_mid"][mask],
+             "dr": series["dr_mid"][mask]},
+            {"steps": sol.stats["steps"] / 2, "cpu_s": sol.stats["cpu_s"] / 2})
+
+
+#: The (rtol, atol / rtol, max_order) of the tolerance study.
+TOLERANCE_GRID = tuple((r, a, k) for k in (5, 2) for r in (1e-4, 1e-5, 1e-6, 1e-7)
+                       for a in (1e-2, 1.0, 10.0))
+
+
+def tolerances(names, n: int, grid=TOLERANCE_GRID) -> None:
+    for name in names:
+        ref, info = two_cycles(name, n, 1e-9, 1e-11)
+        print(f"{name} n={n}: reference rtol 1e-9, atol 1e-11: {info['steps']:.0f} steps, "
+              f"{info['cpu_s']:.1f} s CPU a cycle", flush=True)
+        q_peak = float(np.max(np.abs(ref["Q"])))
+        dr_peak = float(np.max(ref["dr"]))
+        for rtol, ratio, max_order in grid:
+            got, info = two_cycles(name, n, rtol, ratio * rtol, max_order)
+            dP = float(np.max(np.abs(got["P"] - ref["P"])))
+            dQ = float(np.max(np.abs(got["Q"] - ref["Q"]))) / q_peak
+            ddr = float(np.max(np.abs(got["dr"] - ref["dr"]))) / dr_peak
+            print(f"  rtol {rtol:g} atol {ratio * rtol:g} max_order {max_order}: "
+                  f"{info['steps']:.0f} steps, {info['cpu_s']:.2f} s a cycle; max |dP_mid| "
+                  f"{dP:.2e} mmHg, max |dQ_mid| / Q_peak {dQ:.1e}, max |ddr_mid| / dr_peak "
+                  f"{ddr:.1e}", flush=True)
+            emit({"part": "tolerances", "scene": name, "n": n, "rtol": rtol,
+                  "atol": ratio * rtol, "max_order": max_order, **info, "dP_mmHg": dP,
+                  "dQ_rel": dQ, "ddr_rel": ddr})
 
 
 # -------------------------------------------------------------------- targeted
@@ -337,7 +390,7 @@ def targeted(name: str, targets: tuple[float, ...], n_ref: int) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m validation.scenes")
     parser.add_argument("part", choices=("linear", "benchmark", "membrane", "convergence",
-                                         "targeted"))
+                                         "targeted", "tolerances"))
     parser.add_argument("--n", type=int, default=None)
     parser.add_argument("--cycles", type=int, default=6)
     parser.add_argument("--rtol", type=float, default=1e-6)
@@ -346,19 +399,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--gamma", type=float, default=None,
                         help="benchmark: a wall viscosity (model units) for the cost")
     parser.add_argument("--dt-out", type=float, default=5e-4, help="linear: output step [s]")
+    parser.add_argument("--max-order", type=int, default=None,
+                        help="linear, benchmark: IDA's max_order for the scenes' own")
     parser.add_argument("--json", default=None)
     args = parser.parse_args(argv)
+    order = {} if args.max_order is None else {"max_order": args.max_order}
     if args.part == "linear":
-        linear(args.n or 2000, args.rtol, args.dt_out)
+        linear(args.n or 2000, args.rtol, args.dt_out, **order)
     elif args.part == "benchmark":
-        extra = {} if args.gamma is None else {"gamma": args.gamma}
+        extra = {**order, **({} if args.gamma is None else {"gamma": args.gamma})}
         benchmark(args.n or 200, tuple(args.scenes), **extra)
     elif args.part == "membrane":
         membrane(args.n or 200)
     elif args.part == "targeted":
         targeted(args.scenes[0], (0.5, 0.05), args.n or 1200)
+    elif args.part == "tolerances":
+        tolerances(tuple(args.scenes), args.n or 200)
     else:
-        convergence(args.n or 100, args.cycles, args.rtol)
+        convergence(args.n or 100, args.cycles, args.rtol, args.scenes[0])
     if args.json:
         with open(args.json, "a", encoding="utf-8") as f:
             for row in _JSON:
