@@ -401,6 +401,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dt-out", type=float, default=5e-4, help="linear: output step [s]")
     parser.add_argument("--max-order", type=int, default=None,
                         help="linear, benchmark: IDA's max_order for the scenes' own")
+    parser.add_argument("--targets", type=float, nargs="+", default=[0.5, 0.05],
+                        help="targeted: the targets (the scene's pressure unit)")
     parser.add_argument("--json", default=None)
     args = parser.parse_args(argv)
     order = {} if args.max_order is None else {"max_order": args.max_order}
@@ -412,7 +414,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.part == "membrane":
         membrane(args.n or 200)
     elif args.part == "targeted":
-        targeted(args.scenes[0], (0.5, 0.05), args.n or 1200)
+        targeted(args.scenes[0], tuple(args.targets), args.n or 1200)
     elif args.part == "tolerances":
         tolerances(tuple(args.scenes), args.n or 200)
     else:
