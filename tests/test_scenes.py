@@ -381,17 +381,33 @@ def test_a_cycle_of_the_thoracic_aorta_carries_the_inflows_mean_flow(tmp_path):
     assert series["P_out"][-1] > 10 * series["P_out"][0]
 
 
-@pytest.mark.slow
 def test_the_elastic_thoracic_aorta_reaches_a_periodic_state(tmp_path):
-    """The benchmark's elastic wall, until periodic at the scene's n and tolerances: the
-    change falls below 1e-3 within 14 cycles (measured 12 at n = 200, rtol 1e-6). Before
-    the tube law's flux end took K_end from Q (staggered_tube.py) the changes stayed
-    at 0.66 to 0.90 and the odd-even part grew 3 to 4.5 times a cycle."""
+    """The benchmark's elastic wall, until periodic at the scene's n and tolerances
+    (max_order 2): the change falls below 1e-3 within 14 cycles (measured 12 at n = 200;
+    6 s of CPU)."""
     scene = load_scene("thoracic-aorta")
     assert scene.fields.get("gamma", 0.0) == 0.0
     result = simulate_scene(scene, tmp_path)
     assert result.cycles.periodic and result.cycles.cycles <= 14
     assert result.cycles.last_change < 1e-3
+
+
+@pytest.mark.slow
+def test_the_elastic_thoracic_aortas_odd_even_part_does_not_grow_at_order_5(tmp_path):
+    """At IDA order 5 (whose steps follow the short waves, so that it adds no damping of
+    its own) the odd-even part max |p_i - (p_(i-1) + p_(i+1)) / 2| of three cycles at
+    n = 100: measured 1.57e-3, 1.32e-3, 1.56e-3. With the flux end's K_end from the
+    extrapolated velocity (before staggered_tube.py took it from Q) it grew 7.8e-3,
+    2.9e-2, 1.1e-1."""
+    scene = load_scene("thoracic-aorta")
+    spec = scene.run_spec(tmp_path).replace(n=100, rtol=1e-6, atol=1e-8, max_order=5)
+    run = run_cycles(spec, scene.cycles.period, count=3, samples=scene.cycles.samples,
+                     mean_flow=scene.inflow.mean)
+    p, k = run.solution.p, scene.cycles.samples
+    odd_even = np.abs(p[:, 1:-1] - 0.5 * (p[:, :-2] + p[:, 2:]))
+    per_cycle = [odd_even[i * k:(i + 1) * k].max() for i in range(3)]
+    assert per_cycle[2] < 1.5 * per_cycle[0]
+    assert per_cycle[2] < 5e-3
 
 
 @pytest.mark.slow
