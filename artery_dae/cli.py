@@ -40,6 +40,7 @@ from . import policy
 from .analysis import deformation_line
 from .config import FOLDER_CHOICES, FOLDER_OPTIONS, load_config, run_options
 from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
+from .fitting.periodic import PERIODIC_FIT_TOLERANCE
 from .fitting.physical import read_physical_record
 from .fitting.scene_fit import fit_scene
 from .folder import output_folder
@@ -237,9 +238,10 @@ def _fit_parser(sub) -> argparse.ArgumentParser:
     parser.add_argument("--starts", nargs="+", default=None, metavar="NAME=V,...",
                      help="starting points, e.g. c=20,gamma=1 c=200,gamma=4 (default: the "
                      "case's values with c matched to the record's frequency)")
-    parser.add_argument("--jacobian", choices=JACOBIANS, default="sensitivities",
-                     help="forward sensitivities of one run, or finite differences of "
-                     "whole runs (a cross-check)")
+    parser.add_argument("--jacobian", choices=JACOBIANS, default=None,
+                     help="forward sensitivities of one run (the default), or finite "
+                     "differences of whole runs (a cross-check; the only one, and the "
+                     "default, for a record of a scene's periodic state)")
     parser.add_argument("--max-nfev", type=int, default=30,
                      help="most least-squares evaluations per start")
     _add_spec_fields(parser, tuple(g for g in GROUPS if g != "output"))
@@ -252,8 +254,19 @@ def _fit_parser(sub) -> argparse.ArgumentParser:
     parser.add_argument("--scene", metavar="NAME_OR_FILE", default=None,
                      help="fit a physiological scene's parameters (e.g. --params r2 "
                      "compliance) to a record in physical units: a header with units in "
-                     "brackets (t [s], P_mid [mmHg], R_mid [mm]); t = 0 is the start of the "
-                     "scene's run; the case flags given override the scene's fields")
+                     "brackets (t [s], P_mid [mmHg], R_mid [mm]); see --state; the case flags "
+                     "given override the scene's fields")
+    parser.add_argument("--state", choices=("periodic", "start"), default=None,
+                     help="with --scene, what the record is: 'periodic' (the default for a "
+                     "periodic scene) one or a few cycles of the periodic state, t = 0 the "
+                     "start of a cycle, fitted at n = 16, rtol 1e-8 unless --n, --rtol are "
+                     "given; 'start' (the default otherwise) t = 0 the start of the scene's "
+                     "run from its steady state")
+    parser.add_argument("--cycle-tolerance", type=float, default=PERIODIC_FIT_TOLERANCE,
+                     help="with a record of the periodic state: the cycle-to-cycle change "
+                     "of the midpoint pressure (over its pulse pressure) at which each "
+                     "evaluation's cycles stop (tighter than a scene run's 1e-3: the finite "
+                     "differences take differences of periodic states)")
     parser.set_defaults(**FIT_DEFAULTS)
     return parser
 
@@ -619,6 +632,9 @@ def _fit(args: argparse.Namespace) -> int:
         if scene.scaling is None:
             raise ValueError(f"scene = {args.scene!r} is nondimensional; admissible: a "
                              "scene in physical units (fit its records without --scene)")
+    if args.state is not None and scene is None:
+        raise ValueError(f"state = {args.state!r} without --scene; admissible: --state "
+                         "with --scene")
     try:
         record = (read_record(args.data) if scene is None
                   else read_physical_record(args.data, scene.scaling))
@@ -628,8 +644,10 @@ def _fit(args: argparse.Namespace) -> int:
     noise = {k: v for k, v in (("R_mid", args.noise_R), ("p_mid", args.noise_p))
              if v is not None}
     starts = None if args.starts is None else [_start(text) for text in args.starts]
-    options = {"noise": noise, "starts": starts, "jacobian": args.jacobian,
-               "max_nfev": args.max_nfev, "progress": _FitProgressLines()}
+    options = {"noise": noise, "starts": starts, "max_nfev": args.max_nfev,
+               "progress": _FitProgressLines()}
+    if args.jacobian is not None:
+        options["jacobian"] = args.jacobian
     out = output_folder(args.out, args.command)
     with _stdout_to_stderr(), _warnings_as_lines():
         try:
@@ -640,10 +658,13 @@ def _fit(args: argparse.Namespace) -> int:
                 fields = field_info()
                 changes = {name: getattr(args, name) for name in sorted(args.given)
                            if name in fields}
-                done = fit_scene(record, scene, args.params, changes=changes, **options)
+                done = fit_scene(record, scene, args.params, changes=changes,
+                                 state=args.state, tolerance=args.cycle_tolerance,
+                                 **options)
                 result = done.result
                 lines = done.summary_lines()[len(result.summary_lines()):]
-                extra = {"scene": scene.name, "physical": done.physical}
+                extra = {"scene": scene.name, "physical": done.physical,
+                         "state": done.state, "cycles": done.cycles}
         except RuntimeError as exc:
             print(f"{PROG}: error: {exc}", file=sys.stderr)
             return 1

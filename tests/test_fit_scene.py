@@ -93,7 +93,8 @@ def test_fit_scene_recovers_the_windkessel_in_physical_units(record_file):
     true = {"r2": scene.fields["r2"], "compliance": scene.fields["compliance"]}
     start = {"r2": 1.3 * true["r2"], "compliance": 0.75 * true["compliance"]}
     done = fit_scene(record_file, scene, ["r2", "compliance"], changes={"n": N},
-                     starts=[start])
+                     starts=[start], state="start")
+    assert done.state == "start"
     for p, v in true.items():
         assert done.result.estimates[p] == pytest.approx(v, rel=TOL)
     # Back in the scene file's units (its R2, C in SI) and the clinical ones.
@@ -116,6 +117,7 @@ def test_fit_scene_refuses_a_nondimensional_scene(record_file):
 def test_cli_fit_scene(record_file, tmp_path, capsys):
     code = main(["fit", str(record_file), "--scene", "carotid-membrane", "--params", "r2",
                  "compliance", "--n", str(N), "--starts", "r2=60,compliance=1.8",
+                 "--state", "start",
                  "--no-plots", "--json", "--out", str(tmp_path / "o")])
     assert code == 0
     doc = json.loads(capsys.readouterr().out)
@@ -129,7 +131,7 @@ def test_cli_fit_scene_bad_record_is_one_line_and_exit_2(record_file, tmp_path, 
     text = record_file.read_text()
     bad.write_text(text.replace("P_mid [mmHg]", "P_mid", 1))
     code = main(["fit", str(bad), "--scene", "carotid-membrane", "--params", "r2",
-                 "--out", str(tmp_path / "o")])
+                 "--state", "start", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
     assert err[0].startswith("artery-dae: error: column 'P_mid'")

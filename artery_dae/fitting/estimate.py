@@ -262,6 +262,7 @@ def fit(
     max_nfev: int = MAX_NFEV,
     sensitivity_atol_factor: float = SENSITIVITY_ATOL_FACTOR,
     progress: FitProgressCallback | None = None,
+    evaluation: Callable[..., ModelEvaluation] = ModelEvaluation,
     **case: Any,
 ) -> FitResult:
     """Least squares of the model against a measured record.
@@ -311,6 +312,11 @@ def fit(
         Called with a :class:`FitProgress` after each evaluation of the residuals of a
         start run in this process (one start, no ``executor``) and when each start
         finishes (for starts on an executor, only then: the workers cannot call back).
+    evaluation : callable
+        Makes the model: ``evaluation(spec, record, coordinates, jacobian,
+        sensitivity_atol_factor=...)``; default :class:`ModelEvaluation` (the run from
+        the case's start); :class:`~artery_dae.fitting.periodic.PeriodicEvaluation`
+        (through a partial with its period) for a record of the periodic state.
 
     Returns
     -------
@@ -334,8 +340,8 @@ def fit(
     coords = Coordinates.of(params, base, bounds)
     check_duration(record, base)
     given = _check_noise(noise, record)
-    model = ModelEvaluation(base, record, coords, jacobian,
-                            sensitivity_atol_factor=sensitivity_atol_factor)
+    model = evaluation(base, record, coords, jacobian,
+                       sensitivity_atol_factor=sensitivity_atol_factor)
     start_values, notes = _starts(starts, coords, model, record)
     runs = model.runs  # the matched start's; then those of each step, counted as deltas
     z_starts = [coords.start_z(s) for s in start_values]

@@ -72,6 +72,9 @@ class CycleRun:
     periodic : bool
         Whether the last change is below the tolerance.
     tolerance : float
+    final_state : array or None
+        The state y at the end of the last cycle (phase 0 of the next): what a later
+        run's ``initial`` takes.
     """
 
     solution: Solution
@@ -80,6 +83,7 @@ class CycleRun:
     cpu_s: list[float] = field(default_factory=list)
     periodic: bool = False
     tolerance: float = 0.0
+    final_state: np.ndarray | None = None
 
     @property
     def cycles(self) -> int:
@@ -150,7 +154,8 @@ def charged_start(problem: Problem, mean_flow: float) -> Problem:
 def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
                tolerance: float = 1e-3, max_cycles: int = 30, samples: int = 200,
                progress: Callable[[int, float], None] | None = None,
-               mean_flow: float | None = None) -> CycleRun:
+               mean_flow: float | None = None, phases: np.ndarray | None = None,
+               initial: np.ndarray | None = None) -> CycleRun:
     """Integrate ``spec`` cycle after cycle (module docstring).
 
     Parameters
@@ -166,12 +171,21 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
     max_cycles : int
         The most cycles until periodic.
     samples : int
-        Output intervals a cycle.
+        Output intervals a cycle (uniform phases).
     progress : callable(cycle, change), optional
         Called after each cycle.
     mean_flow : float, optional
         The inflow's mean over a period: start from :func:`charged_start` (None: the
         run's own steady start).
+    phases : array, optional
+        The output phases of every cycle instead of ``samples`` uniform ones: increasing,
+        from 0 to ``period`` (both included; the last is the next cycle's start). The
+        change is measured at them. For a fit, whose record's times taken modulo the
+        period are the outputs (:mod:`artery_dae.fitting.periodic`).
+    initial : array, optional
+        Start from this state y at t = 0 (completed by :func:`consistent_start`): the
+        ``final_state`` of an earlier run, e.g. at nearby parameter values (not with
+        ``mean_flow``).
 
     Raises
     ------
@@ -193,10 +207,28 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
                              ">= 1")
     if not tolerance > 0:
         raise ValueError(f"tolerance = {tolerance!r} is out of range; admissible: > 0")
+    if phases is None:
+        phases = period * np.arange(samples + 1) / samples
+    phases = np.asarray(phases, dtype=float)
+    if (phases.ndim != 1 or phases.size < 2 or phases[0] != 0.0
+            or abs(phases[-1] - period) > 1e-12 * period or not np.all(np.diff(phases) > 0)):
+        raise ValueError(f"phases = {np.array2string(phases, threshold=6)} are not a "
+                         f"cycle's outputs; admissible: increasing, from 0 to the period "
+                         f"{period:g}")
     run = spec.replace(t_end=period, dt_out=period / samples).build()
     problem = run.problem()
+    if mean_flow is not None and initial is not None:
+        raise ValueError("mean_flow and initial are both given; admissible: one start")
     if mean_flow is not None:
         problem = charged_start(problem, mean_flow)
+    if initial is not None:
+        initial = np.asarray(initial, dtype=float)
+        if initial.shape != problem.y0.shape:
+            raise ValueError(f"initial has shape {initial.shape}; admissible: the "
+                             f"problem's state, shape {problem.y0.shape}")
+        with one_blas_thread():
+            y0, yp0 = consistent_start(problem.model, problem.t0, initial)
+        problem = dataclasses.replace(problem, y0=y0, yp0=yp0)
     total = count if count is not None else max_cycles
     last: dict[str, Any] = {}
     stepper = _keeping(last)
@@ -209,7 +241,7 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
             with one_blas_thread():
                 y0, yp0 = consistent_start(problem.model, t0, last["y"])
             problem = dataclasses.replace(problem, t0=t0, y0=y0, yp0=yp0)
-        t_eval = t0 + period * np.arange(samples + 1) / samples
+        t_eval = t0 + phases
         t_eval[-1] = t0 + period
         part = drive(stepper, problem, float(t_eval[-1]), run.options, t_eval=t_eval)
         parts.append(part)
@@ -224,6 +256,7 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
     else:
         result.periodic = count is not None and total > 1 and result.changes[-1] < tolerance
     result.solution = join(parts)
+    result.final_state = last["y"]
     return result
 
 
