@@ -8,7 +8,7 @@ with Gaussian noise; R2 and C are fitted back from the scene's values
 (``fit_scene``, state "periodic"). Printed: estimates, truth, errors, 95 % intervals,
 evaluations, runs, cycles and CPU time; then the rules of thumb users apply to the same
 record: R_T = mean P / mean Q (P_out = 0) split with R1 = Z0 (the scene's R1) or a fixed
-R1 = 0.1 R_T, and C from the stroke volume over the pulse pressure.
+R1 = 0.1 R_T or 0.05 R_T, and C from the stroke volume over the pulse pressure.
 
     python validation/fit_scene.py [--noise 0.5] [--cycles 1] [--seed 1] [--json out.json]
 
@@ -72,7 +72,7 @@ def rules_of_thumb(scene, rec: Record) -> dict[str, float]:
     r1 = scene.fields["r1"]
     stroke = mean_q * T
     return {"r2 (R_T - Z0)": r_total - r1, "r2 (0.9 R_T)": 0.9 * r_total,
-            "compliance (SV / PP)": stroke / float(np.ptp(p))}
+            "r2 (0.95 R_T)": 0.95 * r_total, "compliance (SV / PP)": stroke / float(np.ptp(p))}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..problem import InitialStateError
 from ..scenes.cycles import CycleRun, run_cycles
 from .model import ModelEvaluation, _at, fd_step, field_of
 from .record import series_location
@@ -203,7 +204,14 @@ class PeriodicEvaluation(ModelEvaluation):
 
     # ------------------------------------------------------------- the model
     def _evaluate(self, z, values) -> tuple[np.ndarray, None]:
-        run = self.cycles_of(values)
+        try:
+            run = self.cycles_of(values)
+        except InitialStateError:
+            # No steady start at this trial point (the charged start's steady flow): a
+            # rejected point, as a failed run (NaN: least_squares shrinks its region).
+            self.failed_runs += 1
+            self.log = {"cycles": 0, "last_change": float("nan"), "periodic": False}
+            return np.full(self.record.size, np.nan), None
         if not run.periodic:
             self.not_periodic += 1
         self.log = {"cycles": run.cycles, "last_change": run.last_change,
@@ -241,5 +249,7 @@ class PeriodicEvaluation(ModelEvaluation):
         return self._fd_cache[key]
 
     def _perturbed(self, z: np.ndarray, start: np.ndarray) -> np.ndarray:
+        # A failure here ends the start (as model.py's differences): a Jacobian with
+        # NaN columns would mislead the least squares.
         run = self.cycles_of(self.coordinates.values(z), initial=start, count=self.fd_cycles)
         return self.series_of(run)

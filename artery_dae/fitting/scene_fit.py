@@ -96,6 +96,12 @@ class SceneFit:
                          f"start: from the run's start); the fitted model periodic after "
                          f"{c['cycles']} cycles (change {c['last_change']:.2g}, tolerance "
                          f"{c['tolerance']:g}); {c['cycles_run']} cycles run in all")
+            if not c["periodic"] or c["not_periodic"]:
+                lines.append(f"remark: {c['not_periodic']} evaluations stopped at max_cycles "
+                             f"before the change fell below {c['tolerance']:g} (the fitted "
+                             f"model's last change {c['last_change']:.2g}): the IDA error "
+                             "may be above the tolerance; tighten --rtol or loosen "
+                             "--cycle-tolerance")
         else:
             lines.append("record: t = 0 the start of the scene's run from its steady state")
         return lines
