@@ -53,10 +53,12 @@ FD_CYCLES = None
 FD_SCHEME = "forward"
 #: A fit's grid and IDA tolerances for a periodic scene (a field given wins). The
 #: carotid converges at second order with a midpoint error of 2e-3 mmHg at n = 16
-#: (docs/scenes.md), far below a measurement's noise; its IDA steps are set by the
-#: elastic grid's odd-even mode, not by rtol: rtol 1e-8 costs what 1e-6 does at n = 16
-#: (25 400 against 25 800 steps over 7 cycles) and lets the cycles converge to 4e-7.
-PERIODIC_FIT_DEFAULTS = {"n": 16, "rtol": 1e-8, "atol": 1e-10}
+#: (docs/scenes.md), far below a measurement's noise; at n = 16 rtol 1e-8 costs what 1e-6
+#: does at IDA order 5 (25 400 against 25 800 steps over 7 cycles) and lets the cycles
+#: converge to 4e-7. Order 5, not the elastic scenes' 2: on this coarse grid at rtol 1e-8
+#: it takes half the steps (30 568 against 69 581 to the periodic state, 8 cycles; 5.5
+#: against 11.3 s of CPU), where at n = 200 and rtol 1e-6 order 2 takes a thirtieth.
+PERIODIC_FIT_DEFAULTS = {"n": 16, "rtol": 1e-8, "atol": 1e-10, "max_order": 5}
 #: Most periods a record may span: a record is one or a few cycles; more (e.g. times in
 #: ms under a header in s) is refused.
 MAX_RECORD_PERIODS = 50
