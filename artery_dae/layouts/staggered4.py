@@ -28,10 +28,11 @@ points (nodes 0..5).  With no stencil of order below 4 anywhere, the global
 error is O(dx^4) wherever the scheme is stable; the convergence study measures
 it (``validation/staggered4.py``).
 
-The Jacobian is exact to round-off: the complex step of the residual, all
-columns of one colour (columns a band width apart) in one batched evaluation
-of the residual on complex work buffers; its pattern is the band the stencils
-reach, found once by a probe with a wider colouring.
+The residual is three sparse products (the node fields to every midpoint and node
+derivative and mean they go through; the midpoint quantities to the nodes; the
+kinetic energy and pressure to the midpoints) and pointwise arithmetic.  The
+Jacobian is analytic: the chain rule through the same stencils, its index triples
+found once (:mod:`.stencil_chain`), each evaluation a few gathers and products.
 
 Only prescribed end pressures (the relaxation and the forcing of the paper) are
 taken for now; a condition that gives the flux or owns unknowns (prescribed
@@ -46,8 +47,9 @@ from math import factorial
 import numpy as np
 
 from ..model import SemiDiscreteDAE
-from ..model_parameters import COMPLEX_STEP
 from .staggered import StaggeredLayout
+from .stencil_chain import Chain, aligned, structure
+from .tensions import tension_derivatives
 
 #: The smallest number of cells the closures fit in (a node's stencils reach six nodes).
 N_MIN = 8
@@ -130,9 +132,14 @@ class Operator:
         size = max(len(c) for c in rows)
         self.cols = np.zeros((len(rows), size), dtype=np.int64)
         self.W = np.zeros((len(rows), size))
+        #: The entries of ``cols`` and ``W`` that are points of the row's stencil (the
+        #: others pad the shorter rows).
+        self.used = np.zeros((len(rows), size), dtype=bool)
         for r, (c, w) in enumerate(zip(rows, W, strict=True)):
             self.cols[r, :c.size] = c
             self.W[r, :c.size] = w / dx**order
+            self.used[r, :c.size] = True
+        self.shape = (len(rows), m)
         #: The truncation order of each row's stencil.
         self.orders = np.array(orders)
         # The interior rows share one stencil, shifted: applied as a sum of slices (the
@@ -148,6 +155,22 @@ class Operator:
             raise RuntimeError("the interior rows do not share one stencil")
         self._edge = np.flatnonzero(~((np.arange(len(rows)) >= self._lo)
                                       & (np.arange(len(rows)) < self._hi)))
+
+    def matrix(self):
+        """The operator as a scipy CSR matrix of shape (rows, sources)."""
+        import scipy.sparse as sp
+
+        rows = np.broadcast_to(np.arange(self.shape[0])[:, None], self.used.shape)
+        return sp.csr_matrix((self.W[self.used], (rows[self.used], self.cols[self.used])),
+                             shape=self.shape)
+
+    def rows(self, start: int, stop: int) -> Operator:
+        """The operator restricted to rows start..stop - 1 (a shallow copy)."""
+        out = copy.copy(self)
+        out.cols, out.W, out.used = (a[start:stop] for a in (self.cols, self.W, self.used))
+        out.orders = self.orders[start:stop]
+        out.shape = (stop - start, self.shape[1])
+        return out
 
     def __call__(self, f: np.ndarray) -> np.ndarray:
         lo, hi, c0 = self._lo, self._hi, self._shift
@@ -225,19 +248,63 @@ class Staggered4DAE(SemiDiscreteDAE):
         if grid.n < N_MIN:
             raise ValueError(f"n = {grid.n} is too small for layout = 'staggered4'; "
                              f"admissible: even n >= {N_MIN}")
-        self._twin = None
-        self._band = None
-        self._seeds: dict[int, np.ndarray] = {}
+        self._chains = None
         super().__init__(physics, grid, ends)
 
     def _setup(self) -> None:
         n = self.n
-        self._ops = operators(n, self.dx)
         self._point_sets = {"mid": np.arange(n), "inner": np.arange(1, n),
                             "ends": np.array([0, n])}
         col = (slice(None),) + (None,) * (self._R.ndim - 1)
         self._inv_R_u_mid = self.inv_R_u_mid[col]
         self._inv_R_u_inner = self.inv_R_u_nodes[1:-1][col]
+        # R, S, R_t, S_t stacked in one buffer (views of it are the node buffers), so that
+        # one sparse product gives every derivative and mean they go through; likewise
+        # the midpoint quantities that go to the nodes.
+        batch = self._R.shape[1:]
+        Z = np.empty((4, n + 1, *batch), dtype=self._R.dtype)
+        Z[0], Z[1], Z[2], Z[3] = self._R, self._S, self._Rt, self._St
+        self._Z = Z
+        self._R, self._S, self._Rt, self._St = Z[0], Z[1], Z[2], Z[3]
+        self._mids = np.zeros((5, n, *batch), dtype=self._R.dtype)
+        if not hasattr(self, "_stage"):
+            self._build_stages()
+
+    def _build_stages(self) -> None:
+        """The stencils (:func:`operators`) and the residual's three sparse products."""
+        import scipy.sparse as sp
+
+        n = self.n
+        ops = self._ops = operators(n, self.dx)
+        Dnm, Inm, Dmn = (ops[k].matrix() for k in ("n2m_d", "n2m_i", "m2n_d"))
+        Imn = ops["m2n_i"].matrix()
+        Imn_c = Imn[1:-1]
+        # Nodes (R, S, R_t, S_t) -> a, b, a_t, b_t, r, r_t at the midpoints, R_x, R_xx inner.
+        stage1 = sp.bmat([[Dnm, None, None, None], [None, Dnm, None, None],
+                          [None, None, Dnm, None], [None, None, None, Dnm],
+                          [Inm, None, None, None], [None, None, Inm, None],
+                          [ops["d1"].matrix(), None, None, None],
+                          [ops["d2"].matrix(), None, None, None]], format="csr")
+        # Midpoints (T1, v, T2e, lambda1_t, F = r^2 v) -> T1, ubar, T2e, lambda1_t at the
+        # nodes, (T1)_x and F_x at the inner nodes.
+        stage2 = sp.bmat([[Imn_c, None, None, None, None], [None, Imn, None, None, None],
+                          [None, None, Imn_c, None, None], [None, None, None, Imn_c, None],
+                          [Dmn, None, None, None, None], [None, None, None, None, Dmn]],
+                         format="csr")
+        self._stage = (stage1, stage2, Dnm)
+
+    def _load(self, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
+        """The node buffers from y, y' (the end pressures from ``_p_ends``); returns the first
+        stage: a, b, a_t, b_t, r, r_t at the midpoints (n each), R_x, R_xx at the inner nodes
+        (n - 1 each), stacked."""
+        self._R[1:-1] = y[1::4]
+        self._S[1:-1] = y[2::4]
+        self._p[1:-1] = y[3::4]
+        self._p[0], self._p[-1] = self._p_ends
+        self._Rt[1:-1] = yp[1::4]
+        self._St[1:-1] = yp[2::4]
+        Z = self._Z
+        return self._stage[0] @ Z.reshape(Z.shape[0] * Z.shape[1], *Z.shape[2:])
 
     # --------------------------------------------------------------- residual
     def _core_residual(self, t: float, y: np.ndarray, yp: np.ndarray,
@@ -245,129 +312,186 @@ class Staggered4DAE(SemiDiscreteDAE):
         """F(t, y, y') on the grid, vectorised (y, yp of shape (size,) or (size, batch))."""
         if out is None:
             out = np.empty(y.shape, dtype=np.result_type(y, yp, float))
-        ops = self._ops
+        n = self.n
         wall = self.wall
-        R, S, p, Rt, St = self._R, self._S, self._p, self._Rt, self._St
-        R[1:-1] = y[1::4]
-        S[1:-1] = y[2::4]
-        p[1:-1] = y[3::4]
-        p[0], p[-1] = self._p_ends
-        Rt[1:-1] = yp[1::4]
-        St[1:-1] = yp[2::4]
+        stage1, stage2, Dnm = self._stage
+        w = self._load(y, yp)
+        R, p, Rt = self._R, self._p, self._Rt
         v = y[0::4]
         Rc = R[1:-1]
+        a, b, at, bt, Rbar, rt = (w[k * n:(k + 1) * n] for k in range(6))
+        A, Rxx = w[6 * n:7 * n - 1], w[7 * n - 1:]
 
-        # The midpoints: R_x, S_x, R and the tensions (2.3). Fields that go through the
-        # same stencil are stacked on axis 1: one call per stencil (the per-step cost).
-        viscous = wall.viscous
-        d = ops["n2m_d"](np.stack((R, S, Rt, St) if viscous else (R, S), axis=1))
-        m = ops["n2m_i"](np.stack((R, Rt), axis=1) if viscous else R[:, None])
-        a, b, Rbar = d[:, 0], d[:, 1], m[:, 0]
         s = np.sqrt(1.0 + a * a)
         l1 = s / b
-        T1, T2e = wall.tensions(l1, Rbar * self._inv_R_u_mid)
+        mids = self._mids
+        mids[0], mids[2] = wall.tensions(l1, Rbar * self._inv_R_u_mid)
+        mids[1] = v
+        mids[4] = Rbar * Rbar * v
+        viscous = wall.viscous
         if viscous:
-            at, bt = d[:, 2], d[:, 3]
             l1t = a * at / (b * s) - s * bt / (b * b)
-            T1 = T1 + wall.viscous_T1(l1t, m[:, 1] * self._inv_R_u_mid)
-            nodal = ops["m2n_i"](np.stack((T1, v, T2e, l1t), axis=1))
+            mids[0] += wall.viscous_T1(l1t, rt * self._inv_R_u_mid)
+            mids[3] = l1t
+        nodal = stage2 @ mids.reshape(5 * n, *mids.shape[2:])
+        m = n - 1
+        T1n, ub, T2 = nodal[:m], nodal[m:m + n + 1], nodal[m + n + 1:2 * m + n + 1]
+        T1x, G = nodal[3 * m + n + 1:4 * m + n + 1], nodal[4 * m + n + 1:]
+        if viscous:
             # The viscous part of T2 at the node, as in the staggered layout.
-            T2 = nodal[1:-1, 2] + wall.viscous_T2(nodal[1:-1, 3],
-                                                  Rt[1:-1] * self._inv_R_u_inner)
-        else:
-            nodal = ops["m2n_i"](np.stack((T1, v, T2e), axis=1))
-            T2 = nodal[1:-1, 2]
-        T1n, ub = nodal[1:-1, 0], nodal[:, 1]
-        grad = ops["m2n_d"](np.stack((T1, Rbar * Rbar * v), axis=1))
-        T1x = grad[:, 0]
-        A = ops["d1"](R)
-        Rxx = ops["d2"](R)
+            T2 = T2 + wall.viscous_T2(nodal[2 * m + n + 1:3 * m + n + 1],
+                                      Rt[1:-1] * self._inv_R_u_inner)
         q = 1.0 + A * A
         sq = np.sqrt(q)
 
         X = A * (T1n - T2) + Rc * T1x
-        M = yp[0::4] + ops["n2m_d"](0.5 * ub * ub + p)
+        M = yp[0::4] + Dnm @ (0.5 * ub * ub + p)
         if self.inv_Re:
             X = X + self.friction.k_shear * ub[1:-1] * A
             M = M + self.friction.loss(v, Rbar)
         out[0::4] = M
-        out[1::4] = yp[1::4] + grad[:, 1] * 0.5 / Rc
+        out[1::4] = yp[1::4] + G * 0.5 / Rc
         out[2::4] = X
         out[3::4] = (T2 / Rc - Rxx * T1n / q) / sq - p[1:-1]
         return out
 
     # --------------------------------------------------------------- Jacobian
-    def _complex_twin(self, batch: int):
-        """A copy of the model with complex work buffers of ``batch`` columns."""
-        twin = self._twin
-        if twin is None or twin._R.shape[1] != batch:
-            twin = copy.copy(self)
-            twin._twin = None
-            twin._allocate(complex, batch=batch)
-            self._twin = twin
-        # The parameters that set_parameters changes live in the wall and the ends.
-        twin.wall, twin._ends, twin._p_ends = self.wall, self._ends, self._p_ends
-        return twin
-
-    def _coloured(self, t: float, y: np.ndarray, yp: np.ndarray,
-                  colours: int) -> tuple[np.ndarray, np.ndarray]:
-        """Columns of dF/dy and dF/dy' summed over each colour (columns k, k + colours, ...),
-        shape (size, colours), by the complex step."""
-        N = y.size
-        twin = self._complex_twin(colours)
-        seed = self._seeds.get(colours)
-        if seed is None:
-            seed = np.zeros((N, colours))
-            seed[np.arange(N), np.arange(N) % colours] = COMPLEX_STEP
-            self._seeds[colours] = seed
-        Yc = y[:, None] + 1j * seed
-        YPc = np.repeat(yp[:, None].astype(complex), colours, axis=1)
-        out = np.empty((N, colours), dtype=complex)
-        Jy = twin._core_residual(t, Yc, YPc, out).imag / COMPLEX_STEP
-        Yc = np.repeat(y[:, None].astype(complex), colours, axis=1)
-        YPc = yp[:, None] + 1j * seed
-        Jyp = twin._core_residual(t, Yc, YPc, out).imag / COMPLEX_STEP
-        return Jy, Jyp
-
-    def _find_band(self) -> tuple[int, int]:
-        """(lower, upper) band width of the Jacobian: a probe at a generic state with
-        colours far enough apart that no two columns of a colour share a row."""
-        N = self.size
-        colours = min(N, 2 * 4 * 8 + 9)
-        rng = np.random.default_rng(0)
-        y = self.flat_state()
-        # Small against dx, so that lambda1 stays near 1; nonzero, so that no derivative
-        # vanishes by a zero velocity.
-        y = y + (1e-3 * self.dx) * rng.standard_normal(N)
-        yp = 0.1 * rng.standard_normal(N)
-        Jy, Jyp = self._coloured(0.0, y, yp, colours)
-        lower = upper = 0
-        c = np.arange(N)
-        for J in (Jy, Jyp):
-            for r in range(N):
-                cols = c[(np.abs(c - r) < colours // 2 + 1)]
-                hit = cols[J[r, cols % colours] != 0.0]
-                # A colour's columns in reach of row r: only the nearest can be hit.
-                if hit.size:
-                    lower = max(lower, r - hit.min())
-                    upper = max(upper, hit.max() - r)
-        if max(lower, upper) >= colours // 2:
-            raise RuntimeError("the staggered4 stencils reach beyond the probe's colouring")
-        return int(lower), int(upper)
+    def _build_chains(self) -> None:
+        """The index triples of every Jacobian term (:mod:`.stencil_chain`), once."""
+        n = self.n
+        ops = self._ops
+        lay = self.layout
+        nodes, mids, inner = np.arange(n + 1), np.arange(n), np.arange(1, n)
+        # Sources at the nodes: R, S (and their rates) are unknowns at the inner nodes only.
+        node_src = np.where((nodes >= 1) & (nodes <= n - 1), nodes, -1)
+        slot = {f: lay.index(f, nodes) for f in ("R", "S", "p")}
+        slot["u"] = lay.index("u", mids)
+        rows = {"X": lay.index("S", inner), "P": lay.index("p", inner),
+                "C": lay.index("R", inner), "M": lay.index("u", mids)}
+        # Inner rows from midpoints (derivative and mean on the derivative's points),
+        # midpoints from nodes (the same), inner rows from nodes (R_xx and R_x).
+        cO, (wDmn, wImn) = aligned(ops["m2n_d"], ops["m2n_i"].rows(1, n))
+        cI, (wDnm, wInm) = aligned(ops["n2m_d"], ops["n2m_i"])
+        cN, (wD2, wD1) = aligned(ops["d2"], ops["d1"])
+        mO, mI, mN = structure(wDmn, wImn), structure(wDnm, wInm), structure(wD2, wD1)
+        Imn = ops["m2n_i"]
+        ch = {
+            "tension": Chain(cO, mO, cI, mI, np.arange(n - 1), node_src),
+            "node": Chain(cN, mN, None, None, np.arange(n - 1), node_src),
+            "shear": Chain(cO, structure(wImn), None, None, np.arange(n - 1), mids),
+            "flux_v": Chain(cO, structure(wDmn), None, None, np.arange(n - 1), mids),
+            "flux_R": Chain(cO, structure(wDmn), cI, structure(wInm), np.arange(n - 1),
+                            node_src),
+            "kinetic": Chain(ops["n2m_d"].cols, ops["n2m_d"].used, Imn.cols, Imn.used,
+                             np.arange(n), mids),
+            "pressure": Chain(ops["n2m_d"].cols, ops["n2m_d"].used, None, None,
+                              np.arange(n), np.where(slot["p"] >= 0, nodes, -1)),
+            "friction": Chain(cI, structure(wInm), None, None, np.arange(n), node_src),
+        }
+        self._w = {"Dmn": wDmn, "Imn": wImn, "Dnm": wDnm, "Inm": wInm, "D2": wD2,
+                   "D1": wD1, "Imn_all": Imn.W}
+        # (kind, rows, cols) of each term, in the order _jacobian_terms gives the values.
+        t = ch["tension"]
+        rt, ct = t.rows, t.cols
+        XP_RS = (np.concatenate([rows["X"][rt], rows["X"][rt], rows["P"][rt], rows["P"][rt]]),
+                 np.concatenate([slot["R"][ct], slot["S"][ct], slot["R"][ct], slot["S"][ct]]))
+        c = ch["node"]
+        R_in, u_all = slot["R"][inner], slot["u"]
+        self._places = [
+            ("y",) + XP_RS,
+            ("yp",) + XP_RS,
+            ("y", np.concatenate([rows["X"][c.rows], rows["P"][c.rows]]),
+             np.concatenate([slot["R"][c.cols]] * 2)),
+            ("y", np.concatenate([rows["X"], rows["P"], rows["C"]]), np.tile(R_in, 3)),
+            ("yp", np.concatenate([rows["X"], rows["P"], rows["C"]]), np.tile(R_in, 3)),
+            ("y", rows["P"], slot["p"][inner]),
+            ("y", rows["X"][ch["shear"].rows], u_all[ch["shear"].cols]),
+            ("y", rows["C"][ch["flux_v"].rows], u_all[ch["flux_v"].cols]),
+            ("y", rows["C"][ch["flux_R"].rows], slot["R"][ch["flux_R"].cols]),
+            ("y", rows["M"][ch["kinetic"].rows], u_all[ch["kinetic"].cols]),
+            ("y", rows["M"][ch["pressure"].rows], slot["p"][ch["pressure"].cols]),
+            ("y", rows["M"][ch["friction"].rows], slot["R"][ch["friction"].cols]),
+            ("y", rows["M"], u_all),
+            ("yp", rows["M"], u_all),
+        ]
+        self._chains = ch
+        # The constant values: the pressure gradient's weights.
+        self._p_weights = ch["pressure"].values(wDnm[None], np.ones(n + 1))[0]
 
     def _jacobian_terms(self, t: float, y: np.ndarray, yp: np.ndarray) -> list:
-        if self._band is None:
-            self._p_ends = self._ends(0.0)
-            lower, upper = self._find_band()
-            N = self.size
-            rows = [np.arange(max(0, -d), min(N, N - d)) for d in range(-lower, upper + 1)]
-            cols = [r + d for r, d in zip(rows, range(-lower, upper + 1), strict=True)]
-            self._band = (lower, upper, np.concatenate(rows), np.concatenate(cols))
-            self._p_ends = self._ends(t)
-        lower, upper, rows, cols = self._band
-        colours = lower + upper + 1
-        Jy, Jyp = self._coloured(t, np.asarray(y, dtype=float), np.asarray(yp, dtype=float),
-                                 colours)
-        k = cols % colours
-        return [("y", None, rows, cols, None, Jy[rows, k]),
-                ("yp", None, rows, cols, None, Jyp[rows, k])]
+        if self._chains is None:
+            self._build_chains()
+        ch, w = self._chains, self._w
+        n = self.n
+        wall = self.wall
+        viscous = wall.viscous
+        w1 = self._load(y, yp)
+        R = self._R
+        stage2 = self._stage[1]
+        a, b, at, bt, r, rt = (w1[k * n:(k + 1) * n] for k in range(6))
+        A, Rxx = w1[6 * n:7 * n - 1], w1[7 * n - 1:]
+        v = y[0::4]
+        Rc = R[1:-1]
+        s = np.sqrt(1.0 + a * a)
+        mid = tension_derivatives(wall, self.R_u_mid, a, b, s, s / b, r, at, bt, rt)
+        mids = np.stack([mid.T1, v, mid.T2e, mid.l1t, r * r * v])
+        nodal = stage2 @ mids.reshape(5 * n)
+        m = n - 1
+        T1n, ub, T2 = nodal[:m], nodal[m:m + n + 1], nodal[m + n + 1:2 * m + n + 1]
+        T1x, G = nodal[3 * m + n + 1:4 * m + n + 1], nodal[4 * m + n + 1:]
+        k21, k22 = (wall.dT2v_dlambda1t, wall.dT2v_dlambda2t) if viscous else (0.0, 0.0)
+        R_u = self.R_u_nodes[1:-1]
+        T2 = T2 + k21 * nodal[2 * m + n + 1:3 * m + n + 1] + k22 * self._Rt[1:-1] / R_u
+        q = 1.0 + A * A
+        sq = np.sqrt(q)
+        ks = self.friction.k_shear
+
+        # Sensitivities of (X) and (P) (rows 0, 1) to T1 at the node, (T1)_x, T2, R_x, R_xx
+        # and R at the node.
+        dT1n = np.stack([A, -Rxx / (q * sq)])
+        dT2 = np.stack([-A, 1.0 / (Rc * sq)])
+        dA = np.stack([T1n - T2 + ks * ub[1:-1], A * (3.0 * Rxx * T1n / q - T2 / Rc) / (q * sq)])
+        dRc = np.stack([T1x, -T2 / (Rc * Rc * sq)])
+        wI, wD = w["Imn"], w["Dmn"]
+        # Through the midpoint tensions: T1 (node mean and x-derivative) and T2 (node mean
+        # of T2e and of lambda1_t, whose part in T2 is k21 lambda1_t).
+        h1 = dT1n[:, None, :, None] * wI
+        h1[0, 0] += Rc[:, None] * wD
+        h2 = dT2[:, None, :, None] * wI
+        Dn, In = w["Dnm"], w["Inm"]
+        d1, d2e, dl1t = mid.dT1, mid.dT2e, mid.dl1t
+        g1 = np.stack([d1["a"][:, None] * Dn + d1["r"][:, None] * In, d1["b"][:, None] * Dn])
+        g2 = np.stack([(d2e["a"] + k21 * dl1t["a"])[:, None] * Dn + d2e["r"][:, None] * In,
+                       (d2e["b"] + k21 * dl1t["b"])[:, None] * Dn])
+        tc = ch["tension"]
+        J_y = (tc.values(h1, g1) + tc.values(h2, g2)).ravel()
+        if viscous:
+            d1t, dl1 = mid.dT1t, mid.dl1
+            g1t = np.stack([d1t["a"][:, None] * Dn + d1t["r"][:, None] * In,
+                            d1t["b"][:, None] * Dn])
+            g2t = np.stack([(k21 * dl1["a"])[:, None] * Dn, (k21 * dl1["b"])[:, None] * Dn])
+            J_yp = (tc.values(h1, g1t) + tc.values(h2, g2t)).ravel()
+        else:
+            J_yp = np.zeros_like(J_y)
+        # Directly on R at the nodes: R_x and R_xx; R at the node itself.
+        hN = dA[:, :, None] * w["D1"]
+        hN[1] += (-T1n / (q * sq))[:, None] * w["D2"]
+        J_node = ch["node"].values(hN, np.ones(n + 1)).ravel()
+        J_self = np.concatenate([dRc[0], dRc[1], -0.5 * G / (Rc * Rc)])
+        J_self_t = np.concatenate([dT2[0] * k22 / R_u, dT2[1] * k22 / R_u, np.ones(n - 1)])
+        # The wall shear k_shear ubar R_x of (X); the flux F = r^2 v of (C).
+        J_shear = ch["shear"].values((ks * A)[:, None] * wI, np.ones(n))
+        hC = (0.5 / Rc)[:, None] * wD
+        J_flux_v = ch["flux_v"].values(hC, r * r)
+        J_flux_R = ch["flux_R"].values(hC, (2.0 * r * v)[:, None] * In)
+        # (M): the kinetic energy ubar^2 / 2 at the nodes, the pressure, the friction.
+        J_kin = ch["kinetic"].values(self._ops["n2m_d"].W,
+                                     ub[:, None] * w["Imn_all"])
+        df_dv, df_dR = (self.friction.loss_derivatives(v, r) if self.friction.k_force
+                        else (np.zeros(n), np.zeros(n)))
+        J_fric = ch["friction"].values(df_dR[:, None] * In, np.ones(n + 1))
+        values = [J_y, J_yp, J_node, J_self, J_self_t, -np.ones(n - 1), J_shear, J_flux_v,
+                  J_flux_R, J_kin, self._p_weights, J_fric, df_dv, np.ones(n)]
+        return [(kind, None, r_, c_, None, val) for (kind, r_, c_), val in
+                zip(self._places, values, strict=True)]
+
