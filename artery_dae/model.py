@@ -338,17 +338,24 @@ class SemiDiscreteDAE:
     def embed(self, y_grid: np.ndarray) -> np.ndarray:
         """A state of this model from the grid's unknowns of a model with prescribed ends
         (the steady initial state): the end conditions' unknowns get their guess from the
-        pressure at the neighbouring node. Complex ``y_grid`` gives a complex state (the
-        complex-step derivative of the start, :mod:`artery_dae.solvers.sensitivity`)."""
+        end pressure :meth:`end_pressure_guess` gives. Complex ``y_grid`` gives a complex
+        state (the complex-step derivative of the start, :mod:`artery_dae.solvers.sensitivity`)."""
         y = np.zeros(self.size, dtype=np.result_type(y_grid, float))
         y[self._core] = y_grid
         p_inner = y[self.layout.indices("p")]
         for side, _, p_slot, _ in self._flux:
-            y[p_slot] = p_inner[0 if side == 0 else -1]
+            y[p_slot] = self.end_pressure_guess(p_inner, side)
         for side, cond in self._owned:
-            y[self.cond_slots[side]] = cond.guess(p_inner[0 if side == 0 else -1],
+            y[self.cond_slots[side]] = cond.guess(self.end_pressure_guess(p_inner, side),
                                                   self.end_flow(y, side))
         return y
+
+    def end_pressure_guess(self, p_inner: np.ndarray, side: int):
+        """The end pressure that :meth:`embed` starts an end condition from: here the
+        pressure at the neighbouring inner node (``p_inner``: p at the inner nodes). A
+        differential unknown of the condition keeps its start (the Windkessel's P_c), so the
+        guess's error is an error of the run: a layout of higher order extrapolates."""
+        return p_inner[0 if side == 0 else -1]
 
     # --------------------------------------------------------------- residual
     def residual(

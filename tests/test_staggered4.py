@@ -4,8 +4,11 @@ import numpy as np
 import pytest
 from helpers import assert_jacobians_match, make_model, random_state
 
-from artery_dae.ends import EndPressures
+from artery_dae.ends import EndPressures, Ends, ResistanceOutflow
+from artery_dae.ends_flow import PrescribedFlow
+from artery_dae.ends_windkessel import Windkessel
 from artery_dae.layouts import LAYOUTS
+from artery_dae.layouts import make_model as build
 from artery_dae.layouts.staggered4 import (
     Operator,
     closure_orders,
@@ -83,18 +86,58 @@ def test_the_default_layout_stays_staggered():
     assert GridParameters().layout == "staggered"
 
 
-@pytest.mark.parametrize("ends", [{"outflow": "resistance", "r_out": 20.0},
-                                  {"inflow": "flow", "q_in": 0.05}])
-def test_flux_and_owned_end_conditions_are_refused(ends):
-    from artery_dae.spec import RunSpec
+END_CASES = {
+    "flow-in, windkessel-out": lambda: Ends(PrescribedFlow(Q=0.3, eps=0.1, St=1.5),
+                                             Windkessel(9.0, 0.5, 4.0, 0.2)),
+    "pressure-in, resistance-out": lambda: Ends(EndPressures(10.0, 10.0, eps=1.0, St=2.5,
+                                                             end="left").left,
+                                                ResistanceOutflow(9.0, 2.0)),
+}
 
-    with pytest.raises(ValueError, match="layout = 'staggered4' does not take"):
-        RunSpec(n=20, layout="staggered4", **ends).build().problem()
+
+@pytest.mark.parametrize("case", list(END_CASES))
+@pytest.mark.parametrize("gamma", [0.0, 2.0])
+@pytest.mark.parametrize("Re", [None, 1.0])
+def test_jacobian_with_flux_and_owned_ends_matches_finite_differences(case, gamma, Re):
+    model = build(PhysicalParameters(c=50.0, gamma=gamma, Re=Re),
+                  GridParameters(n=12, layout="staggered4"), END_CASES[case]())
+    rng = np.random.default_rng(7)
+    for t in (0.05, 0.27):
+        y, yp = random_state(model, rng)
+        for side in (0, 1):
+            slots = model.layout.end_slots[side]
+            y[slots] = 10.0 + 0.3 * rng.standard_normal(slots.size)
+        assert_jacobians_match(model, t, y, yp)
+
+
+def test_a_flux_end_holds_the_extrapolated_flow_and_its_rate():
+    """The flux row is R_end^2 u_end - Q with u_end the fourth-order extrapolation of the
+    midpoint velocities; the end pressure's row is its time derivative with each v_j' taken
+    from (M), so it does not depend on the velocities' rates, and it is algebraic."""
+    model = build(PhysicalParameters(c=50.0, gamma=2.0), GridParameters(n=12, layout="staggered4"),
+                  END_CASES["flow-in, windkessel-out"]())
+    cond = model.ends.left
+    y, yp = random_state(model, np.random.default_rng(2))
+    t = 0.1
+    F = model.residual(t, y, yp)
+    points, w = model.layout.end_velocity_weights(0)
+    u = model.layout.index("u", points)
+    assert np.isclose(F[u[0]], w @ y[u] - cond.value(t), rtol=1e-13)
+    p0 = model.end_pressure_slot(0)
+    yp2 = yp.copy()
+    yp2[model.layout.indices("u")] += 0.37
+    assert np.isclose(model.residual(t, y, yp2)[p0], F[p0], rtol=1e-13)
+    assert not model.differential[p0] and not model.differential[u[0]]
+
+
+def test_the_tube_law_is_refused():
+    from artery_dae.layouts import model_class
+
+    with pytest.raises(ValueError):
+        model_class("staggered4", "tube")
 
 
 def test_too_few_cells_are_refused():
-    from artery_dae.layouts import make_model as build
-
     with pytest.raises(ValueError, match="n = 6"):
         build(PhysicalParameters(), GridParameters(n=6, layout="staggered4"),
               EndPressures(10.0, 10.0))
@@ -146,3 +189,50 @@ def test_parameter_derivative_batches_the_complex_residual(name):
     got = model.parameter_derivative(t, y, yp, name)
     assert np.abs(got - fd).max() <= 1e-6 * max(1.0, np.abs(fd).max())
     assert np.abs(fd).max() > 0.0
+
+
+def test_chain_sums_the_products_of_outer_and_inner_stencils():
+    """Chain.values at its triples, summed into a matrix, is sum_k O[r, k] g[m(r, k), l]
+    (dense loops), with sources that are not unknowns (-1) dropped."""
+    from artery_dae.layouts.stencil_chain import Chain
+
+    rng = np.random.default_rng(4)
+    rows, points, sources, KO, KI = 5, 7, 9, 3, 4
+    oc = rng.integers(0, points, (rows, KO))
+    ic = np.stack([rng.choice(sources, KI, replace=False) for _ in range(points)])
+    om, im = rng.random((rows, KO)) > 0.2, rng.random((points, KI)) > 0.2
+    slots = np.arange(sources)
+    slots[3] = -1
+    ch = Chain(oc, om, ic, im, np.arange(rows), slots)
+    h, g = rng.standard_normal((rows, KO)), rng.standard_normal((points, KI))
+    got = np.zeros((rows, sources))
+    np.add.at(got, (ch.rows, ch.cols), ch.values(h, g))
+    want = np.zeros((rows, sources))
+    for r in range(rows):
+        for k in range(KO):
+            for ll in range(KI):
+                if om[r, k] and im[oc[r, k], ll] and slots[ic[oc[r, k], ll]] >= 0:
+                    want[r, ic[oc[r, k], ll]] += h[r, k] * g[oc[r, k], ll]
+    assert np.allclose(got, want) and np.abs(want).max() > 0
+    # Without an inner stencil: J[r, m] = O[r, k] g[m].
+    flat = Chain(oc, om, None, None, np.arange(rows), np.arange(points))
+    got = np.zeros((rows, points))
+    np.add.at(got, (flat.rows, flat.cols), flat.values(h, g[:, 0]))
+    want = np.zeros((rows, points))
+    for r in range(rows):
+        for k in range(KO):
+            want[r, oc[r, k]] += om[r, k] * h[r, k] * g[oc[r, k], 0]
+    assert np.allclose(got, want)
+
+
+def test_aligned_puts_the_weights_on_the_first_operators_points():
+    from artery_dae.layouts.stencil_chain import aligned, structure
+
+    ops = operators(12, 0.1)
+    cols, (wd, wi) = aligned(ops["n2m_d"], ops["n2m_i"])
+    nodes = np.arange(13.0)
+    for r in (0, 1, 6, 11):
+        assert np.allclose(wi[r] @ np.sin(nodes[cols[r]]), ops["n2m_i"](np.sin(nodes))[r])
+    assert structure(wd, wi).sum() == ops["n2m_d"].used.sum()
+    with pytest.raises(ValueError, match="not nested"):
+        aligned(ops["n2m_i"], ops["n2m_d"])

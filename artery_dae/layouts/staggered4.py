@@ -198,10 +198,16 @@ def operators(n: int, dx: float) -> dict[str, Operator]:
         "n2m_d": Operator(mids, nodes, 1, 4, 5, dx),
         "n2m_i": Operator(mids, nodes, 0, 4, 4, dx),
         "m2n_d": Operator(inner, mids, 1, 4, 5, dx),
-        "m2n_i": Operator(nodes, mids, 0, 4, 4, dx),
+        "m2n_i": node_mean(n, dx),
         "d1": Operator(inner, nodes, 1, 5, 5, dx),
         "d2": Operator(inner, nodes, 2, 5, 6, dx),
     }
+
+
+def node_mean(n: int, dx: float) -> Operator:
+    """The midpoint -> node mean on n cells, at all n + 1 nodes (the end rows extrapolate)."""
+    nodes = np.arange(n + 1, dtype=float)
+    return Operator(nodes, nodes[:-1] + 0.5, 0, 4, 4, dx)
 
 
 def closure_orders(n: int = 16) -> dict[str, tuple[int, int]]:
@@ -219,32 +225,40 @@ class Staggered4Layout(StaggeredLayout):
 
     name = "staggered4"
 
+    @property
+    def _mean(self) -> Operator:
+        """The midpoint -> node mean (built once: an end condition asks for its end row at
+        every residual)."""
+        op = self.__dict__.get("_m2n_i")
+        if op is None:
+            op = self.__dict__["_m2n_i"] = node_mean(self.n, 1.0)
+        return op
+
     def nodal_velocity(self, u: np.ndarray) -> np.ndarray:
         """Fourth-order means of the midpoint velocities (4-point closures at the ends)."""
         u = np.asarray(u, dtype=float)
-        op = operators(self.n, 1.0)["m2n_i"]
-        return np.moveaxis(op(np.moveaxis(u, -1, 0)), 0, -1)
+        return np.moveaxis(self._mean(np.moveaxis(u, -1, 0)), 0, -1)
 
     def end_velocity_weights(self, side: int) -> tuple[np.ndarray, np.ndarray]:
-        op = operators(self.n, 1.0)["m2n_i"]
+        op = self._mean
         r = 0 if side == 0 else self.n
         return op.cols[r].copy(), op.W[r].copy()
 
 
 class Staggered4DAE(SemiDiscreteDAE):
-    """F(t, y, y') = 0 in the fourth-order staggered layout (prescribed end pressures)."""
+    """F(t, y, y') = 0 in the fourth-order staggered layout.
+
+    Every end condition: a prescribed pressure, one that owns the end pressure
+    (resistance, Windkessel: fed the flow R_end^2 u_end with u_end the fourth-order
+    extrapolation of the midpoint velocities, :meth:`Staggered4Layout.end_velocity_weights`)
+    and one that gives the flux (prescribed flow, :meth:`_flux_residual`).
+    """
 
     layout_class = Staggered4Layout
-    takes_flux = False
+    takes_flux = True
     takes_geometry = False
 
     def __init__(self, physics, grid, ends) -> None:
-        for side, cond in enumerate((ends.left, ends.right)):
-            if cond.gives != "pressure" or cond.size or cond.owns_pressure:
-                raise ValueError(
-                    f"layout = 'staggered4' does not take the {('inflow', 'outflow')[side]} "
-                    f"condition {cond.kind!r} yet; admissible: prescribed end pressures "
-                    "(or layout = 'staggered')")
         if grid.n < N_MIN:
             raise ValueError(f"n = {grid.n} is too small for layout = 'staggered4'; "
                              f"admissible: even n >= {N_MIN}")
@@ -269,6 +283,8 @@ class Staggered4DAE(SemiDiscreteDAE):
         self._mids = np.zeros((5, n, *batch), dtype=self._R.dtype)
         if not hasattr(self, "_stage"):
             self._build_stages()
+        #: Weights of the extrapolation from nodes 1..4 to the end node 0.
+        self._end_extrapolation = stencil_weights([1.0, 2.0, 3.0, 4.0], 0.0, 0)
 
     def _build_stages(self) -> None:
         """The stencils (:func:`operators`) and the residual's three sparse products."""
@@ -292,6 +308,49 @@ class Staggered4DAE(SemiDiscreteDAE):
                           [Dmn, None, None, None, None], [None, None, None, None, Dmn]],
                          format="csr")
         self._stage = (stage1, stage2, Dnm)
+
+    def end_pressure_guess(self, p_inner: np.ndarray, side: int):
+        """The end pressure extrapolated from the four inner nodes next to the end (order 4:
+        the neighbouring node's pressure, an O(dx) error in the Windkessel's start P_c,
+        made such runs converge at order 1)."""
+        w = self._end_extrapolation
+        return w @ p_inner[:4] if side == 0 else w @ p_inner[:-5:-1]
+
+    # ------------------------------------------------------------ a flux end
+    def _flux_weights(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        """(places in y of the midpoint velocities, weights) of u at the end node (the
+        fourth-order extrapolation, the end row of the midpoint -> node mean)."""
+        points, w = self.layout.end_velocity_weights(side)
+        return self.layout.index("u", points), w
+
+    def _flux_row(self, side: int) -> int:
+        # (M) of the end midpoint gives way to the flux condition; the end pressure's row
+        # takes the condition's time derivative with (M) substituted.
+        return int(self.layout.index("u", [0 if side == 0 else self.n - 1])[0])
+
+    def _flux_residual(self, t, y, yp, out, side, Q, Q_t) -> None:
+        """A flux Q at the end: R_end^2 u_end = Q, u_end = sum_j w_j v_j the fourth-order
+        extrapolation of the midpoint velocities (order 4, as every closure).
+
+        The condition replaces (M) at the end midpoint (its row; v there is algebraic).
+        Its time derivative sum_j w_j v_j' = Q_t / R_end^2, with each v_j' taken from
+        (M) at midpoint j, is the equation of the end pressure, which enters (M) at the
+        end midpoints through the pressure gradient: Q_t / R_end^2 + sum_j w_j (M_j -
+        v_j') = 0, algebraic, so the DAE stays of index 1 (as in the staggered layout,
+        whose extrapolation is the single end midpoint).
+        """
+        cols, w = self._flux_weights(side)
+        R2 = self.R_clamp[side] ** 2
+        p_at = self.end_pressure_slot(side)
+        out[p_at] = Q_t / R2 + w @ (out[cols] - yp[cols])
+        out[self._flux_row(side)] = R2 * (w @ y[cols]) - Q
+
+    def _flux_terms(self, t, y, yp, side, Q, Q_t) -> list:
+        # The end pressure's row is assembled with (M)'s terms (_build_chains); here the
+        # condition's row.
+        cols, w = self._flux_weights(side)
+        row = np.full(cols.size, self._flux_row(side))
+        return [("y", None, row, cols, None, self.R_clamp[side] ** 2 * w)]
 
     def _load(self, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
         """The node buffers from y, y' (the end pressures from ``_p_ends``); returns the first
@@ -414,6 +473,32 @@ class Staggered4DAE(SemiDiscreteDAE):
             ("y", rows["M"], u_all),
             ("yp", rows["M"], u_all),
         ]
+        # The rows of (M) (by midpoint) of the places that are (M)'s: at a flux end (M)'s
+        # row at the end midpoint goes, and sum_j w_j ((M)_j - v_j') is the end pressure's
+        # row (_flux_residual).
+        self._n_entries = [p[1].size for p in self._places]
+        M_of = {9: ch["kinetic"].rows, 10: ch["pressure"].rows, 11: ch["friction"].rows,
+                12: mids, 13: None}
+        self._copies = {}
+        if self._flux:
+            keep = np.ones(n)
+            for side, _, _, _ in self._flux:
+                keep[0 if side == 0 else n - 1] = 0.0
+            for k, j in M_of.items():
+                kind, r_, c_ = self._places[k]
+                j = mids if j is None else j
+                copies = [(np.arange(j.size), keep[j])]
+                if k != 13:  # the v' of sum_j w_j ((M)_j - v_j') cancel
+                    for side, _, p_slot, _ in self._flux:
+                        points, w = self.layout.end_velocity_weights(side)
+                        w_of = np.zeros(n)
+                        w_of[points] = w
+                        at = np.flatnonzero(np.isin(j, points))
+                        copies.append((at, w_of[j[at]]))
+                        r_ = np.concatenate([r_, np.full(at.size, p_slot)])
+                        c_ = np.concatenate([c_, c_[at]])
+                self._places[k] = (kind, r_, c_)
+                self._copies[k] = copies
         self._chains = ch
         # The constant values: the pressure gradient's weights.
         self._p_weights = ch["pressure"].values(wDnm[None], np.ones(n + 1))[0]
@@ -492,6 +577,9 @@ class Staggered4DAE(SemiDiscreteDAE):
         J_fric = ch["friction"].values(df_dR[:, None] * In, np.ones(n + 1))
         values = [J_y, J_yp, J_node, J_self, J_self_t, -np.ones(n - 1), J_shear, J_flux_v,
                   J_flux_R, J_kin, self._p_weights, J_fric, df_dv, np.ones(n)]
+        for k, copies in self._copies.items():
+            val = np.broadcast_to(values[k], (self._n_entries[k],))
+            values[k] = np.concatenate([val[at] * f for at, f in copies])
         return [(kind, None, r_, c_, None, val) for (kind, r_, c_), val in
                 zip(self._places, values, strict=True)]
 
