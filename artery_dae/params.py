@@ -177,7 +177,7 @@ class GridParameters:
         the velocity at the midpoints and the viscous part of T2 at the
         nodes, with no undamped grid-scale modes. "paper": the paper's
         layout, u at the nodes. "staggered4": the staggered unknowns with
-        fourth-order stencils (n >= 8, prescribed end pressures only).
+        fourth-order stencils (n >= 8; membrane wall, uniform tube).
     """
 
     n: int = 200

@@ -159,7 +159,7 @@ class RunSpec:
     n: int = _field(_GRID["n"], "grid", "number of cells (even, >= 4)", int)
     layout: str = _field(_GRID["layout"], "grid", "grid layout: velocity at the midpoints "
                          "(staggered), at the nodes (the paper's), or staggered with "
-                         "fourth-order stencils (staggered4, prescribed end pressures only)",
+                         "fourth-order stencils (staggered4)",
                          str, tuple(LAYOUTS))
     # scenario
     scenario: str = _field(_SCENARIO["kind"], "scenario",

@@ -34,9 +34,8 @@ kinetic energy and pressure to the midpoints) and pointwise arithmetic.  The
 Jacobian is analytic: the chain rule through the same stencils, its index triples
 found once (:mod:`.stencil_chain`), each evaluation a few gathers and products.
 
-Only prescribed end pressures (the relaxation and the forcing of the paper) are
-taken for now; a condition that gives the flux or owns unknowns (prescribed
-flow, resistance, Windkessel) is refused with a ValueError.
+Every end condition is taken (:class:`Staggered4DAE`); the membrane wall only (the
+tube law has no staggered4 model) and a uniform tube only.
 """
 
 from __future__ import annotations
