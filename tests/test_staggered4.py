@@ -236,3 +236,20 @@ def test_aligned_puts_the_weights_on_the_first_operators_points():
     assert structure(wd, wi).sum() == ops["n2m_d"].used.sum()
     with pytest.raises(ValueError, match="not nested"):
         aligned(ops["n2m_i"], ops["n2m_d"])
+
+
+def test_the_start_of_an_owned_end_extrapolates_the_pressure_to_order_four():
+    """embed's end pressure: exact for a cubic p(x) in staggered4 (the neighbouring node's
+    pressure, the base class's, is off by O(dx) and made a Windkessel run first order)."""
+    four = build(PhysicalParameters(c=50.0), GridParameters(n=12, layout="staggered4"),
+                 END_CASES["flow-in, windkessel-out"]())
+    two = build(PhysicalParameters(c=50.0), GridParameters(n=12), END_CASES[
+        "flow-in, windkessel-out"]())
+    x = np.arange(1, 12) / 12.0
+
+    def p(x):
+        return 10.0 + x - 2.0 * x**2 + 0.5 * x**3
+
+    for side, x_end in ((0, 0.0), (1, 1.0)):
+        assert np.isclose(four.end_pressure_guess(p(x), side), p(x_end), rtol=1e-13)
+        assert two.end_pressure_guess(p(x), side) == p(x)[0 if side == 0 else -1]
