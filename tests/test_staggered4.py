@@ -59,6 +59,9 @@ def test_operator_applies_along_the_first_axis_of_a_batch():
     op = Operator(np.arange(6) + 0.5, np.arange(7.0), 1, 4, 5, 0.1)
     f = np.random.default_rng(0).random((7, 3))
     assert np.allclose(op(f), np.stack([op(f[:, j]) for j in range(3)], axis=1))
+    assert np.allclose(op.matrix() @ f, op(f))
+    part = op.rows(1, 4)
+    assert np.array_equal(part.W, op.W[1:4]) and part.shape == (3, 7)
 
 
 @pytest.mark.parametrize("gamma", [0.0, 2.0])

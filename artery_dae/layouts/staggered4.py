@@ -164,7 +164,8 @@ class Operator:
                              shape=self.shape)
 
     def rows(self, start: int, stop: int) -> Operator:
-        """The operator restricted to rows start..stop - 1 (a shallow copy)."""
+        """The weight tables (``cols``, ``W``, ``used``) of rows start..stop - 1, for the
+        Jacobian's chains (:mod:`.stencil_chain`); the copy is not to be applied to f."""
         out = copy.copy(self)
         out.cols, out.W, out.used = (a[start:stop] for a in (self.cols, self.W, self.used))
         out.orders = self.orders[start:stop]
