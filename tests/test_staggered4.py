@@ -242,8 +242,9 @@ def test_aligned_puts_the_weights_on_the_first_operators_points():
 
 
 def test_the_start_of_an_owned_end_extrapolates_the_pressure_to_order_four():
-    """embed's end pressure: exact for a cubic p(x) in staggered4 (the neighbouring node's
-    pressure, the base class's, is off by O(dx) and made a Windkessel run first order)."""
+    """embed's end pressure: exact for a cubic p(x) in staggered4, for a linear one in
+    staggered (the neighbouring node's pressure, the base class's, is off by O(dx) and
+    made a Windkessel run first order)."""
     four = build(PhysicalParameters(c=50.0), GridParameters(n=12, layout="staggered4"),
                  END_CASES["flow-in, windkessel-out"]())
     two = build(PhysicalParameters(c=50.0), GridParameters(n=12), END_CASES[
@@ -255,4 +256,10 @@ def test_the_start_of_an_owned_end_extrapolates_the_pressure_to_order_four():
 
     for side, x_end in ((0, 0.0), (1, 1.0)):
         assert np.isclose(four.end_pressure_guess(p(x), side), p(x_end), rtol=1e-13)
-        assert two.end_pressure_guess(p(x), side) == p(x)[0 if side == 0 else -1]
+        # staggered: 2 p_1 - p_2, exact for a linear p, O(dx^2) for the cubic.
+        assert np.isclose(two.end_pressure_guess(10.0 + 3.0 * x, side),
+                          10.0 + 3.0 * x_end, rtol=1e-13)
+        # Its error falls 4 times when dx halves (the weights do not depend on dx).
+        fine = np.arange(1, 24) / 24.0
+        errs = [abs(two.end_pressure_guess(p(xs), side) - p(x_end)) for xs in (x, fine)]
+        assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.15)

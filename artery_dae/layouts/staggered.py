@@ -113,6 +113,15 @@ class StaggeredDAE(SemiDiscreteDAE):
         lay = self.layout
         return int(lay.index("u", [j])[0]), int(lay.index("R", [i])[0])
 
+    def end_pressure_guess(self, p_inner: np.ndarray, side: int):
+        """The end pressure linearly extrapolated from the two inner nodes next to the end,
+        2 p_1 - p_2 (second order): the neighbouring node's p_1, the base class's, is an
+        O(dx) error in the Windkessel's start P_c, a differential unknown, which made such
+        runs converge at first order (``docs/layouts.md``, "The end conditions' start")."""
+        if side == 0:
+            return 2.0 * p_inner[0] - p_inner[1]
+        return 2.0 * p_inner[-1] - p_inner[-2]
+
     def end_flow_gradient(self, y: np.ndarray, side: int):
         """The flow an end condition is fed at a clamped end: the flux Rbar^2 v through the
         end midpoint, which the continuity of the inner node next to it passes on. The end
