@@ -145,6 +145,9 @@ class CheckedRun:
     sensitivities : tuple of str
     warnings : list of str
         One line each (a config file's options that are ignored).
+    target_layouts : tuple of str or None
+        The layouts a targeted run chooses between: the spec's alone when ``layout`` was
+        given explicitly, else None (:func:`artery_dae.targeted.candidate_layouts`).
     """
 
     spec: RunSpec
@@ -152,6 +155,7 @@ class CheckedRun:
     target_error: float | None
     sensitivities: tuple[str, ...]
     warnings: list[str] = field(default_factory=list)
+    target_layouts: tuple[str, ...] | None = None
 
 
 def check_run(spec: RunSpec, given: Collection[str] = (), from_file: Collection[str] = (),
@@ -181,4 +185,5 @@ def check_run(spec: RunSpec, given: Collection[str] = (), from_file: Collection[
     run = spec.build()
     target = target_error(spec, given)
     names = sensitivities(spec, run)
-    return CheckedRun(spec, run, target, names, lines)
+    layouts = (spec.layout,) if target is not None and "layout" in given else None
+    return CheckedRun(spec, run, target, names, lines, layouts)

@@ -168,7 +168,7 @@ def run_to_folder(
             if target is None:
                 sol = run.integrate(problem, progress, sensitivities=checked.sensitivities)
             else:
-                sol = solve_to(checked.spec, target)
+                sol = solve_to(checked.spec, target, layouts=checked.target_layouts)
         except (SolverFailure, RunInterrupted) as exc:
             failure = exc
             sol = exc.partial

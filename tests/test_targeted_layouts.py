@@ -1,0 +1,222 @@
+"""The targeted run picks the layout (artery_dae.targeted, issue 23): the choice between
+layouts on injected pilot measurements (a synthetic error model and an injected clock:
+nothing here depends on the machine's speed), the cost model, the fallback when a layout
+refuses the case, and one real small run of each kind."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from artery_dae import RunSpec, cli
+from artery_dae.targeted import (
+    TARGET_LAYOUTS,
+    candidate_layouts,
+    check_layouts,
+    choose_layout_and_solve,
+    fit_step_cost,
+    next_trial_cpu,
+    pilot_rtol,
+    predicted_cpu,
+    solve_to,
+)
+
+#: A synthetic layout: R = 1 + A n^-order sin(pi x)(1 + t) + tau_coef rtol cos(x) t, steps
+#: independent of n, CPU per step b + a n.
+LAYOUT_MODELS = {
+    "staggered": {"A": 1.0, "order": 2.0, "b": 1e-4, "a": 1e-7},
+    "staggered4": {"A": 30.0, "order": 4.0, "b": 3e-4, "a": 5e-7},
+}
+TAU_COEF = 0.02
+T = np.linspace(0.0, 1.0, 6)
+
+
+def steps_at(rtol: float) -> int:
+    """IDA-like steps: about 1000 at rtol 1e-5, 1.3 times more per decade."""
+    return int(round(1000 * 1.3 ** (-math.log10(rtol) - 5)))
+
+
+class Synthetic:
+    """``solve_at(layout, n, rtol)`` of the error model, advancing an injected clock by the
+    model's CPU; ``refuses`` raise ValueError as a layout that cannot run the case."""
+
+    def __init__(self, models=LAYOUT_MODELS, refuses=()):
+        self.models, self.refuses, self.now, self.calls = models, refuses, 0.0, []
+
+    def clock(self) -> float:
+        return self.now
+
+    def __call__(self, layout: str, n: int, rtol: float):
+        if layout in self.refuses:
+            raise ValueError(f"layout = {layout!r} does not take this case")
+        m = self.models[layout]
+        x = np.linspace(0.0, 1.0, n + 1)
+        R = (1.0 + m["A"] * n ** -m["order"] * np.outer(1.0 + T, np.sin(np.pi * x))
+             + TAU_COEF * rtol * np.outer(T, np.cos(x)))
+        steps = steps_at(rtol)
+        self.now += steps * (m["b"] + m["a"] * n)
+        self.calls.append((layout, n, rtol))
+        return SimpleNamespace(R=R, grid=SimpleNamespace(n=n), stats={"steps": steps},
+                               error_estimate=None, chosen=None)
+
+    def true_error(self, layout: str, n: int, rtol: float) -> float:
+        m = self.models[layout]
+        return float(np.abs(m["A"] * n ** -m["order"] * np.outer(1.0 + T, np.sin(
+            np.pi * np.linspace(0.0, 1.0, n + 1))) + TAU_COEF * rtol * np.outer(
+            T, np.cos(np.linspace(0.0, 1.0, n + 1)))).max())
+
+
+def choose(target: float, synthetic: Synthetic | None = None, layouts=TARGET_LAYOUTS):
+    synthetic = synthetic or Synthetic()
+    sol = choose_layout_and_solve(synthetic, target, layouts, clock=synthetic.clock)
+    return sol, synthetic
+
+
+def test_a_tight_target_takes_the_fourth_order_layout_and_a_loose_one_the_second():
+    tight, syn = choose(1e-7)
+    assert tight.chosen["layout"] == "staggered4"
+    lines = {line["layout"]: line for line in tight.chosen["layouts"]}
+    assert lines["staggered4"]["status"] == "chosen"
+    assert lines["staggered"]["status"] == "candidate"
+    # the chosen layout's predicted CPU is below the other's, and the why says both
+    assert lines["staggered4"]["predicted_cpu_s"] < lines["staggered"]["predicted_cpu_s"]
+    assert "layout staggered4" in tight.chosen["why"] and "staggered candidate" in (
+        tight.chosen["why"])
+    # the estimate is honest against the model's true error and meets the target
+    n, rtol = tight.chosen["n"], tight.chosen["rtol"]
+    assert tight.error_estimate["R_max"] <= 1e-7
+    assert syn.true_error("staggered4", n, rtol) <= tight.error_estimate["R_max"]
+    assert tight.error_estimate["layout"] == "staggered4"
+    assert syn.calls[-1] == ("staggered4", n, rtol) or ("staggered4", n, rtol) in syn.calls
+
+    loose, _ = choose(1e-3)
+    assert loose.chosen["layout"] == "staggered"
+
+
+def test_a_layout_dearer_per_step_is_not_chosen_where_its_order_does_not_pay():
+    # the same error model, a fourth-order layout 200 times dearer per step: at 1e-7 the
+    # second-order layout is cheaper by the cost models
+    dear = {**LAYOUT_MODELS, "staggered4": {**LAYOUT_MODELS["staggered4"], "b": 6e-2,
+                                            "a": 1e-4}}
+    sol, _ = choose(1e-7, Synthetic(dear))
+    assert sol.chosen["layout"] == "staggered"
+    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
+    assert line["status"] in {"candidate", "pruned"}
+
+
+def test_the_order_used_is_never_above_the_observed_one():
+    # a "fourth-order" layout whose error is third order: the order used is the observed 3
+    third = {**LAYOUT_MODELS, "staggered4": {**LAYOUT_MODELS["staggered4"], "order": 3.0}}
+    sol, syn = choose(1e-7, Synthetic(third), layouts=("staggered4",))
+    est = sol.error_estimate
+    assert est["scheme_order"] == 4.0
+    assert est["order"] == pytest.approx(3.0, abs=0.01)
+    assert est["order"] <= min(est["observed_orders"][-1], 4.0)
+    assert syn.true_error("staggered4", sol.chosen["n"], sol.chosen["rtol"]) <= est["R_max"]
+
+
+def test_a_layout_that_refuses_the_case_is_left_out_and_the_first_layouts_errors_propagate():
+    sol, syn = choose(1e-7, Synthetic(refuses=("staggered4",)))
+    assert sol.chosen["layout"] == "staggered"
+    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
+    assert line["status"] == "refused" and "does not take this case" in line["why"]
+    with pytest.raises(ValueError, match="does not take this case"):
+        choose(1e-7, Synthetic(refuses=("staggered",)))
+
+
+def test_a_later_layout_is_pruned_before_a_trial_dearer_than_the_best_so_far():
+    # at 1e-3 the second-order layout's best is one of its pilots (free): the other layout
+    # is not run at all
+    sol, syn = choose(1e-3)
+    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
+    assert line["status"] == "pruned"
+    assert not any(call[0] == "staggered4" for call in syn.calls)
+    # what a layout has spent does not count against it: the fourth-order layout is
+    # planned second and still chosen at 1e-7
+    assert choose(1e-7, layouts=("staggered", "staggered4"))[0].chosen["layout"] == \
+        "staggered4"
+
+
+def test_the_cost_model_is_fitted_to_the_trials():
+    trials = [{"n": n, "rtol": r, "steps": s, "cpu_s": s * (2e-4 + 3e-7 * n)}
+              for n, r, s in [(32, 1e-5, 900), (64, 1e-5, 950), (128, 1e-5, 1000),
+                              (32, 1e-6, 2000)]]
+    b, a = fit_step_cost(trials)
+    assert b == pytest.approx(2e-4, rel=1e-6) and a == pytest.approx(3e-7, rel=1e-6)
+    assert predicted_cpu((b, a), 1000, 100) == pytest.approx(100 * (2e-4 + 3e-4))
+    assert fit_step_cost([{"n": 32, "steps": 10, "cpu_s": 1.0}]) == (0.1, 0.0)
+    assert fit_step_cost([{"n": 32, "steps": 0, "cpu_s": 1.0}]) == (0.0, 0.0)
+    # the next trial: the fewest steps at its rtol (or of all, at a new rtol)
+    assert next_trial_cpu([], 64, 1e-5) == 0.0
+    assert next_trial_cpu(trials, 256, 1e-5) == pytest.approx(900 * (2e-4 + 3e-7 * 256))
+    assert next_trial_cpu(trials, 32, 1e-6) == pytest.approx(2000 * (2e-4 + 3e-7 * 32))
+    assert next_trial_cpu(trials, 32, 1e-7) == pytest.approx(900 * (2e-4 + 3e-7 * 32))
+
+
+def test_the_candidate_layouts_and_the_pilot_rtol():
+    assert candidate_layouts("staggered") == TARGET_LAYOUTS == ("staggered", "staggered4")
+    assert candidate_layouts("staggered4") == ("staggered4",)
+    assert candidate_layouts("paper") == ("paper",)
+    assert candidate_layouts("staggered", ["staggered"]) == ("staggered",)
+    for bad in ([], "staggered", ("staggered", "staggered"), ("nope",)):
+        with pytest.raises(ValueError, match="layouts = .* admissible: distinct names"):
+            check_layouts(bad)
+    assert pilot_rtol(2.0, 1e-9) == 1e-5
+    assert [pilot_rtol(4.0, t) for t in (1e-3, 1e-5, 3e-6, 1e-6, 1e-7, 1e-9)] == [
+        1e-5, 1e-5, 1e-6, 1e-6, 1e-7, 1e-7]
+
+
+SPEC = RunSpec(c=100, gamma=4, t_end=0.5, dt_out=0.05)
+
+
+def test_a_real_run_in_the_fourth_order_layout_is_honest():
+    # the tiny case forced to staggered4: its estimate meets the target and bounds the
+    # true error (Richardson of 2 n and 4 n at rtol / 100, order 4) within a factor 10
+    # (measured: 4.1e-5 against 1.8e-5 at n = 64; the pilot 256 is at the time noise)
+    sol = solve_to(SPEC, 1e-4, layouts=("staggered4",))
+    n, rtol = sol.chosen["n"], sol.chosen["rtol"]
+    assert sol.grid.layout == "staggered4" == sol.chosen["layout"]
+    assert sol.error_estimate["R_max"] <= 1e-4
+    a, b = (SPEC.replace(n=m * n, rtol=rtol / 100, atol=rtol / 1e4, layout="staggered4")
+            .build().solve() for m in (2, 4))
+    exact = (b.R[:, ::2] + (b.R[:, ::2] - a.R) / 15.0)[:, ::2]
+    true = float(np.abs(sol.R - exact).max())
+    assert true <= sol.error_estimate["R_max"] <= 10 * true
+    assert all(t["layout"] == "staggered4" for t in sol.chosen["trials"])
+
+
+def test_a_real_run_chooses_between_both_layouts_on_an_injected_clock():
+    # every trial costs 1 s on this clock; the choice is named and is the returned run's
+    ticks = itertools.count()
+    sol = solve_to(SPEC, 1e-5, cpu_clock=lambda: float(next(ticks)))
+    lines = {line["layout"]: line["status"] for line in sol.chosen["layouts"]}
+    assert set(lines) == {"staggered", "staggered4"} and "chosen" in lines.values()
+    assert sol.grid.layout == sol.chosen["layout"] and sol.grid.n == sol.chosen["n"]
+    assert sol.chosen["why"].startswith(f"layout {sol.chosen['layout']}:")
+    assert sol.error_estimate["R_max"] <= 1e-5
+
+
+def test_a_tube_law_run_falls_back_to_the_second_order_layout(tmp_path, capsys):
+    code = cli.main(["run", "--wall", "tube", "--beta", "20", "--t-end", "0.3", "--dt-out", "0.05",
+                     "--target-error", "1e-3", "--json", "--no-plots", "--out", str(tmp_path)])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    import json
+    summary = json.loads(out.out)
+    assert summary["layout"] == "staggered" == summary["chosen"]["layout"]
+    line = next(x for x in summary["chosen"]["layouts"] if x["layout"] == "staggered4")
+    assert line["status"] in {"refused", "pruned"}
+
+
+def test_an_explicit_layout_on_the_command_line_is_kept(tmp_path, capsys):
+    code = cli.main(["run", "--c", "100", "--gamma", "4", "--t-end", "0.5", "--dt-out", "0.05",
+                     "--layout", "staggered", "--target-error", "1e-3", "--json",
+                     "--no-plots", "--out", str(tmp_path)])
+    assert code == 0
+    import json
+    chosen = json.loads(capsys.readouterr().out)["chosen"]
+    assert [line["layout"] for line in chosen["layouts"]] == ["staggered"]
