@@ -43,6 +43,7 @@ from .fitting import FIT_DEFAULTS, FIT_PARAMETERS, JACOBIANS, fit, read_record
 from .fitting.physical import read_physical_record
 from .fitting.scene_fit import fit_scene
 from .folder import output_folder
+from .params import LAYOUT_NAMES
 from .problem import InitialStateError
 from .runner import run_to_folder
 from .scenes.runner import run_scene_to_folder
@@ -209,6 +210,11 @@ def _parsers() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                          "default: its dense Jacobian is slow at n = 200)")
     compare.add_argument("--reference-rtol", type=float, default=1e-10,
                          help="IDA tolerance of the reference run (atol = rtol / 100)")
+    compare.add_argument("--layouts", nargs="+", default=None, choices=LAYOUT_NAMES,
+                         help="run IDA and the trapezoid in each of these layouts (default: "
+                         "--layout's); with two or more, the reference is on 4 n cells in "
+                         "the highest-order layout given, so that the errors hold the space "
+                         "error too (the layouts' error against CPU at equal tolerances)")
     compare.add_argument("--repeats", type=int, default=1,
                          help="runs of each method; the CPU time is their median (the "
                          "machine is shared and noisy)")
@@ -548,8 +554,14 @@ def _compare(args: argparse.Namespace) -> int:
     from . import studies
 
     spec = _study_spec(args)
+    layouts = args.layouts or [None]
     methods = studies.default_methods(ida_rtols=args.rtols, max_orders=args.max_orders,
-                                      dts=args.dts, ivp_rtols=args.ivp_rtols)
+                                      dts=args.dts, ivp_rtols=args.ivp_rtols,
+                                      layouts=layouts)
+    refine, ref_layout = 1, None
+    if len(layouts) > 1:
+        refine = 4
+        ref_layout = "staggered4" if "staggered4" in layouts else layouts[0]
 
     def shown_point(p: dict[str, Any]) -> None:
         print(_point_line(p), file=sys.stderr, flush=True)
@@ -558,7 +570,7 @@ def _compare(args: argparse.Namespace) -> int:
         result, doc = studies.work_precision_to_folder(
             spec, args.out, methods, reference_rtol=args.reference_rtol,
             max_wall_s=args.max_wall_s, progress=shown_point, repeats=args.repeats,
-            plots=not args.no_plots)
+            plots=not args.no_plots, reference_refine=refine, reference_layout=ref_layout)
     ok = [p for p in result.points if p["status"] == "ok"]
     if args.json:
         print(json.dumps(doc))

@@ -118,9 +118,12 @@ PILOT_REACH = 16
 #: The pilots stop doubling here whatever the order.
 PILOT_MAX = 1024
 #: The pilot doubling stops at a difference below this many times the pilots' time
-#: error tau(rtol_pilot): it would measure rtol, not the grid (a contamination of at most
-#: a tenth of each difference moves an observed order by at most log2(1.1 / 0.9) = 0.29).
-PILOT_NOISE = 10.0
+#: error bound tau(rtol_pilot) (already 2 * 10/9 of the probed difference): it would
+#: measure rtol, not the grid. 10 was tried first and stopped the staggered4 pilots of
+#: c = 100 at 1e-7 on a genuine space difference (9.5e-8, at t = 0, where the time error
+#: is zero) after an overshooting order 4.78: the estimate 9.0e-8 was below the true
+#: error 1.02e-7 (docs/performance.md).
+PILOT_NOISE = 1.0
 #: Observed orders taken as asymptotic for a second-order layout.
 ASYMPTOTIC = (1.8, 2.3)
 #: layout -> (scheme order, window of observed orders taken as asymptotic); a layout

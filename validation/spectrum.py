@@ -43,7 +43,7 @@ from scipy import fft  # noqa: E402
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.dispersion import continuum_dispersion  # noqa: E402
 from artery_dae.ends import EndPressures  # noqa: E402
-from artery_dae.layouts import PaperDAE  # noqa: E402
+from artery_dae.layouts import LAYOUTS  # noqa: E402
 from artery_dae.newton import newton  # noqa: E402
 from validation.layout_variants import VARIANTS  # noqa: E402
 
@@ -52,7 +52,9 @@ OUT = Path(__file__).parent / "out"
 
 def static_state(cls, physics: PhysicalParameters, n: int):
     """The model ``cls`` on n cells and its static state under uniform p_ref (continuation)."""
-    grid = GridParameters(n=n, layout="paper" if cls is PaperDAE else "staggered")
+    # the layout whose model the class is (a study variant of the staggered layout: its)
+    layout = next((name for name, (_, model) in LAYOUTS.items() if model is cls), "staggered")
+    grid = GridParameters(n=n, layout=layout)
     steady = cls(physics.replace(Re=1.0), grid, EndPressures(0.0, 0.0))
     zero = np.zeros(steady.size)
     y = steady.flat_state()

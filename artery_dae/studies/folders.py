@@ -72,10 +72,12 @@ def work_precision_to_folder(
     spec: RunSpec, out: str | os.PathLike, methods: Sequence[Method], *,
     reference_rtol: float, max_wall_s: float | None = None, progress=None,
     repeats: int = 1, plots: bool = True, clock: Callable[[], float] = time.perf_counter,
+    reference_refine: int = 1, reference_layout: str | None = None,
 ) -> tuple[WorkPrecisionResult, dict[str, Any]]:
     """:func:`~artery_dae.studies.work_precision` of ``spec`` into the folder ``out``
     (``max_wall_s`` None or 0: :data:`~artery_dae.studies.MAX_WALL_S`; ``progress(point)``
-    after each point, as it is appended to work_precision.csv).
+    after each point, as it is appended to work_precision.csv; ``reference_refine`` and
+    ``reference_layout`` as :func:`~artery_dae.studies.work_precision`'s).
 
     Returns
     -------
@@ -88,12 +90,15 @@ def work_precision_to_folder(
     start = clock()
     result = work_precision(spec, methods, reference_rtol=reference_rtol, out=table,
                             max_wall_s=max_wall_s or MAX_WALL_S, progress=progress,
-                            repeats=repeats)
+                            repeats=repeats, reference_refine=reference_refine,
+                            reference_layout=reference_layout)
     files = {"table": str(table), "result": str(folder / "work_precision.json")}
     if plots:
         files["figure"] = str(folder / "work_precision.png")
         plot_work_precision(result.points, files["figure"],
-                            title=f"{spec.label()}; reference IDA rtol {reference_rtol:g}")
+                            title=f"{spec.label()}; reference IDA rtol {reference_rtol:g}"
+                            + (f" on {reference_refine} n ({reference_layout or spec.layout})"
+                               if reference_refine > 1 else ""))
     doc = {"spec": spec.to_dict(), **result.to_dict(), "files": files,
            "wall_s": clock() - start}
     (folder / "work_precision.json").write_text(json.dumps(doc, indent=2) + "\n")

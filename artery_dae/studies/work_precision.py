@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..params import LAYOUT_NAMES
 from ..problem import Problem
 from ..solution import Solution, SolverFailure
 from ..solvers.base import WallClock, check_clock
@@ -55,7 +56,7 @@ MAX_WALL_S = 120.0
 POINT_FIELDS = ("family", "kind", "setting_name", "setting", "max_order", "status", "reason",
                 "cpu_s", "wall_s", "steps", "final_error", "mid_error", "l2_error", "case",
                 "repeats", "cpu_ratio", "max_error", "mid_p_error", "error_test_failures",
-                "nonlinear_conv_failures")
+                "nonlinear_conv_failures", "layout")
 
 
 @dataclass(frozen=True)
@@ -69,11 +70,16 @@ class Method:
         rtol (IDA, solve_ivp; atol = rtol / 100) or dt (trapezoid).
     max_order : int
         IDA's largest BDF order (1..5; ignored by the others).
+    layout : str, optional
+        The grid layout of the run (IDA and the trapezoid; ``docs/layouts.md``); None: the
+        spec's. A study of several layouts needs a reference finer in space too
+        (``work_precision(..., reference_refine=4)``).
     """
 
     kind: str
     setting: float
     max_order: int = 5
+    layout: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -86,13 +92,21 @@ class Method:
         if self.max_order not in (1, 2, 3, 4, 5):
             raise ValueError(f"max_order = {self.max_order!r} is out of range; admissible: "
                              "1..5")
+        if self.layout is not None and (self.layout not in LAYOUT_NAMES
+                                        or self.kind not in ("ida", "trapezoid")):
+            raise ValueError(f"layout = {self.layout!r} with kind = {self.kind!r} is out of "
+                             f"range; admissible: None, or one of {', '.join(LAYOUT_NAMES)} "
+                             "for kind 'ida' or 'trapezoid'")
 
     @property
     def family(self) -> str:
-        """The line of the chart: ``IDA order 5``, ``trapezoid``, ``solve_ivp BDF``."""
+        """The line of the chart: ``IDA order 5``, ``trapezoid``, ``solve_ivp BDF``, with
+        `` (staggered4)`` when the method names its layout."""
         if self.kind == "ida":
-            return f"IDA order {self.max_order}"
-        return "trapezoid" if self.kind == "trapezoid" else f"solve_ivp {self.kind}"
+            name = f"IDA order {self.max_order}"
+        else:
+            name = "trapezoid" if self.kind == "trapezoid" else f"solve_ivp {self.kind}"
+        return name if self.layout is None else f"{name} ({self.layout})"
 
     @property
     def setting_name(self) -> str:
@@ -105,11 +119,13 @@ def default_methods(
     dts: Sequence[float] = (4e-3, 2e-3, 1e-3, 5e-4),
     ivp_rtols: Sequence[float] = (),
     ivp_kinds: Sequence[str] = ("BDF", "Radau"),
+    layouts: Sequence[str | None] = (None,),
 ) -> list[Method]:
-    """IDA at each rtol and order, the trapezoid at each dt, solve_ivp at each rtol
-    (none by default: a dense-Jacobian ODE solve is slow at n = 200)."""
-    return ([Method("ida", r, o) for o in max_orders for r in ida_rtols]
-            + [Method("trapezoid", dt) for dt in dts]
+    """IDA at each rtol and order and the trapezoid at each dt, in each of ``layouts``
+    (None: the spec's), and solve_ivp at each rtol (none by default: a dense-Jacobian ODE
+    solve is slow at n = 200)."""
+    return ([Method("ida", r, o, lay) for lay in layouts for o in max_orders for r in ida_rtols]
+            + [Method("trapezoid", dt, layout=lay) for lay in layouts for dt in dts]
             + [Method(k, r) for k in ivp_kinds for r in ivp_rtols])
 
 
@@ -214,6 +230,8 @@ def reference_spec(spec: RunSpec, rtol: float = REFERENCE_RTOL) -> RunSpec:
 
 def _method_spec(spec: RunSpec, method: Method, max_wall_s: float) -> RunSpec:
     d = RunSpec()
+    if method.layout is not None:
+        spec = spec.replace(layout=method.layout)
     if method.kind == "ida":
         return spec.replace(method="ida", rtol=method.setting, atol=atol_of(method.setting),
                             max_order=method.max_order, dt=d.dt, max_wall_s=max_wall_s)
@@ -297,6 +315,8 @@ def work_precision(
     progress: Callable[[dict[str, Any]], None] | None = None,
     repeats: int = 1,
     repeat_below_s: float = math.inf,
+    reference_refine: int = 1,
+    reference_layout: str | None = None,
 ) -> WorkPrecisionResult:
     """Error against CPU time of each method on ``spec``'s case.
 
@@ -326,6 +346,12 @@ def work_precision(
     repeat_below_s : float
         A method whose first run takes longer (CPU seconds) is not repeated: the
         noise of a long run is small against its time.
+    reference_refine : int
+        The reference (made here, or given) is on ``reference_refine`` times the spec's
+        cells, read at the spec's nodes: 1 (default) measures the time error alone; a
+        study of layouts at equal tolerances needs the space error too (4, say).
+    reference_layout : str, optional
+        The reference's layout (default the spec's).
 
     Returns
     -------
@@ -355,17 +381,32 @@ def work_precision(
         if m.kind in ("ida", "trapezoid"):
             _method_spec(spec, m, max_wall_s).build()
     _check_reference_rtol(reference_rtol, methods, reference)
+    if (isinstance(reference_refine, bool) or not isinstance(reference_refine, int)
+            or reference_refine < 1):
+        raise ValueError(f"reference_refine = {reference_refine!r} is out of range; "
+                         "admissible: integers >= 1")
+    k = reference_refine
     base = reference_spec(spec, reference_rtol)
-    run = base.build()
+    ref_base = base.replace(n=spec.n * k, layout=reference_layout or spec.layout)
+    ref_run = ref_base.build()
     if reference is not None and (not isinstance(reference, Solution)
-                                  or reference.R.shape != (run.output_times.size,
-                                                           spec.n + 1)):
-        raise ValueError("reference is not a Solution on the spec's grid and output times; "
-                         "admissible: a Solution of the same n, t_end and dt_out")
-    problem = run.problem()
+                                  or reference.R.shape != (ref_run.output_times.size,
+                                                           spec.n * k + 1)):
+        raise ValueError("reference is not a Solution on the spec's grid (times "
+                         "reference_refine) and output times; admissible: a Solution of n = "
+                         f"{spec.n * k}, the same t_end and dt_out")
+    problems: dict[str, Problem] = {}
+
+    def problem_of(layout: str) -> Problem:
+        if layout not in problems:
+            problems[layout] = base.replace(layout=layout).build().problem()
+        return problems[layout]
+
     if reference is None:
-        reference = run.integrate(problem)
-    ref_info = {"label": base.label(), "method": reference.method,
+        reference = ref_run.integrate(problem_of(ref_base.layout) if k == 1
+                                      else ref_run.problem())
+    R_ref, p_mid_ref, mid = reference.R[:, ::k], reference.p_mid, spec.n // 2
+    ref_info = {"label": ref_base.label(), "method": reference.method,
                 "rtol": reference.options.get("rtol"),
                 "cpu_s": float(reference.stats.get("cpu_s", float("nan"))),
                 "steps": int(reference.stats.get("steps", 0))}
@@ -379,11 +420,13 @@ def work_precision(
                 "status": "ok", "reason": "", "cpu_s": None, "wall_s": None, "steps": None,
                 "final_error": None, "mid_error": None, "l2_error": None, "case": spec.label(),
                 "repeats": 0, "cpu_ratio": None, "max_error": None, "mid_p_error": None,
-                "error_test_failures": None, "nonlinear_conv_failures": None}
+                "error_test_failures": None, "nonlinear_conv_failures": None,
+                "layout": m.layout or spec.layout}
             runner = _run_dae if m.kind in ("ida", "trapezoid") else _run_ivp
+            problem = problem_of(m.layout or spec.layout)
             try:
                 R, p_mid, stats = runner(spec, m, problem, max_wall_s, clock)
-                point.update(errors(R, reference.R, reference.mid, p_mid, reference.p_mid))
+                point.update(errors(R, R_ref, mid, p_mid, p_mid_ref))
                 runs = [stats]
                 if stats["cpu_s"] <= repeat_below_s:
                     runs += [runner(spec, m, problem, max_wall_s, clock)[2]
