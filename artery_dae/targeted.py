@@ -90,7 +90,6 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
-from scipy.optimize import nnls
 
 from .orders import observed_orders
 from .params import LAYOUT_NAMES
@@ -225,8 +224,16 @@ def fit_step_cost(trials: Sequence[dict[str, Any]]) -> tuple[float, float]:
     y = np.array([r[1] for r in rows])
     if np.ptp(n) == 0:
         return float(np.median(y)), 0.0
-    # relative residuals: each row divided by its own cost per step
-    b, a = nnls(np.column_stack([1.0 / y, n / y]), np.ones_like(y))[0]
+    # relative residuals: each row divided by its own cost per step; two unknowns, so the
+    # non-negative least squares is the free fit or the better of the two one-term fits
+    # (scipy.optimize is not loaded at the command line's start-up: tests/test_imports.py)
+    M = np.column_stack([1.0 / y, n / y])
+    b, a = np.linalg.lstsq(M, np.ones_like(y), rcond=None)[0]
+    if b < 0 or a < 0:
+        only_b = (np.sum(M[:, 0]) / np.sum(M[:, 0] ** 2), 0.0)
+        only_a = (0.0, np.sum(M[:, 1]) / np.sum(M[:, 1] ** 2))
+        b, a = min((only_b, only_a),
+                   key=lambda x: float(np.sum((M @ np.array(x) - 1.0) ** 2)))
     return float(b), float(a)
 
 
