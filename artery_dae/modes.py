@@ -26,12 +26,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse.linalg as spla
-from scipy import fft
 
 # Re-exported: the continuum's dispersion moved to a light module of its own.
 from .dispersion import continuum_dispersion, natural_frequency_estimate  # noqa: F401
-from .ends import EndPressures
-from .layouts import make_model
+
+# Re-exported: the static state and the grid-scale share are the light module's.
+from .grid_modes import grid_scale_fraction, static_state  # noqa: F401
 from .params import (
     GridParameters,
     PhysicalParameters,
@@ -39,7 +39,6 @@ from .params import (
     check_int,
     check_range,
 )
-from .problem import steady_state
 
 #: A mode whose R part is below this fraction of its largest component leaves R at rest.
 R_AT_REST = 1e-8
@@ -87,15 +86,6 @@ class Mode:
         return {"St": self.St, "decay_rate": self.decay_rate, "s_real": self.s.real,
                 "s_imag": self.s.imag, "R_mid_weight": self.R_mid_weight,
                 "grid_scale": self.grid_scale, "oscillatory": self.oscillatory}
-
-
-def static_state(physics: PhysicalParameters, grid: GridParameters):
-    """The model under uniform p_ref and its static steady state (u = 0)."""
-    pressures = EndPressures(physics.p_ref, physics.p_ref)
-    # Friction on only to make the steady Newton problem regular in u (u = 0
-    # either way); the modes are those of the run's own (inviscid) physics.
-    _, y = steady_state(physics.replace(Re=1.0), grid, pressures)
-    return make_model(physics, grid, pressures), y
 
 
 def linear_modes(
@@ -158,16 +148,9 @@ def linear_modes(
         modes.append(Mode(
             s=complex(s[j]), St=float(abs(s[j].imag)) / (2.0 * np.pi),
             decay_rate=float(-s[j].real), R_mid_weight=float(shape[grid.n // 2]),
-            R_shape=shape, grid_scale=0.0 if at_rest else _grid_scale(v_R),
+            R_shape=shape, grid_scale=0.0 if at_rest else grid_scale_fraction(v_R),
         ))
     return sorted(modes, key=lambda m: m.St)
-
-
-def _grid_scale(v: np.ndarray) -> float:
-    """Energy fraction of v (inner nodes, Dirichlet ends) in the upper half of the wavenumbers."""
-    c = np.abs(fft.dst(v.real, type=1)) ** 2 + np.abs(fft.dst(v.imag, type=1)) ** 2
-    total = c.sum()
-    return float(c[c.size // 2:].sum() / total) if total > 0 else 0.0
 
 
 def lowest_oscillatory_mode(

@@ -20,7 +20,7 @@ from .params import shown
 from .run import Run
 from .solvers.sensitivity import check_sensitivities
 from .spec import RunSpec, field_info
-from .targeted import check_target_error
+from .targeted import check_layouts, check_target_error
 
 #: The fields that ``target_error`` chooses (a flag for them would be ignored).
 TARGET_CHOOSES = ("n", "rtol", "atol")
@@ -28,6 +28,7 @@ TARGET_CHOOSES = ("n", "rtol", "atol")
 #: The options of ``run`` only, refused by ``converge``, ``compare`` and ``fit``: why, and
 #: how the warning from a config file names what is ignored.
 RUN_ONLY = {"target_error": ("sets its own grids and tolerances", "it is"),
+            "target_layouts": ("sets its own grids and tolerances", "they are"),
             "sensitivities": ("saves no solution to carry them", "they are")}
 
 
@@ -97,6 +98,25 @@ def target_error(spec: RunSpec, given: Collection[str] = ()) -> float | None:
     return target
 
 
+def target_layouts(spec: RunSpec, given: Collection[str] = ()) -> tuple[str, ...] | None:
+    """The spec's ``target_layouts`` (the layout competition of the targeted run), checked:
+    ValueError without ``target_error``, with ``layout`` in ``given`` (the run would not
+    keep it), or for names :func:`artery_dae.targeted.check_layouts` refuses."""
+    names = spec.target_layouts
+    if names is None:
+        return None
+    if spec.target_error is None:
+        raise ValueError(
+            f"--target-layouts {' '.join(names)} without --target-error: the layouts are "
+            "chosen for a target error; admissible: --target-error, or leave out "
+            "--target-layouts")
+    if "layout" in given:
+        raise ValueError(
+            f"--layout {spec.layout} with --target-layouts {' '.join(names)}, which chooses "
+            "the layout; admissible: leave out --layout, or --target-layouts")
+    return check_layouts(names)
+
+
 def sensitivities(spec: RunSpec, run: Run) -> tuple[str, ...]:
     """The spec's ``sensitivities``, checked for the built ``run`` (ValueError: with
     ``target_error``, an unknown or repeated name, eps or St in a relaxation run, gamma at
@@ -146,8 +166,8 @@ class CheckedRun:
     warnings : list of str
         One line each (a config file's options that are ignored).
     target_layouts : tuple of str or None
-        The layouts a targeted run chooses between: the spec's alone when ``layout`` was
-        given explicitly, else None (:func:`artery_dae.targeted.candidate_layouts`).
+        The layouts a targeted run chooses between (``--target-layouts``); None: the
+        spec's own alone (:func:`artery_dae.targeted.candidate_layouts`).
     """
 
     spec: RunSpec
@@ -185,5 +205,5 @@ def check_run(spec: RunSpec, given: Collection[str] = (), from_file: Collection[
     run = spec.build()
     target = target_error(spec, given)
     names = sensitivities(spec, run)
-    layouts = (spec.layout,) if target is not None and "layout" in given else None
+    layouts = target_layouts(spec, given)
     return CheckedRun(spec, run, target, names, lines, layouts)

@@ -159,6 +159,7 @@ def simulate(
     target_error: float | None = None,
     n_max: int = N_MAX,
     sensitivities=(),
+    target_layouts=None,
 ) -> Solution:
     """Build the problem and integrate it: the whole pipeline in one call.
 
@@ -177,6 +178,10 @@ def simulate(
         (:mod:`artery_dae.targeted`); the solution carries ``error_estimate`` and
         ``chosen``. IDA only; ValueError for a target that cannot be met with
         n <= ``n_max``. Not with ``sensitivities``.
+    target_layouts : sequence of str, optional
+        With ``target_error``: choose the layout too, between these (e.g.
+        ``("staggered", "staggered4")``, :data:`artery_dae.targeted.TARGET_LAYOUTS`);
+        default: the layout of ``grid`` alone.
     sensitivities : tuple of str
         Parameters whose forward sensitivities dy/dtheta are integrated with the
         state: names from :data:`artery_dae.solvers.sensitivity.SENSITIVITY_PARAMETERS`
@@ -199,22 +204,27 @@ def simulate(
     """
     run = Run(physics, grid, scenario, method, options, t_end, t_eval, dt_out)
     return solve_run(run, target_error=target_error, sensitivities=sensitivities,
-                     progress=progress, clock=clock, n_max=n_max)
+                     progress=progress, clock=clock, n_max=n_max,
+                     target_layouts=target_layouts)
 
 
 def solve_run(
     run: Run, *, target_error: float | None = None, sensitivities=(),
     progress: ProgressCallback | None = None, clock: WallClock | None = None,
-    n_max: int = N_MAX,
+    n_max: int = N_MAX, target_layouts=None,
 ) -> Solution:
     """Solve a built run: targeted (``target_error``, :func:`~artery_dae.targeted.solve_run_to`)
     or with its ``sensitivities`` (:meth:`Run.solve`); what :func:`simulate` and
     ``RunSpec.solve`` share. Parameters and exceptions as :func:`simulate`'s.
     """
     if target_error is None:
+        if target_layouts is not None:
+            raise ValueError(f"target_layouts = {tuple(target_layouts)!r} without "
+                             "target_error; admissible: a target_error, or no target_layouts")
         return run.solve(progress, clock, sensitivities)
     if sensitivities:
         raise ValueError(f"sensitivities = {tuple(sensitivities)!r} with target_error; "
                          "admissible: one or the other (a targeted run chooses n and rtol "
                          "for R, not for its sensitivities)")
-    return solve_run_to(run, target_error, progress=progress, clock=clock, n_max=n_max)
+    return solve_run_to(run, target_error, progress=progress, clock=clock, n_max=n_max,
+                        layouts=target_layouts)

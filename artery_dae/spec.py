@@ -74,7 +74,7 @@ def choice_readers() -> dict[str, list[tuple[str, str]]]:
     return readers
 GROUPS = ("physics", "grid", "scenario", "solver", "output", "run")
 #: The fields of group "run": what a run does besides the Run it builds.
-RUN_FIELDS = ("target_error", "sensitivities")
+RUN_FIELDS = ("target_error", "target_layouts", "sensitivities")
 
 
 def _defaults(component: type) -> dict[str, Any]:
@@ -201,6 +201,12 @@ class RunSpec:
         "(atol = rtol / 100; --n, --rtol, --atol are refused with it) so that the estimated "
         "max over nodes and output times of |R - R_exact| is at most this; the summary gets "
         "error_estimate and chosen (artery_dae.targeted)", float)
+    target_layouts: tuple[str, ...] | None = _field(
+        None, "run", "with --target-error only: choose the layout too, between these (e.g. "
+        "staggered staggered4; default: --layout's alone); a layout that refuses the case, "
+        "or whose spectrum on the coarsest pilot has a growing grid-scale mode (staggered4 "
+        "at small gamma on stiff walls), is left out with the reason in chosen.layouts",
+        tuple, tuple(LAYOUTS))
     sensitivities: tuple[str, ...] | None = _field(
         None, "run", "run only (converge, compare and fit refuse it; not with "
         "--target-error): also integrate the forward sensitivities to these parameters; "
@@ -317,7 +323,7 @@ class RunSpec:
         """
         return solve_run(self.build(), target_error=self.target_error,
                          sensitivities=self.sensitivities or (), progress=progress,
-                         clock=clock)
+                         clock=clock, target_layouts=self.target_layouts)
 
     # ------------------------------------------------------------ conversion
     @classmethod

@@ -5,18 +5,20 @@
 ``error_estimate``, the estimated max over nodes and output times of
 |R - R_exact| of that run, and ``chosen``, the choice and the trials behind it.
 
-**Layouts.** A run in the default layout chooses between the layouts of
-:data:`TARGET_LAYOUTS` (``staggered``, order 2, and ``staggered4``, order 4) that
-can run the case; a layout that refuses it (the tube law, flow ends: a ValueError
-when its first pilot is built) or whose pilot fails is left out, with the reason,
-and the others go on. A run in another layout (or with ``layouts`` given, or
-``--layout`` given on the command line) keeps that layout. Each layout is planned
-on its own (steps 1 and 2, with its own pilots, probes and orders); the layouts
+**Layouts.** By default a targeted run plans only its own layout. With ``layouts``
+given (``solve_to(..., layouts=("staggered", "staggered4"))``, ``artery-dae run
+--target-layouts staggered staggered4``; :data:`TARGET_LAYOUTS`) it chooses between
+them: a layout that refuses the case (the tube law, flow ends: a ValueError when its
+first pilot is built) or whose pilot fails is left out, with the reason, and the
+others go on; so is a layout that :func:`unstable_layout` names for the case's wall
+(staggered4 at gamma < 0.5 with c >= 100: growing grid-scale modes in its measured
+spectrum). Each layout is planned on its own (steps 1 and 2, with its own pilots,
+probes and orders); the layouts
 are compared by the predicted CPU time of their cheapest candidate, from a cost
 model measured on that layout's own trials: CPU per step = b + a n, fitted to the
 pilots and probes (relative least squares, a, b >= 0), times the steps of the
-probe at the candidate's rtol (:func:`fit_step_cost`). The first layout is the
-run's own; a later layout's planning stops (``pruned``) before a trial that its
+probe at the candidate's rtol (:func:`fit_step_cost`). The first layout is planned
+first; a later layout's planning stops (``pruned``) before a trial that its
 own cost model predicts to take more CPU than the best candidate so far is
 predicted to (:func:`next_trial_cpu`; at once if that candidate is a trial
 already run): continuing would then cost more than finishing with that candidate,
@@ -91,6 +93,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from .grid_modes import GROWING, growing_grid_modes
 from .orders import observed_orders
 from .params import LAYOUT_NAMES
 from .solvers.ida import floor_at
@@ -132,7 +135,8 @@ SCHEME_ORDERS: dict[str, tuple[float, tuple[float, float]]] = {
     "paper": (2.0, ASYMPTOTIC),
     "staggered4": (4.0, (3.6, 4.6)),
 }
-#: The layouts a run in the default layout chooses between, the default first.
+#: The layouts of the opt-in competition (``layouts=TARGET_LAYOUTS``, ``--target-layouts
+#: staggered staggered4``), the default first.
 TARGET_LAYOUTS = ("staggered", "staggered4")
 #: Factor on the space estimate when the pilots stop at PILOT_MAX with an observed order
 #: outside the window (a guard: none of the measured cases needs it).
@@ -525,7 +529,8 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], Solution],
                             target_error: float, layouts: Sequence[str], *,
                             n_max: int = N_MAX, pilot_n: int = PILOT_N,
                             max_order: int | None = None,
-                            clock: Callable[[], float] = time.process_time) -> Solution:
+                            clock: Callable[[], float] = time.process_time,
+                            screen: Callable[[str], str | None] | None = None) -> Solution:
     """The core of :func:`solve_to`: ``solve_at(layout, n, rtol)`` runs one trial.
 
     Parameters
@@ -541,6 +546,10 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], Solution],
         reason in ``chosen["layouts"]``.
     n_max, pilot_n, max_order, clock :
         As :func:`choose_and_solve`.
+    screen : callable layout -> str or None, optional
+        With two or more layouts, the reason to leave a layout out before any of its
+        trials (``refused``, with that reason), or None to plan it
+        (:func:`unstable_layout` in :func:`solve_run_to`). Not applied to a single layout.
 
     Returns
     -------
@@ -568,6 +577,16 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], Solution],
     first_error: ValueError | None = None
     best_plan, best_cpu = None, math.inf
 
+    if screen is not None and len(layouts) > 1:
+        reasons = {layout: screen(layout) for layout in layouts}
+        lines += [{"layout": layout, "status": "refused", "why": why}
+                  for layout, why in reasons.items() if why]
+        layouts = tuple(layout for layout in layouts if not reasons[layout])
+        if not layouts:
+            raise ValueError(
+                f"target_error = {target_error:g}: every layout was left out ("
+                + "; ".join(f"{x['layout']}: {x['why']}" for x in lines)
+                + "); admissible: a layout that takes the case")
     for i, layout in enumerate(layouts):
         budget = best_cpu
         mine: list[dict[str, Any]] = []
@@ -656,15 +675,38 @@ def check_layouts(layouts: Sequence[str]) -> tuple[str, ...]:
 def candidate_layouts(layout: str, layouts: Sequence[str] | None = None) -> tuple[str, ...]:
     """The layouts a targeted run of a run in ``layout`` chooses between.
 
-    ``layouts`` given: those (checked). Otherwise :data:`TARGET_LAYOUTS` (the default
-    layout first) for a run in the default layout, and ``layout`` alone for any other (a
-    layout chosen by name is kept: the paper's, staggered4, a registered one).
+    ``layouts`` given: those (checked; the competition is opt-in, e.g.
+    :data:`TARGET_LAYOUTS`). Otherwise ``layout`` alone: a run plans only its own layout
+    (staggered4's max-norm orders and its spectrum at small gamma on stiff walls make it
+    unsafe as a default choice: docs/performance.md).
     """
     if layouts is not None:
         return check_layouts(layouts)
-    if layout == TARGET_LAYOUTS[0]:
-        return TARGET_LAYOUTS
     return (layout,)
+
+
+def unstable_layout(layout: str, physics: Any, n: int = PILOT_N) -> str | None:
+    """The reason to leave ``layout`` out of a layout competition for ``physics``, or None.
+
+    A layout of scheme order above 2 whose model on n cells has a growing grid-scale mode
+    about the static state (:func:`artery_dae.grid_modes.growing_grid_modes`, about 0.1 s
+    at n = 32) is left out: measured, staggered4 at c = 100 grows at +83 (gamma = 0),
+    +65 (0.1), +15 (0.3) on n = 32, none at gamma >= 0.5 or c <= 50; the second-order
+    layouts have none, and are not checked. A spectrum that cannot be computed (a case
+    the layout's model does not take, no static state) gives None: the layout's first
+    pilot then refuses the case itself.
+    """
+    if scheme_order(layout)[0] <= 2.0:
+        return None
+    try:
+        rate = growing_grid_modes(layout, physics, n)
+    except (ValueError, RuntimeError):
+        return None
+    if rate <= GROWING:
+        return None
+    return (f"its linear spectrum on n = {n} about the static state (c = {physics.c:g}, "
+            f"gamma = {physics.gamma:g}) has a growing grid-scale mode, Re(s) = {rate:.3g} "
+            "(staggered4 grows at gamma <= 0.1 for c >= 100: docs/layouts.md)")
 
 
 def _unreachable(target_error: float, C: float, p: float, n_max: int,
@@ -686,8 +728,9 @@ def solve_to(spec: TargetedSpec, target_error: float, *, n_max: int = N_MAX,
     ``target_error``.
 
     The spec's n, rtol and atol are replaced (atol = rtol / 100), and its layout by the
-    chosen one of :func:`candidate_layouts` (``layouts``: the candidates, default: both of
-    :data:`TARGET_LAYOUTS` for the default layout, else the spec's own); its other
+    chosen one of :func:`candidate_layouts` (``layouts``: the candidates, e.g.
+    :data:`TARGET_LAYOUTS`; default: the spec's ``target_layouts`` if it has them, else
+    its own layout alone); its other
     fields, max_order included, are kept. ``cpu_clock`` measures the trials' costs. See
     the module docstring for the estimate.
 
@@ -699,6 +742,8 @@ def solve_to(spec: TargetedSpec, target_error: float, *, n_max: int = N_MAX,
     if spec.method != "ida":
         raise ValueError(f"method = {spec.method!r} with target_error; admissible: 'ida' "
                          "(the trapezoid's dt is not chosen)")
+    if layouts is None:
+        layouts = getattr(spec, "target_layouts", None)
     return solve_run_to(spec.build(), target_error, n_max=n_max, pilot_n=pilot_n,
                         layouts=layouts, cpu_clock=cpu_clock)
 
@@ -722,4 +767,6 @@ def solve_run_to(run: TargetedRun, target_error: float, *, progress=None, clock=
     return choose_layout_and_solve(solve_at, target_error,
                                    candidate_layouts(run.grid.layout, layouts), n_max=n_max,
                                    pilot_n=pilot_n, max_order=run.options.max_order,
-                                   clock=cpu_clock)
+                                   clock=cpu_clock,
+                                   screen=lambda layout: unstable_layout(layout, run.physics,
+                                                                         pilot_n))

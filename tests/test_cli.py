@@ -489,7 +489,8 @@ def test_the_studies_refuse_sensitivities(tmp_path, capsys, command):
 
 
 def test_sensitivities_from_a_config_file_are_only_a_warning_for_a_study(capsys):
-    args = argparse.Namespace(sensitivities=["c"], target_error=None, given=set(),
+    args = argparse.Namespace(sensitivities=["c"], target_error=None, target_layouts=None,
+                              given=set(),
                               command="compare", config="case.toml")
     cli._refuse_run_only(args)
     assert capsys.readouterr().err == (

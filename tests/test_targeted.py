@@ -182,7 +182,8 @@ def test_what_cannot_be_targeted_is_refused(argv, message, tmp_path, capsys):
 
 
 def test_a_target_error_from_a_config_file_is_only_a_warning_for_a_study(capsys):
-    args = argparse.Namespace(target_error=1e-6, sensitivities=None, given=set(),
+    args = argparse.Namespace(target_error=1e-6, sensitivities=None, target_layouts=None,
+                              given=set(),
                               command="converge", config="case.toml")
     cli._refuse_run_only(args)
     assert "warning: config file case.toml: target_error = 1e-06 is an option" in (

@@ -12,7 +12,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from artery_dae import RunSpec, cli
+from artery_dae import PhysicalParameters, RunSpec, cli
+from artery_dae.grid_modes import GROWING, growing_grid_modes
+from artery_dae.run import solve_run
 from artery_dae.targeted import (
     TARGET_LAYOUTS,
     candidate_layouts,
@@ -23,6 +25,7 @@ from artery_dae.targeted import (
     pilot_rtol,
     predicted_cpu,
     solve_to,
+    unstable_layout,
 )
 
 #: A synthetic layout: R = 1 + A n^-order sin(pi x)(1 + t) + tau_coef rtol cos(x) t, steps
@@ -158,7 +161,9 @@ def test_the_cost_model_is_fitted_to_the_trials():
 
 
 def test_the_candidate_layouts_and_the_pilot_rtol():
-    assert candidate_layouts("staggered") == TARGET_LAYOUTS == ("staggered", "staggered4")
+    # the competition is opt-in: by default a run plans its own layout alone
+    assert candidate_layouts("staggered") == ("staggered",)
+    assert candidate_layouts("staggered", TARGET_LAYOUTS) == ("staggered", "staggered4")
     assert candidate_layouts("staggered4") == ("staggered4",)
     assert candidate_layouts("paper") == ("paper",)
     assert candidate_layouts("staggered", ["staggered"]) == ("staggered",)
@@ -192,7 +197,7 @@ def test_a_real_run_in_the_fourth_order_layout_is_honest():
 def test_a_real_run_chooses_between_both_layouts_on_an_injected_clock():
     # every trial costs 1 s on this clock; the choice is named and is the returned run's
     ticks = itertools.count()
-    sol = solve_to(SPEC, 1e-5, cpu_clock=lambda: float(next(ticks)))
+    sol = solve_to(SPEC, 1e-5, layouts=TARGET_LAYOUTS, cpu_clock=lambda: float(next(ticks)))
     lines = {line["layout"]: line["status"] for line in sol.chosen["layouts"]}
     assert set(lines) == {"staggered", "staggered4"} and "chosen" in lines.values()
     assert sol.grid.layout == sol.chosen["layout"] and sol.grid.n == sol.chosen["n"]
@@ -202,7 +207,8 @@ def test_a_real_run_chooses_between_both_layouts_on_an_injected_clock():
 
 def test_a_tube_law_run_falls_back_to_the_second_order_layout(tmp_path, capsys):
     code = cli.main(["run", "--wall", "tube", "--beta", "20", "--t-end", "0.3", "--dt-out", "0.05",
-                     "--target-error", "1e-3", "--json", "--no-plots", "--out", str(tmp_path)])
+                     "--target-error", "1e-3", "--target-layouts", "staggered", "staggered4",
+                     "--json", "--no-plots", "--out", str(tmp_path)])
     out = capsys.readouterr()
     assert code == 0, out.err
     import json
@@ -220,3 +226,74 @@ def test_an_explicit_layout_on_the_command_line_is_kept(tmp_path, capsys):
     import json
     chosen = json.loads(capsys.readouterr().out)["chosen"]
     assert [line["layout"] for line in chosen["layouts"]] == ["staggered"]
+
+
+def test_a_run_plans_only_its_own_layout_unless_the_competition_is_asked_for(tmp_path, capsys):
+    # the default: one layout, the run's own, and no staggered4 trial
+    sol = solve_to(SPEC, 1e-3)
+    assert [line["layout"] for line in sol.chosen["layouts"]] == ["staggered"]
+    assert {t["layout"] for t in sol.chosen["trials"]} == {"staggered"}
+    import json
+    code = cli.main(["run", "--c", "100", "--gamma", "4", "--t-end", "0.5", "--dt-out", "0.05",
+                     "--target-error", "1e-3", "--json", "--no-plots", "--out",
+                     str(tmp_path / "a")])
+    assert code == 0
+    assert [x["layout"] for x in json.loads(capsys.readouterr().out)["chosen"]["layouts"]] \
+        == ["staggered"]
+    # asked for on the command line: both are planned (staggered4 pruned or a candidate)
+    code = cli.main(["run", "--c", "100", "--gamma", "4", "--t-end", "0.5", "--dt-out", "0.05",
+                     "--target-error", "1e-3", "--target-layouts", "staggered", "staggered4",
+                     "--json", "--no-plots", "--out", str(tmp_path / "b")])
+    assert code == 0
+    lines = json.loads(capsys.readouterr().out)["chosen"]["layouts"]
+    assert [x["layout"] for x in lines] == ["staggered", "staggered4"]
+    # --target-layouts needs --target-error, and does not go with --layout
+    for extra, message in ((["--t-end", "0.5"], "without --target-error"),
+                           (["--target-error", "1e-3", "--layout", "staggered"],
+                            "--layout staggered with --target-layouts")):
+        code = cli.main(["run", *extra, "--target-layouts", "staggered", "staggered4",
+                         "--no-plots", "--out", str(tmp_path / "c")])
+        assert code != 0 and message in capsys.readouterr().err
+    with pytest.raises(ValueError, match="target_layouts .* without target_error"):
+        solve_run(SPEC.build(), target_layouts=TARGET_LAYOUTS)
+
+
+def test_a_screened_layout_is_refused_with_the_reason_before_any_trial():
+    syn = Synthetic()
+    sol = choose_layout_and_solve(
+        syn, 1e-7, TARGET_LAYOUTS, clock=syn.clock,
+        screen=lambda layout: "it grows" if layout == "staggered4" else None)
+    # without the screen this case takes staggered4 (the first test): now staggered
+    assert sol.chosen["layout"] == "staggered"
+    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
+    assert line == {"layout": "staggered4", "status": "refused", "why": "it grows"}
+    assert not any(call[0] == "staggered4" for call in syn.calls)
+    # a single layout is not screened (asked for by name); every layout screened: refused
+    alone = choose_layout_and_solve(Synthetic(), 1e-7, ("staggered4",), clock=syn.clock,
+                                    screen=lambda layout: "it grows")
+    assert alone.chosen["layout"] == "staggered4"
+    with pytest.raises(ValueError, match="every layout was left out"):
+        choose_layout_and_solve(Synthetic(), 1e-7, TARGET_LAYOUTS, clock=syn.clock,
+                                screen=lambda layout: "it grows")
+
+
+def test_staggered4_is_left_out_where_its_spectrum_grows():
+    # measured on n = 32: staggered4 grows at c = 100, gamma = 0.1 (+65); not at gamma = 4,
+    # nor at c = 20, gamma = 0; the second-order layout is not checked
+    why = unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=0.1))
+    assert why is not None and "growing grid-scale mode" in why
+    assert unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=4.0)) is None
+    assert unstable_layout("staggered4", PhysicalParameters(c=20.0, gamma=0.0)) is None
+    assert unstable_layout("staggered", PhysicalParameters(c=100.0, gamma=0.0)) is None
+    assert growing_grid_modes("staggered4", PhysicalParameters(c=100.0, gamma=0.0)) > 10.0
+    assert growing_grid_modes("staggered", PhysicalParameters(c=100.0, gamma=0.0)) < GROWING
+    # the tube law: no spectrum for staggered4 (its model refuses the case): not screened
+    assert unstable_layout("staggered4", PhysicalParameters(wall="tube", beta=20.0)) is None
+    # in a real competition it is refused with the reason, and staggered runs
+    spec = RunSpec(c=100, gamma=0.1, t_end=0.3, dt_out=0.05)
+    sol = solve_to(spec, 1e-3, layouts=TARGET_LAYOUTS)
+    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
+    assert line["status"] == "refused" and "growing grid-scale mode" in line["why"]
+    assert sol.chosen["layout"] == "staggered"
+    assert {t["layout"] for t in sol.chosen["trials"]} == {"staggered"}
+

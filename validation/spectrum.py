@@ -43,6 +43,7 @@ from scipy import fft  # noqa: E402
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.dispersion import continuum_dispersion  # noqa: E402
 from artery_dae.ends import EndPressures  # noqa: E402
+from artery_dae.grid_modes import finite_modes, grid_scale_fraction  # noqa: E402
 from artery_dae.layouts import LAYOUTS  # noqa: E402
 from artery_dae.newton import newton  # noqa: E402
 from validation.layout_variants import VARIANTS  # noqa: E402
@@ -72,22 +73,16 @@ def static_state(cls, physics: PhysicalParameters, n: int):
 def spectrum(cls, physics: PhysicalParameters, n: int, sigma: float = 0.5) -> list[dict]:
     """All finite modes with St > 0 of the model class ``cls`` on n cells."""
     model, y = static_state(cls, physics, n)
-    J_y, J_yp = model.jacobian_values(0.0, y, np.zeros(model.size))
-    A, B = model.to_dense(J_y), model.to_dense(J_yp)
-    mu, V = np.linalg.eig(np.linalg.solve(A + sigma * B, B))
-    finite = np.abs(mu) > 1e-13 * np.abs(mu).max()
-    s = np.full(mu.shape, np.nan + 0j)
-    s[finite] = sigma - 1.0 / mu[finite]
+    s, V = finite_modes(model, y, sigma)
     rows = []
     R_idx = model.layout.indices("R")
-    for j in np.flatnonzero(finite & (s.imag > 1e-9)):
+    for j in np.flatnonzero(s.imag > 1e-9):
         v_R = V[R_idx, j]
         c = np.abs(fft.dst(v_R.real, type=1)) ** 2 + np.abs(fft.dst(v_R.imag, type=1)) ** 2
-        total = c.sum()
         rows.append({
             "n": n, "St": s[j].imag / (2 * np.pi), "decay_rate": -s[j].real,
-            "wavenumber": int(np.argmax(c)) + 1 if total > 0 else 0,
-            "grid_scale": float(c[c.size // 2:].sum() / total) if total > 0 else 0.0,
+            "wavenumber": int(np.argmax(c)) + 1 if c.sum() > 0 else 0,
+            "grid_scale": grid_scale_fraction(v_R),
         })
     return sorted(rows, key=lambda r: r["St"])
 

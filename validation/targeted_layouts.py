@@ -4,7 +4,8 @@ second-order layout's cheapest pair meeting the same target, measured in one run
 
 For each case and target, in one process and interleaved:
 
-1. ``solve_to(spec, target)``: the targeted run choosing between staggered and staggered4
+1. ``solve_to(spec, target, layouts=TARGET_LAYOUTS)``: the targeted run choosing between
+   staggered and staggered4 (the opt-in competition)
    (CPU: process time of the whole call, pilots and probes of both layouts included);
 2. ``solve_to(spec, target, layouts=("staggered",))``: the second-order layout's pair
    (n, rtol) as its estimator chooses it; that pair alone is then rerun and timed (the
@@ -35,7 +36,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from artery_dae import RunSpec
-from artery_dae.targeted import solve_to
+from artery_dae.targeted import TARGET_LAYOUTS, solve_to
 
 #: (name, spec, targets); the third is forced.
 CASES = [
@@ -64,7 +65,7 @@ def true_error(sol, spline) -> float:
 def row_of(name: str, spec: RunSpec, target: float, spline) -> dict:
     row: dict = {"case": name, "target": target}
     try:
-        sol, cost = timed(solve_to, spec, target)
+        sol, cost = timed(solve_to, spec, target, layouts=TARGET_LAYOUTS)
     except ValueError as exc:
         row["error"] = str(exc)
         return row
@@ -73,6 +74,8 @@ def row_of(name: str, spec: RunSpec, target: float, spline) -> dict:
                estimate=sol.error_estimate["R_max"], true_error=true_error(sol, spline),
                cost_cpu_s=cost, trials=len(c["trials"]),
                statuses={x["layout"]: x["status"] for x in c["layouts"]},
+               pilots={x["layout"]: x.get("pilots") for x in c["layouts"]},
+               asymptotic=sol.error_estimate["asymptotic"],
                observed_orders={x["layout"]: x.get("observed_orders") for x in c["layouts"]})
     del sol
     try:

@@ -1,0 +1,77 @@
+"""Growing grid-scale modes of a layout's model: its whole linear spectrum about the
+static state.
+
+The dense generalized eigenproblem (dF/dy + s dF/dy') v = 0 about the static state under
+uniform p_ref (:func:`static_state`, which :mod:`artery_dae.modes` uses too;
+``validation/spectrum.py`` takes :func:`finite_modes`): a mode grows when Re(s) > 0, and
+is grid scale when more than half of the sine-transform energy of its R component is in
+the upper half of the wavenumbers (:func:`grid_scale_fraction`). The targeted run's
+layout competition (:mod:`artery_dae.targeted`) leaves out a layout whose
+discretisation grows for the case's wall (measured, staggered4 on n = 32: +83 at c = 100,
+gamma = 0, +65 at gamma = 0.1, +15 at 0.3, none at gamma >= 0.5 or c = 20;
+docs/layouts.md). About 0.2 s at n = 32. Light on purpose (numpy only, no eigen-solver
+module): :mod:`artery_dae.targeted` imports it at the command line's start-up.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .ends import EndPressures
+from .layouts import make_model
+from .params import GridParameters, PhysicalParameters
+from .problem import steady_state
+
+#: A growth rate Re(s) above this grows (the undamped spectrum's round-off is ~1e-10).
+GROWING = 1e-6
+
+
+def static_state(physics: PhysicalParameters, grid: GridParameters):
+    """The model under uniform p_ref and its static steady state (u = 0)."""
+    pressures = EndPressures(physics.p_ref, physics.p_ref)
+    # Friction on only to make the steady Newton problem regular in u (u = 0
+    # either way); the modes are those of the run's own (inviscid) physics.
+    _, y = steady_state(physics.replace(Re=1.0), grid, pressures)
+    return make_model(physics, grid, pressures), y
+
+
+def grid_scale_fraction(v: np.ndarray) -> float:
+    """Energy fraction of v (inner nodes, Dirichlet ends) in the upper half of the
+    wavenumbers: its sine transform (DST-I, by the FFT of the odd extension)."""
+    m = v.size
+    odd = np.concatenate([[0.0], v, [0.0], -v[::-1]])
+    c = np.abs(np.fft.fft(odd)[1:m + 1]) ** 2
+    total = c.sum()
+    return float(c[m // 2:].sum() / total) if total > 0 else 0.0
+
+
+def finite_modes(model, y: np.ndarray, sigma: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Every finite eigenvalue s, and its eigenvector (a column), of ``model`` about ``y``.
+
+    The eigenvalues mu of (A + sigma B)^-1 B (A = dF/dy, B = dF/dy', dense), s = sigma -
+    1/mu; the algebraic components give mu = 0 and drop out.
+    """
+    J_y, J_yp = model.jacobian_values(0.0, y, np.zeros(model.size))
+    A, B = model.to_dense(J_y), model.to_dense(J_yp)
+    mu, V = np.linalg.eig(np.linalg.solve(A + sigma * B, B))
+    finite = np.abs(mu) > 1e-13 * np.abs(mu).max()
+    return sigma - 1.0 / mu[finite], V[:, finite]
+
+
+def growing_grid_modes(layout: str, physics: PhysicalParameters, n: int = 32) -> float:
+    """The largest growth rate Re(s) of the grid-scale modes of ``layout``'s model on n
+    cells about the static state of ``physics`` (-inf when it has none).
+
+    Raises
+    ------
+    ValueError
+        A layout or n that :class:`~artery_dae.params.GridParameters` refuses, or physics
+        the layout's model does not take.
+    InitialStateError
+        No static state.
+    """
+    model, y = static_state(physics, GridParameters(n=n, layout=layout))
+    s, V = finite_modes(model, y)
+    R_idx = model.layout.indices("R")
+    return max((float(s[j].real) for j in range(s.size)
+                if grid_scale_fraction(V[R_idx, j]) > 0.5), default=-np.inf)
