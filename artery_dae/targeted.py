@@ -39,7 +39,10 @@ max_order (lower orders did not pay: docs/performance.md).
    differences fall to the target's size on coarse grids, where a time error of
    rtol 1e-5 would hide them). From three of them the observed order p_obs =
    log2(d1 / d2) of the successive max differences; the doubling stops once p_obs
-   is in the layout's asymptotic window (:data:`SCHEME_ORDERS`) and the grid
+   is in the layout's asymptotic window (:data:`SCHEME_ORDERS`; for a scheme order
+   above 2, the last two observed orders both in it: staggered4's max-norm orders
+   overshoot and fall, 3.05, 4.78, 2.78 at c = 100, so one order in the window is not
+   yet asymptotic) and the grid
    needed, (C / space budget)^(1/p) with C = d2 / (2^p - 1) n^p, is at most
    ``PILOT_REACH`` times the finest pilot n_p (or n_p reaches ``PILOT_MAX``). The
    order used is p = min(scheme order, p_obs): an order still falling towards the
@@ -277,6 +280,9 @@ class _LayoutPlan:
         self.rtols = RTOLS[RTOLS.index(self.rtol_pilot):]
         self.runs: dict[tuple[int, float], Solution] = {}
         self.window = window
+        # a higher order's max-norm orders overshoot and fall (c = 50, gamma = 2: one order
+        # 4.47 in the window on 32/64/128 and an estimate 3 times below the true error)
+        self.orders_needed = 1 if self.scheme <= 2.0 else 2
         self.orders: list[float] = []
         self.pilots: list[int] = []
 
@@ -327,7 +333,9 @@ class _LayoutPlan:
             p = min(self.scheme, p_obs) if math.isfinite(p_obs) and p_obs > 0.5 else 0.5
             C = diffs[-1] / (2.0**p - 1.0) * n**p
             n_need = (C / (SPACE_AIM * target)) ** (1 / p)
-            asymptotic = window[0] <= p_obs <= window[1]
+            asymptotic = all(window[0] <= q <= window[1]
+                             for q in orders[-self.orders_needed:]) and (
+                len(orders) >= self.orders_needed)
             if (asymptotic and n_need <= PILOT_REACH * n) or 2 * n > min(PILOT_MAX, self.n_max):
                 break
         self.asymptotic, self.n_p = asymptotic, pilots[-1]

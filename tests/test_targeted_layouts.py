@@ -297,3 +297,49 @@ def test_staggered4_is_left_out_where_its_spectrum_grows():
     assert sol.chosen["layout"] == "staggered"
     assert {t["layout"] for t in sol.chosen["trials"]} == {"staggered"}
 
+
+class Overshooting(Synthetic):
+    """staggered4 whose pilot differences 32/64, 64/128, 128/256, ... fall by 2^orders (the
+    observed orders): the max-norm orders of staggered4 at c = 100
+    overshoot and fall (3.05, 4.78, 2.78), and at c = 50 one order 4.47 was taken."""
+
+    def __init__(self, orders):
+        super().__init__()
+        self.orders = orders
+
+    def __call__(self, layout, n, rtol):
+        sol = super().__call__(layout, n, rtol)
+        if layout == "staggered4":
+            # the differences D_k of pilots 32 * 2^k and 2^(k+1) fall by 2^orders[k]; the
+            # error of grid 32 * 2^k is the tail sum of D_j, j >= k
+            k = int(round(math.log2(n / 32)))
+            logs = np.cumsum([0.0] + [self.orders[min(i, len(self.orders) - 1)]
+                                      for i in range(60)])
+            A = float(np.sum(1e-4 * 2.0 ** -logs[k:]))
+            x = np.linspace(0.0, 1.0, n + 1)
+            sol.R = (1.0 + A * np.outer(1.0 + T, np.sin(np.pi * x))
+                     + TAU_COEF * rtol * np.outer(T, np.cos(x)))
+        return sol
+
+
+def test_a_fourth_order_layout_needs_two_consecutive_orders_in_the_window():
+    # orders 4.47 (in the window 3.6..4.6) then 2.78 then 2.0: one order in the window
+    # is not asymptotic for a scheme order above 2; the pilots go on and see the fall
+    syn = Overshooting([4.47, 2.78, 2.0])
+    sol = choose_layout_and_solve(syn, 1e-7, ("staggered4",), clock=syn.clock)
+    est = sol.error_estimate
+    assert est["observed_orders"][:2] == pytest.approx([4.47, 2.78], abs=0.01)
+    assert len(est["observed_orders"]) >= 2
+    # the order used is at most the last observed (not the 4.47 of the first three)
+    assert est["order"] <= est["observed_orders"][-1] + 1e-9 < 4.0
+    pilots = [t["n"] for t in sol.chosen["trials"] if t["role"].startswith("pilot")]
+    assert max(pilots) >= 256
+    # two orders in the window: accepted after the second (pilots 32 ... 256)
+    syn = Overshooting([4.47, 4.1, 4.0])
+    sol = choose_layout_and_solve(syn, 1e-7, ("staggered4",), clock=syn.clock)
+    assert sol.error_estimate["asymptotic"] is True
+    assert sol.error_estimate["observed_orders"] == pytest.approx([4.47, 4.1], abs=0.01)
+    # a second-order layout still takes one order in its window
+    syn = Synthetic()
+    sol = choose_layout_and_solve(syn, 1e-4, ("staggered",), clock=syn.clock)
+    assert len(sol.error_estimate["observed_orders"]) == 1
