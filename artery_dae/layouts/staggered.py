@@ -40,6 +40,18 @@ from ..model import SemiDiscreteDAE
 from .tensions import TensionDerivatives, midpoint_chain, tension_derivatives
 
 
+def load_membrane_nodes(model: SemiDiscreteDAE, y: np.ndarray, yp: np.ndarray) -> None:
+    """The membrane's node buffers of ``model`` from y, y' in the staggered order
+    [v_0 | R_i S_i p_i v_i]: R, S, p, R_t, S_t at the inner nodes, p at the ends from its
+    ``_p_ends`` (the layouts ``staggered`` and ``staggered4`` share the order)."""
+    model._R[1:-1] = y[1::4]
+    model._S[1:-1] = y[2::4]
+    model._p[1:-1] = y[3::4]
+    model._p[0], model._p[-1] = model._p_ends
+    model._Rt[1:-1] = yp[1::4]
+    model._St[1:-1] = yp[2::4]
+
+
 class StaggeredLayout(Layout):
     """u at the n midpoints; y = [v_0 | R_i S_i p_i v_i (i = 1..n-1)] for the membrane.
 
@@ -200,12 +212,7 @@ class StaggeredDAE(SemiDiscreteDAE):
 
     def _load(self, t: float, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
         """Node buffers from y, y' (boundary data included); returns the midpoint velocities."""
-        self._R[1:-1] = y[1::4]
-        self._S[1:-1] = y[2::4]
-        self._p[1:-1] = y[3::4]
-        self._p[0], self._p[-1] = self._p_ends
-        self._Rt[1:-1] = yp[1::4]
-        self._St[1:-1] = yp[2::4]
+        load_membrane_nodes(self, y, yp)
         return self._load_velocity(y[0::4])
 
     def _load_velocity(self, v: np.ndarray) -> np.ndarray:

@@ -46,7 +46,7 @@ from math import factorial
 import numpy as np
 
 from ..model import SemiDiscreteDAE
-from .staggered import StaggeredLayout
+from .staggered import StaggeredLayout, load_membrane_nodes
 from .stencil_chain import Chain, aligned, structure
 from .tensions import tension_derivatives
 
@@ -356,12 +356,7 @@ class Staggered4DAE(SemiDiscreteDAE):
         """The node buffers from y, y' (the end pressures from ``_p_ends``); returns the first
         stage: a, b, a_t, b_t, r, r_t at the midpoints (n each), R_x, R_xx at the inner nodes
         (n - 1 each), stacked."""
-        self._R[1:-1] = y[1::4]
-        self._S[1:-1] = y[2::4]
-        self._p[1:-1] = y[3::4]
-        self._p[0], self._p[-1] = self._p_ends
-        self._Rt[1:-1] = yp[1::4]
-        self._St[1:-1] = yp[2::4]
+        load_membrane_nodes(self, y, yp)
         Z = self._Z
         return self._stage[0] @ Z.reshape(Z.shape[0] * Z.shape[1], *Z.shape[2:])
 
