@@ -477,3 +477,22 @@ def test_a_scenes_max_order_reaches_the_run_and_is_checked(tmp_path):
     for bad in ("6", "0"):
         with pytest.raises(ValueError, match=rf"run\.max_order = {bad} is out of range"):
             load_text(with_line(carotid_text(), "max_order", bad), tmp_path)
+
+
+def test_a_plain_install_writes_a_scenes_outputs_without_fields_nc(membrane_run, tmp_path,
+                                                                   monkeypatch):
+    """Without the export extra (xarray), fields.nc is left out with one warning and the
+    other outputs are written (it raised ImportError, a traceback from the command line)."""
+    from artery_dae.scenes import report
+
+    def no_xarray(*args, **kwargs):
+        raise ImportError("to_dataset needs xarray, an optional dependency of artery_dae")
+
+    monkeypatch.setattr(report, "write_netcdf", no_xarray)
+    scene, run = membrane_run
+    result = type("R", (), {"scene": scene, "solution": run.solution,
+                            "summary": lambda self: {"scene": scene.name}})()
+    with pytest.warns(UserWarning, match=r"fields\.nc not written: to_dataset needs xarray"):
+        paths = write_outputs(result, tmp_path, ("probes", "netcdf", "summary"))
+    assert set(paths) == {"probes", "summary"}
+    assert not (tmp_path / "fields.nc").exists()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -138,7 +139,12 @@ def write_outputs(result: SceneRun, folder: str | os.PathLike,
         elif name == "summary":
             path.write_text(json.dumps(result.summary(), indent=2) + "\n", encoding="utf-8")
         elif name == "netcdf":
-            report.write_netcdf(sol, scene, path)
+            # fields.nc needs the export extra (xarray); a plain install writes the rest.
+            try:
+                report.write_netcdf(sol, scene, path)
+            except ImportError as exc:
+                warnings.warn(f"{path.name} not written: {exc}", stacklevel=2)
+                continue
         else:
             report.plot_last_cycle(sol, scene, path)
         paths[name] = path
