@@ -38,7 +38,13 @@ against n, two-cell content of p against gamma) and ``stability_gamma0.png``
 (R(1, t) at gamma = 0, IDA steps against gamma).
 The critical-gamma table is printed and written to ``stability_table.md``.
 
-Run: ``python -m validation.stability [--quick] [--workers 2]``. The full run
+Run: ``python -m validation.stability [--quick] [--workers 2]``, or for a map of
+chosen layouts (every c on every grid, IDA q<=5 unless ``--methods``):
+``python -m validation.stability --layouts staggered4 staggered --grids 50 100
+--gammas 1 0.1 0 --c 5 100 1000 --t-end 1 --max-steps 20000``
+(outputs ``stability_staggered4_staggered.*``; only the map is drawn and copied; the
+table adds every run with the largest growth rate of the linear modes about the static
+state, from ``artery_dae.grid_modes``). The full run
 takes about 20 minutes on two (shared) cores; ``--quick`` runs a small subset (a few
 minutes) to check the script.
 """
@@ -60,6 +66,8 @@ import numpy as np
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.analysis import two_cell_content  # noqa: E402
+from artery_dae.grid_modes import finite_modes, grid_scale_fraction, static_state  # noqa: E402
+from artery_dae.layouts import LAYOUTS  # noqa: E402
 from artery_dae.modes import linear_modes, lowest_oscillatory_mode  # noqa: E402
 from artery_dae.problem import InitialStateError  # noqa: E402
 from artery_dae.solution import Solution, SolverFailure  # noqa: E402
@@ -267,14 +275,21 @@ def linear_reference(c_values: Sequence[float], gammas: Sequence[float]) -> dict
     return ref
 
 
-def build_cases(gammas, c_values, grids, methods, t_end: float) -> list[StabilityCase]:
-    """Every (layout, n, method, c, gamma); IDA cases get the step budget."""
+def build_cases(gammas, c_values, grids, methods, t_end: float,
+                max_steps: int = IDA_MAX_STEPS,
+                c_fine: float | None = C_FINE) -> list[StabilityCase]:
+    """Every (layout, n, method, c, gamma); IDA cases get the step budget ``max_steps``.
+
+    With ``c_fine`` set, the grids finer than the coarsest run at that c only
+    (the full map's mesh dependence); with ``None``, every c runs on every grid.
+    """
     ref = linear_reference(c_values, gammas)
     cases = []
     for layout, n in grids:
         for name, method, order, dt in methods:
             for c in c_values:
-                if n != min(g[1] for g in grids) and c != C_FINE and len(c_values) > 1:
+                if (c_fine is not None and n != min(g[1] for g in grids) and c != c_fine
+                        and len(c_values) > 1):
                     continue
                 for gamma in gammas:
                     period, decay = ref[(c, gamma)]
@@ -283,7 +298,7 @@ def build_cases(gammas, c_values, grids, methods, t_end: float) -> list[Stabilit
                         # Each method's own fields only (the spec refuses the others').
                         **({"rtol": RTOL, "atol": ATOL, "max_order": order or 5}
                            if method == "ida" else {"dt": dt}),
-                        dt_out=DT_OUT, max_steps=IDA_MAX_STEPS if method == "ida" else None,
+                        dt_out=DT_OUT, max_steps=max_steps if method == "ida" else None,
                         max_wall_s=MAX_WALL_S, name=name,
                         period=period, decay_linear=decay,
                     ))
@@ -353,6 +368,55 @@ def table_markdown(crit: dict, c_values, methods, grids) -> str:
                 else:
                     cells.append(f"{entry['gamma_crit']:g} ({_short(entry['cls'])})")
             lines.append(f"| {c:g} | {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def linear_growth(rows: list[dict]) -> dict[tuple, tuple[float, bool]]:
+    """Per (layout, n, c, gamma) of the rows: the largest growth rate Re(s) of the linear
+    modes about the static state, and whether that mode is grid-scale (more than half of
+    the sine-transform energy of its R in the upper half of the wavenumbers)."""
+    out = {}
+    for lay, n, c, g in sorted({(r["layout"], r["n"], r["c"], r["gamma"]) for r in rows}):
+        model, y = static_state(PhysicalParameters(c=c, gamma=g),
+                                GridParameters(n=n, layout=lay))
+        s, V = finite_modes(model, y)
+        j = int(np.argmax(s.real))
+        out[(lay, n, c, g)] = (float(s[j].real),
+                               grid_scale_fraction(V[model.layout.indices("R"), j]) > 0.5)
+    return out
+
+
+def layouts_markdown(rows: list[dict], growth: dict[tuple, tuple[float, bool]], gammas,
+                     method: str = "IDA q<=5") -> str:
+    """Every run of one method: rows (layout, n, c), columns gamma (large to 0).
+
+    A cell is the class, the IDA steps (k = 1000), the time reached when the run stopped
+    early, and the largest linear growth rate (:func:`linear_growth`) where it is positive
+    (above 1e-6: round-off is about 1e-9), marked "grid" when that mode is grid-scale.
+    """
+    by = {(r["layout"], r["n"], r["c"], r["gamma"]): r for r in rows if r["name"] == method}
+    cols = sorted(gammas, reverse=True)
+    lines = ["| layout | n | c | " + " | ".join(f"gamma = {g:g}" for g in cols) + " |",
+             "|" + "---|" * (3 + len(cols))]
+    for lay, n, c in sorted({k[:3] for k in by}, key=lambda k: (k[0] != "staggered4", k[1],
+                                                                k[2])):
+        cells = []
+        for g in cols:
+            r = by.get((lay, n, c, g))
+            if r is None:
+                cells.append("-")
+                continue
+            text = _short(r["cls"])
+            if r["steps"] not in ("", None):
+                text += f" {int(r['steps']) / 1000:.1f}k"
+            t = r["t_reached"]
+            if t not in ("", None) and t < 0.999:
+                text += f" (t = {t:.2f})"
+            rate, grid = growth.get((lay, n, c, g), (-math.inf, False))
+            if rate > 1e-6:
+                text += f" **Re s {rate:.3g}{' grid' if grid else ''}**"
+            cells.append(text)
+        lines.append(f"| {lay} | {n} | {c:g} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -532,43 +596,70 @@ def main(argv: Sequence[str] | None = None) -> None:
                         help="remake the table and figures from the saved JSON, no runs")
     parser.add_argument("--no-copy", action="store_true",
                         help="do not copy the figures to docs/figures")
+    parser.add_argument("--layouts", nargs="+", choices=sorted(LAYOUTS),
+                        help="a map of these layouts (e.g. staggered4 staggered) on --grids, "
+                             "every c on every grid, written to stability_<layouts>.*")
+    parser.add_argument("--grids", type=int, nargs="+", default=[50, 100],
+                        help="grid sizes n of the --layouts map")
+    parser.add_argument("--gammas", type=float, nargs="+",
+                        default=[2.0, 1.0, 0.5, 0.3, 0.1, 0.01, 0.0])
+    parser.add_argument("--c", type=float, nargs="+", default=[5.0, 50.0, 100.0, 1000.0])
+    parser.add_argument("--methods", nargs="+", default=["IDA q<=5"],
+                        choices=[m[0] for m in METHODS])
+    parser.add_argument("--t-end", type=float, default=T_END)
+    parser.add_argument("--max-steps", type=int, default=IDA_MAX_STEPS,
+                        help="IDA step budget of each run")
     args = parser.parse_args(argv)
     gammas, c_values, grids, methods, t_end = GAMMAS, C_VALUES, GRIDS, METHODS, T_END
+    max_steps, c_fine = IDA_MAX_STEPS, C_FINE
     stem = "stability"
     if args.quick:
         gammas, c_values, grids, t_end = (0.2, 0.0), (50.0,), (("staggered", 100),
                                                                 ("paper", 100)), 0.6
         stem = "stability_quick"
+    elif args.layouts:
+        gammas, c_values, t_end = tuple(args.gammas), tuple(args.c), args.t_end
+        grids = tuple((lay, n) for lay in args.layouts for n in args.grids)
+        methods = tuple(m for m in METHODS if m[0] in args.methods)
+        max_steps, c_fine = args.max_steps, None
+        stem = "stability_" + "_".join(args.layouts)
     OUT.mkdir(parents=True, exist_ok=True)
     if args.replot:
         doc = json.loads((OUT / f"{stem}.json").read_text())
     else:
-        doc = run_all(gammas, c_values, grids, methods, t_end, args.workers)
+        doc = run_all(gammas, c_values, grids, methods, t_end, args.workers, max_steps,
+                      c_fine)
         (OUT / f"{stem}.json").write_text(json.dumps(doc, indent=1, default=float))
     rows = doc["rows"]
     write_csv(rows, OUT / f"{stem}.csv")
     crit = critical_gammas(rows)
     table = table_markdown(crit, c_values, methods, grids)
+    if args.layouts:
+        growth = linear_growth(rows)
+        for name in {r["name"] for r in rows}:
+            table += f"\nEvery run, {name}:\n\n" + layouts_markdown(rows, growth, gammas, name)
     (OUT / f"{stem}_table.md").write_text(table)
     figures = [OUT / f"{stem}_map.png", OUT / f"{stem}_evidence.png",
                OUT / f"{stem}_gamma0.png"]
     plot_map(rows, gammas, c_values, methods, grids, figures[0], doc["t_end"])
-    plot_evidence(rows, figures[1], c=C_FINE)
-    plot_gamma0(doc["series"], rows, figures[2], c=C_FINE)
+    if not args.layouts:  # these two are drawn for the full map's axes
+        plot_evidence(rows, figures[1], c=C_FINE)
+        plot_gamma0(doc["series"], rows, figures[2], c=C_FINE)
     if not args.quick and not args.no_copy:
         DOCS_FIGURES.mkdir(parents=True, exist_ok=True)
-        for f in figures:
+        for f in figures if not args.layouts else figures[:1]:
             (DOCS_FIGURES / f.name).write_bytes(f.read_bytes())
     print(f"\n{doc['summary']}")
     print("\nCritical gamma (largest gamma on the axis whose run is not ok; its class):\n")
     print(table)
 
 
-def run_all(gammas, c_values, grids, methods, t_end: float, workers: int) -> dict[str, Any]:
+def run_all(gammas, c_values, grids, methods, t_end: float, workers: int,
+            max_steps: int = IDA_MAX_STEPS, c_fine: float | None = C_FINE) -> dict[str, Any]:
     """Run every case on a pool of ``workers`` processes; the JSON document of the results."""
     start = time.perf_counter()
-    cases = build_cases(gammas, c_values, grids, methods, t_end)
-    print(f"{len(cases)} runs, t in [0, {t_end:g}], limits {IDA_MAX_STEPS} IDA steps, "
+    cases = build_cases(gammas, c_values, grids, methods, t_end, max_steps, c_fine)
+    print(f"{len(cases)} runs, t in [0, {t_end:g}], limits {max_steps} IDA steps, "
           f"{MAX_WALL_S:g} s wall", flush=True)
 
     def progress(done: int, total: int) -> None:

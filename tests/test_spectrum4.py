@@ -1,0 +1,72 @@
+"""The resolved-wavenumber measurement of ``validation/spectrum4.py`` and the layout map
+of ``validation/stability.py`` (issue 23)."""
+
+import math
+
+import numpy as np
+
+from validation.spectrum4 import resolved_wavenumber, wave_frequencies
+from validation.stability import C_FINE, build_cases, layouts_markdown
+
+
+def _row(St: float, decay: float, m: int) -> dict:
+    return {"St": St, "decay_rate": decay, "wavenumber": m}
+
+
+def test_wave_frequencies_names_modes_by_wavenumber_and_drops_real_roots():
+    rows = [_row(0.03, 244.0, 9),        # a real root with a round-off imaginary part
+            _row(12.0, 4.0, 2), _row(6.0, 1.0, 1), _row(18.0, 9.0, 3),
+            _row(25.0, 18.0, 4), _row(26.0, 20.0, 4),   # two modes claim m = 4
+            _row(30.0, 500.0, 5)]        # overdamped: no frequency to compare
+    St = wave_frequencies(rows)
+    assert St.size == 4
+    assert np.array_equal(St[:3], [6.0, 12.0, 18.0])
+    assert math.isnan(St[3])
+
+
+def test_resolved_wavenumber_stops_at_the_first_mode_out_of_tolerance():
+    ref = np.array([6.0, 12.0, 18.0, 24.0])
+    unc = np.zeros(4)
+    St = ref * (1 + np.array([0.001, -0.005, 0.02, 0.001]))
+    assert resolved_wavenumber(St, ref, unc, 0.01) == (2, "")
+    assert resolved_wavenumber(St, ref, unc, 0.03) == (4, "all")
+    assert resolved_wavenumber(St, ref, unc, 0.001) == (1, "")
+
+
+def test_resolved_wavenumber_is_a_lower_bound_where_the_reference_is_uncertain():
+    ref = np.array([6.0, 12.0, 18.0])
+    St = ref.copy()
+    assert resolved_wavenumber(St, ref, np.array([0.0, 0.003, 0.0]), 0.01) == (1, ">=")
+    assert resolved_wavenumber(St, ref, np.array([0.0, np.nan, 0.0]), 0.01) == (1, ">=")
+    assert resolved_wavenumber(St, ref, np.zeros(3), 0.01) == (3, "all")
+    # The grid has a mode the reference lacks: a lower bound.
+    assert resolved_wavenumber(np.append(St, 24.0), ref, np.zeros(3), 0.01) == (3, ">=")
+    # A mode the grid lacks (NaN) is not resolved.
+    assert resolved_wavenumber(np.array([6.0, np.nan, 18.0]), ref, np.zeros(3), 0.01) == (1, "")
+
+
+def test_layout_map_runs_every_c_on_every_grid():
+    grids = (("staggered4", 32), ("staggered", 64))
+    methods = (("IDA q<=5", "ida", 5, None),)
+    c_values = (20.0, C_FINE)
+    every = build_cases((0.5,), c_values, grids, methods, 1.0, max_steps=123, c_fine=None)
+    assert {(k.layout, k.n, k.c) for k in every} == {(lay, n, c) for lay, n in grids
+                                                    for c in c_values}
+    assert all(k.max_steps == 123 for k in every)
+    # The full map's default: the finer grid at C_FINE only.
+    fine_only = build_cases((0.5,), c_values, grids, methods, 1.0)
+    assert {k.c for k in fine_only if k.n == 64} == {C_FINE}
+
+
+def test_layouts_markdown_shows_class_steps_early_stop_and_growth():
+    rows = [{"name": "IDA q<=5", "layout": "staggered4", "n": 50, "c": 100.0, "gamma": g,
+             "cls": cls, "steps": steps, "t_reached": t}
+            for g, cls, steps, t in ((0.5, "ok", 3000, 1.0),
+                                     (0.0, "failed: budget", 40000, 0.45))]
+    growth = {("staggered4", 50, 100.0, 0.5): (1e-9, False),
+              ("staggered4", 50, 100.0, 0.0): (80.3, True)}
+    table = layouts_markdown(rows, growth, (0.5, 0.0))
+    line = table.splitlines()[2]
+    assert line.startswith("| staggered4 | 50 | 100 | ok 3.0k |")
+    assert "fail:budget 40.0k (t = 0.45) **Re s 80.3 grid**" in line
+    assert "Re s 1e-09" not in line
