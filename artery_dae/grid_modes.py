@@ -75,3 +75,19 @@ def growing_grid_modes(layout: str, physics: PhysicalParameters, n: int = 32) ->
     R_idx = model.layout.indices("R")
     return max((float(s[j].real) for j in range(s.size)
                 if grid_scale_fraction(V[R_idx, j]) > 0.5), default=-np.inf)
+
+
+def largest_growth_rate(layout: str, physics: PhysicalParameters, n: int = 32) -> float:
+    """The largest growth rate Re(s) over every finite mode of ``layout``'s model on n
+    cells about the static state of ``physics``, grid-scale or not (the continuum's modes
+    about it decay or, at gamma = 0, are neutral: a rate above :data:`GROWING` is the
+    discretisation's).
+
+    Raises
+    ------
+    ValueError, InitialStateError
+        As :func:`growing_grid_modes`.
+    """
+    model, y = static_state(physics, GridParameters(n=n, layout=layout))
+    s, _ = finite_modes(model, y)
+    return float(s.real.max()) if s.size else -np.inf

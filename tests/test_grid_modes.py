@@ -13,6 +13,7 @@ from artery_dae.grid_modes import (
     finite_modes,
     grid_scale_fraction,
     growing_grid_modes,
+    largest_growth_rate,
     static_state,
 )
 
@@ -47,3 +48,11 @@ def test_staggered4_grows_at_small_gamma_on_a_stiff_wall_and_staggered_does_not(
     assert growing_grid_modes("staggered4", PhysicalParameters(c=100.0, gamma=4.0)) < 0.0
     with pytest.raises(ValueError, match="layout"):
         growing_grid_modes("nope", stiff)
+
+
+def test_the_largest_growth_rate_takes_every_mode():
+    # c = 1000, gamma = 0.3 on n = 32: staggered4's growing mode (+3.9) is not grid-scale
+    wall = PhysicalParameters(c=1000.0, gamma=0.3)
+    rate = largest_growth_rate("staggered4", wall)
+    assert rate > 1.0 and rate > growing_grid_modes("staggered4", wall)
+    assert largest_growth_rate("staggered", wall) < GROWING

@@ -281,7 +281,11 @@ def test_staggered4_is_left_out_where_its_spectrum_grows():
     # measured on n = 32: staggered4 grows at c = 100, gamma = 0.1 (+65); not at gamma = 4,
     # nor at c = 20, gamma = 0; the second-order layout is not checked
     why = unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=0.1))
-    assert why is not None and "growing grid-scale mode" in why
+    assert why is not None and "growing mode" in why
+    # c = 1000, gamma = 0.3: a growing mode that is not grid-scale (+3.9; its IDA run
+    # grows), which a screen of the grid-scale modes alone let through
+    assert unstable_layout("staggered4", PhysicalParameters(c=1000.0, gamma=0.3)) is not None
+    assert growing_grid_modes("staggered4", PhysicalParameters(c=1000.0, gamma=0.3)) < GROWING
     assert unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=4.0)) is None
     assert unstable_layout("staggered4", PhysicalParameters(c=20.0, gamma=0.0)) is None
     assert unstable_layout("staggered", PhysicalParameters(c=100.0, gamma=0.0)) is None
@@ -293,7 +297,7 @@ def test_staggered4_is_left_out_where_its_spectrum_grows():
     spec = RunSpec(c=100, gamma=0.1, t_end=0.3, dt_out=0.05)
     sol = solve_to(spec, 1e-3, layouts=TARGET_LAYOUTS)
     line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
-    assert line["status"] == "refused" and "growing grid-scale mode" in line["why"]
+    assert line["status"] == "refused" and "growing mode" in line["why"]
     assert sol.chosen["layout"] == "staggered"
     assert {t["layout"] for t in sol.chosen["trials"]} == {"staggered"}
 
