@@ -10,6 +10,7 @@ from artery_dae.ends_windkessel import Windkessel
 from artery_dae.layouts import LAYOUTS
 from artery_dae.layouts import make_model as build
 from artery_dae.layouts.staggered4 import (
+    HOOP_MEAN_CLOSURE,
     Operator,
     closure_orders,
     operators,
@@ -31,7 +32,54 @@ def test_interior_stencils_are_the_fourth_order_ones():
 
 def test_every_closure_is_of_order_four():
     assert closure_orders() == {name: (4, 4) for name in
-                                ("n2m_d", "n2m_i", "m2n_d", "m2n_i", "d1", "d2")}
+                                ("n2m_d", "n2m_i", "m2n_d", "m2n_i", "m2n_i_hoop", "d1", "d2")}
+
+
+def test_the_variants_hoop_mean_differs_from_the_node_mean_at_nodes_1_and_n_minus_1_only():
+    """HOOP_MEAN_CLOSURE's rows at nodes 1 and n - 1: the least-norm weights on midpoints
+    1/2..9/2 exact for quadratics (mirrored); every other row that of "m2n_i"; order 3."""
+    n = 16
+    layout = operators(n, 0.1)
+    assert layout["m2n_i_hoop"] is layout["m2n_i"]  # the layout's own: no separate rows
+    ops = operators(n, 0.1, HOOP_MEAN_CLOSURE)
+    assert ops["m2n_i_hoop"].orders[[1, n - 1]].tolist() == [3, 3]
+    A, B = ops["m2n_i"].matrix().toarray(), ops["m2n_i_hoop"].matrix().toarray()
+    differ = np.flatnonzero(np.abs(A - B).max(axis=1) > 0)
+    assert list(differ) == [1, n - 1]
+    x = np.arange(5) - 0.5
+    w = B[1, :5]
+    assert np.allclose([w @ x**k for k in range(3)], [1, 0, 0]) and abs(w @ x**3) > 1e-3
+    V = np.array([x**k for k in range(3)])
+    assert np.allclose(w, V.T @ np.linalg.solve(V @ V.T, [1.0, 0, 0]))
+    assert np.allclose(B[n - 1, n - 5:], w[::-1])
+    errs = []
+    for m in (40, 80):
+        dx = 2.0 / m
+        op = operators(m, dx, HOOP_MEAN_CLOSURE)["m2n_i_hoop"]
+        mids = (np.arange(m) + 0.5) * dx
+        errs.append(abs(op(np.sin(3 * mids) + mids**5)[1] - (np.sin(3 * dx) + dx**5)))
+    assert 2.7 < np.log2(errs[0] / errs[1]) < 3.3, errs
+
+
+STIFF_CASES = [(32, 100.0, 0.0), (32, 100.0, 0.3), (32, 50.0, 0.1), (50, 1000.0, 0.0)]
+
+
+@pytest.mark.parametrize("n, c, gamma", STIFF_CASES)
+def test_the_variants_hoop_mean_removes_the_growing_modes(n, c, gamma, monkeypatch):
+    """The layout's spectrum about the static state grows by +28 to +83 at small gamma
+    on stiff walls; with HOOP_MEAN_CLOSURE every finite mode decays or is neutral
+    (round-off: 1e-10; docs/layouts.md, "The closures and the spectrum")."""
+    from artery_dae.grid_modes import finite_modes, static_state
+    from artery_dae.layouts.staggered4 import Staggered4DAE
+
+    def largest(grid):
+        model, y = static_state(PhysicalParameters(c=c, gamma=gamma), grid)
+        return finite_modes(model, y)[0].real.max()
+
+    grid = GridParameters(n=n, layout="staggered4")
+    assert largest(grid) > 10.0
+    monkeypatch.setattr(Staggered4DAE, "hoop_mean_closure", HOOP_MEAN_CLOSURE)
+    assert largest(grid) < 1e-8
 
 
 @pytest.mark.parametrize("name", ["n2m_d", "n2m_i", "m2n_d", "m2n_i", "d1", "d2"])
@@ -62,6 +110,18 @@ def test_operator_applies_along_the_first_axis_of_a_batch():
     assert np.allclose(op.matrix() @ f, op(f))
     part = op.rows(1, 4)
     assert np.array_equal(part.W, op.W[1:4]) and part.shape == (3, 7)
+
+
+def test_with_row_replaces_a_closure_and_its_mirror():
+    op = Operator(np.arange(6) + 0.5, np.arange(7.0), 1, 4, 5, 0.1)
+    two = op.with_row(0, [0, 1], [-1.0, 1.0])
+    f = np.random.default_rng(1).random(7)
+    got = two(f)
+    assert np.isclose(got[0], (f[1] - f[0]) / 0.1) and np.isclose(got[-1], (f[6] - f[5]) / 0.1)
+    assert np.allclose(got[1:-1], op(f)[1:-1]) and np.allclose(two.matrix() @ f, got)
+    assert list(two.orders[[0, -1]]) == [2, 2] and list(op.orders[[0, -1]]) == [4, 4]
+    wide = op.with_row(0, np.arange(6), stencil_weights(np.arange(6.0), 0.5, 1))
+    assert wide.cols.shape[1] == 6 and wide.orders[0] == 5
 
 
 @pytest.mark.parametrize("gamma", [0.0, 2.0])

@@ -21,12 +21,16 @@ mean of the staggered layout is replaced by a fourth-order one
 
 Closures: where a stencil would reach past an end node (or past the first or
 last midpoint), the same number of points is shifted inwards against the end and
-one more point is added to a derivative's stencil, so that every closure is of
+one more point is added to a derivative's stencil, so that the closure is of
 truncation order 4 as well (:func:`closure_orders`): a one-sided mean of 4
 points, a one-sided first derivative of 5 points and a second derivative of 6
 points (nodes 0..5).  With no stencil of order below 4 anywhere, the global
 error is O(dx^4) wherever the scheme is stable; the convergence study measures
-it (``validation/staggered4.py``).
+it (``validation/staggered4.py``).  These closures have growing grid-scale modes
+at small gamma on stiff walls, from one row, the node mean of the hoop tension at
+nodes 1 and n - 1; a study variant replaces that row
+(:attr:`Staggered4DAE.hoop_mean_closure`, :data:`HOOP_MEAN_CLOSURE`,
+``validation/staggered4_closures.py``).
 
 The residual is three sparse products (the node fields to every midpoint and node
 derivative and mean they go through; the midpoint quantities to the nodes; the
@@ -52,6 +56,16 @@ from .tensions import tension_derivatives
 
 #: The smallest number of cells the closures fit in (a node's stencils reach six nodes).
 N_MIN = 8
+
+#: A node mean of the hoop tension T2 at node 1 (mirrored at n - 1) without growing
+#: modes, for the study variant: midpoints 1/2..9/2, the weights of least norm that
+#: are exact for quadratics (order 3, (150, 93, 46, 9, -18) / 280).  The layout's
+#: order-4 mean there (midpoints 1/2..7/2) gives growing grid-scale modes at small
+#: gamma on stiff walls (+83 at c = 100, gamma = 0, n = 32), and so does every
+#: order-4 mean on midpoints 1/2..9/2 that was tried; this one has none on the
+#: grids measured, but a larger error next to the ends (docs/layouts.md, "The
+#: closures and the spectrum").
+HOOP_MEAN_CLOSURE = (np.arange(5), np.array([150.0, 93.0, 46.0, 9.0, -18.0]) / 280.0)
 
 
 def stencil_weights(offsets, x0: float, order: int) -> np.ndarray:
@@ -90,6 +104,18 @@ def truncation_order(offsets, x0: float, order: int) -> int:
     return d.size + 4 - order
 
 
+def weights_order(w, offsets, x0: float, order: int) -> int:
+    """The truncation order of given weights w (sum_k w_k f(offsets_k) for f^(order)(x0)
+    dx^order): the smallest q - order whose moment sum_k w_k (offsets_k - x0)^q differs
+    from q! [q = order]."""
+    d = np.asarray(offsets, dtype=float) - x0
+    w = np.asarray(w, dtype=float)
+    for q in range(d.size + 4):
+        if abs(w @ d**q - (factorial(q) if q == order else 0.0)) > 1e-9:
+            return q - order
+    return d.size + 4 - order
+
+
 class Operator:
     """A stencil operator on the first axis: out_r = sum_k W[r, k] f[cols[r, k]] / dx^order.
 
@@ -113,6 +139,7 @@ class Operator:
                  dx: float) -> None:
         targets = np.asarray(targets, dtype=float)
         sources = np.asarray(sources, dtype=float)
+        self._targets, self._sources, self._order, self._dx = targets, sources, order, dx
         m = sources.size
         rows, W, orders = [], [], []
         K = closure
@@ -172,6 +199,28 @@ class Operator:
         out.shape = (stop - start, self.shape[1])
         return out
 
+    def with_row(self, r: int, cols, w) -> Operator:
+        """A copy whose row r and its mirror (the row r from the other end) are closures
+        of the points ``cols`` (source indices; the mirror's are m - 1 - cols, its
+        weights those of ``w`` times (-1)^order) with the weights ``w`` (unscaled: they
+        are divided by dx^order as the others)."""
+        out = copy.copy(self)
+        cols, w = np.asarray(cols), np.asarray(w, dtype=float)
+        pad = ((0, 0), (0, max(0, cols.size - self.cols.shape[1])))
+        out.cols, out.W, out.used = (np.pad(t, pad) for t in (self.cols, self.W, self.used))
+        out.orders = self.orders.copy()
+        nr, m = self.shape
+        sign = -1.0 if self._order % 2 else 1.0
+        for row, c, wt in ((r, cols, w), (nr - 1 - r, m - 1 - cols, sign * w)):
+            out.cols[row], out.W[row], out.used[row] = 0, 0.0, False
+            out.cols[row, :c.size] = c
+            out.W[row, :c.size] = wt / self._dx**self._order
+            out.used[row, :c.size] = True
+            out.orders[row] = weights_order(wt, self._sources[c], self._targets[row],
+                                            self._order)
+        out._edge = np.union1d(self._edge, [r, nr - 1 - r]).astype(np.int64)
+        return out
+
     def __call__(self, f: np.ndarray) -> np.ndarray:
         lo, hi, c0 = self._lo, self._hi, self._shift
         out = np.empty((self.W.shape[0], *f.shape[1:]), dtype=np.result_type(f, float))
@@ -185,12 +234,15 @@ class Operator:
         return out
 
 
-def operators(n: int, dx: float) -> dict[str, Operator]:
+def operators(n: int, dx: float, hoop=None) -> dict[str, Operator]:
     """The layout's stencils on n cells: node positions 0..n, midpoints 1/2..n - 1/2.
 
     Keys: "n2m_d", "n2m_i" (nodes -> the n midpoints), "m2n_d" (midpoints -> the inner
-    nodes), "m2n_i" (midpoints -> all n + 1 nodes), "d1", "d2" (nodes -> inner nodes).
+    nodes), "m2n_i" (midpoints -> all n + 1 nodes), "m2n_i_hoop" (the same for the hoop
+    tension: ``hoop`` = (midpoints, weights) of its row at node 1, mirrored at n - 1;
+    None: the rows of "m2n_i"), "d1", "d2" (nodes -> inner nodes).
     """
+    mean = node_mean(n, dx)
     nodes = np.arange(n + 1, dtype=float)
     mids = np.arange(n, dtype=float) + 0.5
     inner = nodes[1:-1]
@@ -198,7 +250,8 @@ def operators(n: int, dx: float) -> dict[str, Operator]:
         "n2m_d": Operator(mids, nodes, 1, 4, 5, dx),
         "n2m_i": Operator(mids, nodes, 0, 4, 4, dx),
         "m2n_d": Operator(inner, mids, 1, 4, 5, dx),
-        "m2n_i": node_mean(n, dx),
+        "m2n_i": mean,
+        "m2n_i_hoop": mean if hoop is None else mean.with_row(1, *hoop),
         "d1": Operator(inner, nodes, 1, 5, 5, dx),
         "d2": Operator(inner, nodes, 2, 5, 6, dx),
     }
@@ -216,7 +269,7 @@ def closure_orders(n: int = 16) -> dict[str, tuple[int, int]]:
     out = {}
     for name, op in ops.items():
         o = op.orders
-        out[name] = (int(min(o[0], o[-1])), int(o[o.size // 2]))
+        out[name] = (int(o[op._edge].min()), int(o[o.size // 2]))
     return out
 
 
@@ -257,6 +310,11 @@ class Staggered4DAE(SemiDiscreteDAE):
     layout_class = Staggered4Layout
     takes_flux = True
     takes_geometry = False
+    #: (midpoints, weights) of the node mean of the hoop tension T2 (its elastic part and
+    #: lambda1_t) at node 1 (mirrored at n - 1); None (the layout's): the order-4 closure
+    #: of the other node means (midpoints 1/2..7/2).  The study variant of
+    #: ``validation/staggered4_closures.py`` sets :data:`HOOP_MEAN_CLOSURE`.
+    hoop_mean_closure: tuple | None = None
 
     def __init__(self, physics, grid, ends) -> None:
         if grid.n < N_MIN:
@@ -291,10 +349,11 @@ class Staggered4DAE(SemiDiscreteDAE):
         import scipy.sparse as sp
 
         n = self.n
-        ops = self._ops = operators(n, self.dx)
+        ops = self._ops = operators(n, self.dx, self.hoop_mean_closure)
         Dnm, Inm, Dmn = (ops[k].matrix() for k in ("n2m_d", "n2m_i", "m2n_d"))
         Imn = ops["m2n_i"].matrix()
         Imn_c = Imn[1:-1]
+        Imn_h = ops["m2n_i_hoop"].matrix()[1:-1]
         # Nodes (R, S, R_t, S_t) -> a, b, a_t, b_t, r, r_t at the midpoints, R_x, R_xx inner.
         stage1 = sp.bmat([[Dnm, None, None, None], [None, Dnm, None, None],
                           [None, None, Dnm, None], [None, None, None, Dnm],
@@ -304,7 +363,7 @@ class Staggered4DAE(SemiDiscreteDAE):
         # Midpoints (T1, v, T2e, lambda1_t, F = r^2 v) -> T1, ubar, T2e, lambda1_t at the
         # nodes, (T1)_x and F_x at the inner nodes.
         stage2 = sp.bmat([[Imn_c, None, None, None, None], [None, Imn, None, None, None],
-                          [None, None, Imn_c, None, None], [None, None, None, Imn_c, None],
+                          [None, None, Imn_h, None, None], [None, None, None, Imn_h, None],
                           [Dmn, None, None, None, None], [None, None, None, None, Dmn]],
                          format="csr")
         self._stage = (stage1, stage2, Dnm)
@@ -424,10 +483,12 @@ class Staggered4DAE(SemiDiscreteDAE):
                 "C": lay.index("R", inner), "M": lay.index("u", mids)}
         # Inner rows from midpoints (derivative and mean on the derivative's points),
         # midpoints from nodes (the same), inner rows from nodes (R_xx and R_x).
-        cO, (wDmn, wImn) = aligned(ops["m2n_d"], ops["m2n_i"].rows(1, n))
+        cO, (wDmn, wImn, wImnH) = aligned(ops["m2n_d"], ops["m2n_i"].rows(1, n),
+                                          ops["m2n_i_hoop"].rows(1, n))
         cI, (wDnm, wInm) = aligned(ops["n2m_d"], ops["n2m_i"])
         cN, (wD2, wD1) = aligned(ops["d2"], ops["d1"])
-        mO, mI, mN = structure(wDmn, wImn), structure(wDnm, wInm), structure(wD2, wD1)
+        mO, mI, mN = (structure(wDmn, wImn, wImnH), structure(wDnm, wInm),
+                      structure(wD2, wD1))
         Imn = ops["m2n_i"]
         ch = {
             "tension": Chain(cO, mO, cI, mI, np.arange(n - 1), node_src),
@@ -442,7 +503,7 @@ class Staggered4DAE(SemiDiscreteDAE):
                               np.arange(n), np.where(slot["p"] >= 0, nodes, -1)),
             "friction": Chain(cI, structure(wInm), None, None, np.arange(n), node_src),
         }
-        self._w = {"Dmn": wDmn, "Imn": wImn, "Dnm": wDnm, "Inm": wInm, "D2": wD2,
+        self._w = {"Dmn": wDmn, "Imn": wImn, "ImnH": wImnH, "Dnm": wDnm, "Inm": wInm, "D2": wD2,
                    "D1": wD1, "Imn_all": Imn.W}
         # (kind, rows, cols) of each term, in the order _jacobian_terms gives the values.
         t = ch["tension"]
@@ -537,7 +598,7 @@ class Staggered4DAE(SemiDiscreteDAE):
         # of T2e and of lambda1_t, whose part in T2 is k21 lambda1_t).
         h1 = dT1n[:, None, :, None] * wI
         h1[0, 0] += Rc[:, None] * wD
-        h2 = dT2[:, None, :, None] * wI
+        h2 = dT2[:, None, :, None] * w["ImnH"]
         Dn, In = w["Dnm"], w["Inm"]
         d1, d2e, dl1t = mid.dT1, mid.dT2e, mid.dl1t
         g1 = np.stack([d1["a"][:, None] * Dn + d1["r"][:, None] * In, d1["b"][:, None] * Dn])
