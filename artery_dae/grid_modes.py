@@ -70,8 +70,7 @@ def growing_grid_modes(layout: str, physics: PhysicalParameters, n: int = 32) ->
     InitialStateError
         No static state.
     """
-    model, y = static_state(physics, GridParameters(n=n, layout=layout))
-    s, V = finite_modes(model, y)
+    model, s, V = _static_modes(layout, physics, n)
     R_idx = model.layout.indices("R")
     return max((float(s[j].real) for j in range(s.size)
                 if grid_scale_fraction(V[R_idx, j]) > 0.5), default=-np.inf)
@@ -88,6 +87,13 @@ def largest_growth_rate(layout: str, physics: PhysicalParameters, n: int = 32) -
     ValueError, InitialStateError
         As :func:`growing_grid_modes`.
     """
-    model, y = static_state(physics, GridParameters(n=n, layout=layout))
-    s, _ = finite_modes(model, y)
+    _, s, _ = _static_modes(layout, physics, n)
     return float(s.real.max()) if s.size else -np.inf
+
+
+def _static_modes(layout: str, physics: PhysicalParameters, n: int):
+    """(model, s, V): ``layout``'s model on n cells and its finite modes about the static
+    state of ``physics``."""
+    model, y = static_state(physics, GridParameters(n=n, layout=layout))
+    s, V = finite_modes(model, y)
+    return model, s, V

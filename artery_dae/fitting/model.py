@@ -17,7 +17,7 @@ gamma) in one of two ways (``jacobian``):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -177,20 +177,39 @@ class ModelEvaluation:
         key = tuple(z.tolist())
         if key in self._fd_cache:
             return self._fd_cache[key]
-        lower, upper = self.coordinates.z_bounds()
-        cols = []
-        for i in range(z.size):
-            dz = np.zeros_like(z)
-            dz[i] = self.step
-            # Central differences; one-sided (first order) where z -+ h leaves the bounds,
-            # which may be the admissible range (c in [5, 1000]).
-            up, down = z[i] + self.step <= upper[i], z[i] - self.step >= lower[i]
-            plus = self.series(self.solve(self.coordinates.values(z + dz))) if up else y
-            minus = self.series(self.solve(self.coordinates.values(z - dz))) if down else y
-            cols.append((plus - minus) / (self.step * (int(up) + int(down))))
+        # Central differences; one-sided (first order) where z -+ h leaves the bounds,
+        # which may be the admissible range (c in [5, 1000]).
         self._fd_cache.clear()
-        self._fd_cache[key] = np.column_stack(cols)
+        self._fd_cache[key] = difference_columns(
+            z, y, self.step, self.coordinates.z_bounds(),
+            lambda zz: self.series(self.solve(self.coordinates.values(zz))), central=True)
         return self._fd_cache[key]
+
+
+def difference_columns(z: np.ndarray, y: np.ndarray, step: float,
+                       bounds: tuple[np.ndarray, np.ndarray],
+                       evaluate: Callable[[np.ndarray], np.ndarray],
+                       central: bool) -> np.ndarray:
+    """d y / dz by finite differences of ``evaluate`` (z -> series; y = evaluate(z)), one
+    column per coordinate: central where ``central`` and z -+ step stay within ``bounds``
+    (lower, upper), else forward, else backward (inward at an upper bound); a coordinate
+    whose range is narrower than the step in both directions gets NaN with ``central``.
+    """
+    lower, upper = bounds
+    cols = []
+    for i in range(z.size):
+        dz = np.zeros_like(z)
+        dz[i] = step
+        up, down = z[i] + step <= upper[i], z[i] - step >= lower[i]
+        if central and up and down:
+            cols.append((evaluate(z + dz) - evaluate(z - dz)) / (2.0 * step))
+        elif up:
+            cols.append((evaluate(z + dz) - y) / step)
+        elif down or not central:
+            cols.append((y - evaluate(z - dz)) / step)
+        else:
+            cols.append(np.full(y.shape, np.nan))
+    return np.column_stack(cols)
 
 
 def _field_key(name: str) -> str:

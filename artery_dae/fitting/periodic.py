@@ -34,7 +34,7 @@ import numpy as np
 
 from ..problem import InitialStateError
 from ..scenes.cycles import CycleRun, run_cycles
-from .model import ModelEvaluation, _at, fd_step, field_of
+from .model import ModelEvaluation, _at, difference_columns, fd_step, field_of
 from .record import series_location
 
 #: The periodic state of a fit: cycle-to-cycle change of the midpoint pressure below
@@ -233,21 +233,10 @@ class PeriodicEvaluation(ModelEvaluation):
             self._fd_cache.clear()
             self._fd_cache[key] = np.full((y.size, z.size), np.nan)
             return self._fd_cache[key]
-        lower, upper = self.coordinates.z_bounds()
-        cols = []
-        for i in range(z.size):
-            dz = np.zeros_like(z)
-            dz[i] = self.step
-            up = z[i] + self.step <= upper[i]
-            sign = 1.0 if up else -1.0  # one-sided inward at a bound
-            plus = self._perturbed(z + sign * dz, start)
-            if self.scheme == "central" and z[i] - self.step >= lower[i] and up:
-                minus = self._perturbed(z - dz, start)
-                cols.append((plus - minus) / (2.0 * self.step))
-            else:
-                cols.append(sign * (plus - y) / self.step)
         self._fd_cache.clear()
-        self._fd_cache[key] = np.column_stack(cols)
+        self._fd_cache[key] = difference_columns(
+            z, y, self.step, self.coordinates.z_bounds(),
+            lambda zz: self._perturbed(zz, start), central=self.scheme == "central")
         return self._fd_cache[key]
 
     def _perturbed(self, z: np.ndarray, start: np.ndarray) -> np.ndarray:

@@ -246,13 +246,16 @@ class _Table:
                              f"admissible: a plain number{rule} (no unit)")
         return float(value)
 
-    def integer(self, key: str, default: int | None, low: int) -> int | None:
+    def integer(self, key: str, default: int | None, low: int,
+                high: int | None = None) -> int | None:
         value = self.raw(key, default)
         if value is None:
             return None
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        if (isinstance(value, bool) or not isinstance(value, int) or value < low
+                or (high is not None and value > high)):
+            span = f">= {low}" if high is None else f"in {low}..{high}"
             raise ValueError(f"{self.name}.{key} = {value!r:.80} is out of range; "
-                             f"admissible: an integer >= {low}")
+                             f"admissible: an integer {span}")
         return value
 
     def choice(self, key: str, choices: tuple[str, ...], default: str | None = None) -> str:
@@ -532,11 +535,8 @@ def _solver_fields(run: _Table, cycles: Cycles) -> dict[str, Any]:
         value = run.number(key, None, low=0.0)
         if value is not None:
             fields[key] = value
-    max_order = run.integer("max_order", None, 1)
+    max_order = run.integer("max_order", None, 1, 5)  # IDA's largest BDF order
     if max_order is not None:
-        if max_order > 5:
-            raise ValueError(f"run.max_order = {max_order} is out of range; admissible: an "
-                             "integer in 1..5 (IDA's largest BDF order)")
         fields["max_order"] = max_order
     span = cycles.period if cycles.period is not None else cycles.duration
     fields["dt_out"] = span / cycles.samples
