@@ -66,10 +66,15 @@ class Layout:
                           self.n_left + self.core_size + np.arange(self.n_right))
         self._p_end = tuple(slots[0] if owns else None
                             for slots, owns in zip(self.end_slots, end_pressures, strict=True))
-        self.x = np.linspace(0.0, self.L, self.n + 1)
+        self.x = self._node_positions()
         self.x_midpoints = 0.5 * (self.x[1:] + self.x[:-1])
         self._points = {f: self._all_points(f) for f in FIELDS}
         self._indices = {f: self.index(f, self._points[f]) for f in FIELDS}
+
+    def _node_positions(self) -> np.ndarray:
+        """The n + 1 node positions: uniform, x_i = i dx (a layout on a graded grid
+        overrides it; the midpoints are the means of neighbouring nodes either way)."""
+        return np.linspace(0.0, self.L, self.n + 1)
 
     def _core_size(self) -> int:
         raise NotImplementedError

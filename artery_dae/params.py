@@ -177,7 +177,8 @@ class GridParameters:
         the velocity at the midpoints and the viscous part of T2 at the
         nodes, with no undamped grid-scale modes. "paper": the paper's
         layout, u at the nodes. "staggered4": the staggered unknowns with
-        fourth-order stencils (n >= 8; membrane wall, uniform tube).
+        fourth-order stencils on a graded grid, finer next to the clamped ends
+        (n >= 8; membrane wall, uniform tube).
     """
 
     n: int = 200

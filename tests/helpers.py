@@ -20,9 +20,13 @@ def random_state(
     y = np.empty(model.size)
     nu = lay.indices("u").size
     y[lay.indices("u")] = 0.1 * rng.random(nu) - 0.02
-    y[lay.indices("R")] = 1.0 + 0.08 * rng.random(m)
-    # S increasing with slope near 1, so that lambda1 stays near 1.
-    dS = (1.0 + 0.04 * (rng.random(model.n) - 0.5)) * model.dx
+    # The radius's noise in proportion to the local cells (1 on a uniform grid), so that
+    # R_x and R_xx stay moderate on a graded grid's small end cells.
+    cells = 0.5 * (lay.x[2:] - lay.x[:-2]) / model.dx
+    y[lay.indices("R")] = 1.0 + 0.08 * rng.random(m) * cells
+    # S increasing with slope near 1 (on the layout's own cells, which a graded grid
+    # varies), so that lambda1 stays near 1.
+    dS = (1.0 + 0.04 * (rng.random(model.n) - 0.5)) * np.diff(lay.x)
     S = np.concatenate([[0.0], np.cumsum(dS)])
     S *= model.physics.L_u / S[-1]
     y[lay.indices("S")] = S[1:-1]

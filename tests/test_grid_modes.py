@@ -16,6 +16,7 @@ from artery_dae.grid_modes import (
     largest_growth_rate,
     static_state,
 )
+from artery_dae.layouts.staggered4 import Staggered4Layout
 
 
 def test_the_grid_scale_share_is_that_of_the_sine_transform():
@@ -41,7 +42,11 @@ def test_the_finite_modes_solve_the_generalized_eigenproblem():
     assert s.size > 0 and max(residual) < 1e-8
 
 
-def test_staggered4_grows_at_small_gamma_on_a_stiff_wall_and_staggered_does_not():
+def test_staggered4_grows_at_small_gamma_on_a_stiff_wall_and_staggered_does_not(
+        monkeypatch):
+    # staggered4 on the uniform grid (the closure studies' stretch 0); its own graded grid
+    # has no growing mode here (tests/test_staggered4.py)
+    monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
     stiff = PhysicalParameters(c=100.0, gamma=0.0)
     assert growing_grid_modes("staggered4", stiff) > 10.0  # measured +83 on n = 32
     assert growing_grid_modes("staggered", stiff) < GROWING
@@ -50,8 +55,10 @@ def test_staggered4_grows_at_small_gamma_on_a_stiff_wall_and_staggered_does_not(
         growing_grid_modes("nope", stiff)
 
 
-def test_the_largest_growth_rate_takes_every_mode():
-    # c = 1000, gamma = 0.3 on n = 32: staggered4's growing mode (+3.9) is not grid-scale
+def test_the_largest_growth_rate_takes_every_mode(monkeypatch):
+    # c = 1000, gamma = 0.3 on n = 32: staggered4's growing mode on the uniform grid (+3.9)
+    # is not grid-scale
+    monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
     wall = PhysicalParameters(c=1000.0, gamma=0.3)
     rate = largest_growth_rate("staggered4", wall)
     assert rate > 1.0 and rate > growing_grid_modes("staggered4", wall)

@@ -7,11 +7,14 @@ from helpers import assert_jacobians_match, make_model, random_state
 from artery_dae.ends import EndPressures, Ends, ResistanceOutflow
 from artery_dae.ends_flow import PrescribedFlow
 from artery_dae.ends_windkessel import Windkessel
+from artery_dae.grid_modes import finite_modes, static_state
 from artery_dae.layouts import LAYOUTS
 from artery_dae.layouts import make_model as build
 from artery_dae.layouts.staggered4 import (
     HOOP_MEAN_CLOSURE,
     Operator,
+    Staggered4DAE,
+    Staggered4Layout,
     closure_orders,
     operators,
     stencil_weights,
@@ -64,22 +67,33 @@ def test_the_variants_hoop_mean_differs_from_the_node_mean_at_nodes_1_and_n_minu
 STIFF_CASES = [(32, 100.0, 0.0), (32, 100.0, 0.3), (32, 50.0, 0.1), (50, 1000.0, 0.0)]
 
 
+def largest_growth(n: int, c: float, gamma: float) -> float:
+    """The largest Re(s) of staggered4's linear modes about the static state."""
+    grid = GridParameters(n=n, layout="staggered4")
+    model, y = static_state(PhysicalParameters(c=c, gamma=gamma), grid)
+    return finite_modes(model, y)[0].real.max()
+
+
 @pytest.mark.parametrize("n, c, gamma", STIFF_CASES)
 def test_the_variants_hoop_mean_removes_the_growing_modes(n, c, gamma, monkeypatch):
-    """The layout's spectrum about the static state grows by +28 to +83 at small gamma
-    on stiff walls; with HOOP_MEAN_CLOSURE every finite mode decays or is neutral
-    (round-off: 1e-10; docs/layouts.md, "The closures and the spectrum")."""
-    from artery_dae.grid_modes import finite_modes, static_state
-    from artery_dae.layouts.staggered4 import Staggered4DAE
-
-    def largest(grid):
-        model, y = static_state(PhysicalParameters(c=c, gamma=gamma), grid)
-        return finite_modes(model, y)[0].real.max()
-
-    grid = GridParameters(n=n, layout="staggered4")
-    assert largest(grid) > 10.0
+    """On the uniform grid the layout's spectrum about the static state grows by +28 to +83
+    at small gamma on stiff walls; with HOOP_MEAN_CLOSURE every finite mode decays or is
+    neutral (round-off: 1e-10; docs/layouts.md, "The closures and the spectrum")."""
+    monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
+    assert largest_growth(n, c, gamma) > 10.0
     monkeypatch.setattr(Staggered4DAE, "hoop_mean_closure", HOOP_MEAN_CLOSURE)
-    assert largest(grid) < 1e-8
+    assert largest_growth(n, c, gamma) < 1e-8
+
+
+@pytest.mark.parametrize("n, c, gamma", STIFF_CASES + [(100, 1000.0, 0.3), (16, 1000.0, 0.0)])
+def test_the_graded_grid_has_no_growing_mode_where_the_uniform_one_grows(n, c, gamma,
+                                                                        monkeypatch):
+    """The layout's own grid (stretch 0.8: end cells 0.2 dx) resolves the clamped-end layers,
+    and no linear mode grows (round-off: 1e-7 at n = 100, c = 1000) where the uniform grid's
+    grow at +15 to +204 (docs/layouts.md, "The graded grid")."""
+    assert largest_growth(n, c, gamma) < 1e-6
+    monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
+    assert largest_growth(n, c, gamma) > 1.0
 
 
 @pytest.mark.parametrize("name", ["n2m_d", "n2m_i", "m2n_d", "m2n_i", "d1", "d2"])
@@ -310,12 +324,13 @@ def test_the_start_of_an_owned_end_extrapolates_the_pressure_to_order_four():
     two = build(PhysicalParameters(c=50.0), GridParameters(n=12), END_CASES[
         "flow-in, windkessel-out"]())
     x = np.arange(1, 12) / 12.0
+    x4 = four.layout.x[1:-1] / four.layout.L  # the graded grid's inner nodes
 
     def p(x):
         return 10.0 + x - 2.0 * x**2 + 0.5 * x**3
 
     for side, x_end in ((0, 0.0), (1, 1.0)):
-        assert np.isclose(four.end_pressure_guess(p(x), side), p(x_end), rtol=1e-13)
+        assert np.isclose(four.end_pressure_guess(p(x4), side), p(x_end), rtol=1e-13)
         # staggered: 2 p_1 - p_2, exact for a linear p, O(dx^2) for the cubic.
         assert np.isclose(two.end_pressure_guess(10.0 + 3.0 * x, side),
                           10.0 + 3.0 * x_end, rtol=1e-13)

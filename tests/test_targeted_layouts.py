@@ -14,6 +14,7 @@ import pytest
 
 from artery_dae import PhysicalParameters, RunSpec, cli
 from artery_dae.grid_modes import GROWING, growing_grid_modes
+from artery_dae.layouts.staggered4 import Staggered4Layout
 from artery_dae.run import solve_run
 from artery_dae.targeted import (
     TARGET_LAYOUTS,
@@ -277,9 +278,13 @@ def test_a_screened_layout_is_refused_with_the_reason_before_any_trial():
                                 screen=lambda layout: "it grows")
 
 
-def test_staggered4_is_left_out_where_its_spectrum_grows():
-    # measured on n = 32: staggered4 grows at c = 100, gamma = 0.1 (+65); not at gamma = 4,
-    # nor at c = 20, gamma = 0; the second-order layout is not checked
+def test_staggered4_is_left_out_where_its_spectrum_grows(monkeypatch):
+    # staggered4's own graded grid has no growing mode on c 5..1000, gamma 0..8: the screen is
+    # shown on the uniform grid of the closure studies (stretch 0), measured on n = 32:
+    # staggered4 grows at c = 100, gamma = 0.1 (+65); not at gamma = 4, nor at c = 20,
+    # gamma = 0; the second-order layout is not checked
+    assert unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=0.1)) is None
+    monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
     why = unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=0.1))
     assert why is not None and "growing mode" in why
     # c = 1000, gamma = 0.3: a growing mode that is not grid-scale (+3.9; its IDA run

@@ -26,11 +26,19 @@ truncation order 4 as well (:func:`closure_orders`): a one-sided mean of 4
 points, a one-sided first derivative of 5 points and a second derivative of 6
 points (nodes 0..5).  With no stencil of order below 4 anywhere, the global
 error is O(dx^4) wherever the scheme is stable; the convergence study measures
-it (``validation/staggered4.py``).  These closures have growing grid-scale modes
-at small gamma on stiff walls, from one row, the node mean of the hoop tension at
-nodes 1 and n - 1; a study variant replaces that row
-(:attr:`Staggered4DAE.hoop_mean_closure`, :data:`HOOP_MEAN_CLOSURE`,
-``validation/staggered4_closures.py``).
+it (``validation/staggered4.py``).
+
+The grid is graded (:mod:`.grid_map`, :attr:`Staggered4Layout.stretch` = 0.8: end
+cells 0.2 dx, the middle one 1.8 dx, dx = L / n), and every stencil's weights are
+those of its own points (the formulas above are the uniform grid's).  On the
+uniform grid the closures span several widths of the clamped-end layers at small n
+and stiff walls: the observed orders overshoot and fall, and at small gamma on
+stiff walls linear modes grow (+15 to +729 on c 50..1000, n 32..100, from the hoop
+tension's node mean at nodes 1 and n - 1; a study variant replaces that row,
+:attr:`Staggered4DAE.hoop_mean_closure`, :data:`HOOP_MEAN_CLOSURE`,
+``validation/staggered4_closures.py``, for the uniform grid only).  The graded grid
+resolves the layers: no growing mode on c 5..1000, gamma 0..8, n 16..200, and
+order 4 from n = 50 (docs/layouts.md, "The graded grid").
 
 The residual is three sparse products (the node fields to every midpoint and node
 derivative and mean they go through; the midpoint quantities to the nodes; the
@@ -50,12 +58,16 @@ from math import factorial
 import numpy as np
 
 from ..model import SemiDiscreteDAE
+from .grid_map import stretched_nodes
 from .staggered import StaggeredLayout, load_membrane_nodes
 from .stencil_chain import Chain, aligned, structure
 from .tensions import tension_derivatives
 
 #: The smallest number of cells the closures fit in (a node's stencils reach six nodes).
 N_MIN = 8
+
+#: The graded grid's alpha (:attr:`Staggered4Layout.stretch`).
+STRETCH = 0.8
 
 #: A node mean of the hoop tension T2 at node 1 (mirrored at n - 1) without growing
 #: modes, for the study variant: midpoints 1/2..9/2, the weights of least norm that
@@ -178,7 +190,8 @@ class Operator:
         self._lo, self._hi, self._shift = int(idx[0]), int(idx[-1]) + 1, shift
         self._w = self.W[idx[idx.size // 2], :width].copy()
         if not np.allclose(self.W[self._lo:self._hi, :width], self._w, rtol=1e-12, atol=0):
-            raise RuntimeError("the interior rows do not share one stencil")
+            # A graded grid: every row its own weights, all applied by indexing.
+            self._lo = self._hi = 0
         self._edge = np.flatnonzero(~((np.arange(len(rows)) >= self._lo)
                                       & (np.arange(len(rows)) < self._hi)))
 
@@ -224,27 +237,30 @@ class Operator:
     def __call__(self, f: np.ndarray) -> np.ndarray:
         lo, hi, c0 = self._lo, self._hi, self._shift
         out = np.empty((self.W.shape[0], *f.shape[1:]), dtype=np.result_type(f, float))
-        acc = self._w[0] * f[lo + c0:hi + c0]
-        for k in range(1, self._w.size):
-            acc += self._w[k] * f[lo + c0 + k:hi + c0 + k]
-        out[lo:hi] = acc
+        if hi > lo:
+            acc = self._w[0] * f[lo + c0:hi + c0]
+            for k in range(1, self._w.size):
+                acc += self._w[k] * f[lo + c0 + k:hi + c0 + k]
+            out[lo:hi] = acc
         e = self._edge
         W = self.W[e].reshape(self.W[e].shape + (1,) * (f.ndim - 1))
         out[e] = (W * f[self.cols[e]]).sum(axis=1)
         return out
 
 
-def operators(n: int, dx: float, hoop=None) -> dict[str, Operator]:
-    """The layout's stencils on n cells: node positions 0..n, midpoints 1/2..n - 1/2.
+def operators(n: int, dx: float, hoop=None, nodes=None) -> dict[str, Operator]:
+    """The layout's stencils on n cells: node positions ``nodes`` (units of dx; default the
+    uniform 0..n), midpoints the means of neighbouring nodes (1/2..n - 1/2 on the uniform
+    grid).
 
     Keys: "n2m_d", "n2m_i" (nodes -> the n midpoints), "m2n_d" (midpoints -> the inner
     nodes), "m2n_i" (midpoints -> all n + 1 nodes), "m2n_i_hoop" (the same for the hoop
     tension: ``hoop`` = (midpoints, weights) of its row at node 1, mirrored at n - 1;
     None: the rows of "m2n_i"), "d1", "d2" (nodes -> inner nodes).
     """
-    mean = node_mean(n, dx)
-    nodes = np.arange(n + 1, dtype=float)
-    mids = np.arange(n, dtype=float) + 0.5
+    nodes = np.arange(n + 1, dtype=float) if nodes is None else np.asarray(nodes, float)
+    mean = node_mean(n, dx, nodes)
+    mids = 0.5 * (nodes[1:] + nodes[:-1])
     inner = nodes[1:-1]
     return {
         "n2m_d": Operator(mids, nodes, 1, 4, 5, dx),
@@ -257,10 +273,11 @@ def operators(n: int, dx: float, hoop=None) -> dict[str, Operator]:
     }
 
 
-def node_mean(n: int, dx: float) -> Operator:
-    """The midpoint -> node mean on n cells, at all n + 1 nodes (the end rows extrapolate)."""
-    nodes = np.arange(n + 1, dtype=float)
-    return Operator(nodes, nodes[:-1] + 0.5, 0, 4, 4, dx)
+def node_mean(n: int, dx: float, nodes=None) -> Operator:
+    """The midpoint -> node mean on n cells, at all n + 1 nodes (the end rows extrapolate);
+    ``nodes`` as in :func:`operators`."""
+    nodes = np.arange(n + 1, dtype=float) if nodes is None else np.asarray(nodes, float)
+    return Operator(nodes, 0.5 * (nodes[1:] + nodes[:-1]), 0, 4, 4, dx)
 
 
 def closure_orders(n: int = 16) -> dict[str, tuple[int, int]]:
@@ -274,9 +291,23 @@ def closure_orders(n: int = 16) -> dict[str, tuple[int, int]]:
 
 
 class Staggered4Layout(StaggeredLayout):
-    """The unknowns of the staggered layout; the nodal velocity a fourth-order mean."""
+    """The unknowns of the staggered layout on the graded grid; the nodal velocity a
+    fourth-order mean."""
 
     name = "staggered4"
+    #: alpha of the graded grid (:func:`.grid_map.stretched_nodes`): end cells 0.2 dx,
+    #: the middle one 1.8 dx (dx = L / n). The smallest of 0.6, 0.7, 0.8, 0.9 with no
+    #: growing mode on c 5..1000, gamma 0..8, n 16..200 (docs/layouts.md, "The graded
+    #: grid"); 0 is the uniform grid of the closure studies.
+    stretch: float = STRETCH
+
+    def _node_positions(self) -> np.ndarray:
+        return stretched_nodes(self.n, self.L, self.stretch)
+
+    @property
+    def nodes_in_dx(self) -> np.ndarray:
+        """The node positions in units of dx = L / n (what :func:`operators` takes)."""
+        return self.x / self.dx
 
     @property
     def _mean(self) -> Operator:
@@ -284,7 +315,7 @@ class Staggered4Layout(StaggeredLayout):
         every residual)."""
         op = self.__dict__.get("_m2n_i")
         if op is None:
-            op = self.__dict__["_m2n_i"] = node_mean(self.n, 1.0)
+            op = self.__dict__["_m2n_i"] = node_mean(self.n, 1.0, self.nodes_in_dx)
         return op
 
     def nodal_velocity(self, u: np.ndarray) -> np.ndarray:
@@ -341,15 +372,18 @@ class Staggered4DAE(SemiDiscreteDAE):
         self._mids = np.zeros((5, n, *batch), dtype=self._R.dtype)
         if not hasattr(self, "_stage"):
             self._build_stages()
-        #: Weights of the extrapolation from nodes 1..4 to the end node 0.
-        self._end_extrapolation = stencil_weights([1.0, 2.0, 3.0, 4.0], 0.0, 0)
+        #: Weights of the extrapolation from nodes 1..4 to the end node 0 (the grid is
+        #: symmetric about L / 2: the same from n - 1..n - 4 to n).
+        x = self.layout.nodes_in_dx
+        self._end_extrapolation = stencil_weights(x[1:5], x[0], 0)
 
     def _build_stages(self) -> None:
         """The stencils (:func:`operators`) and the residual's three sparse products."""
         import scipy.sparse as sp
 
         n = self.n
-        ops = self._ops = operators(n, self.dx, self.hoop_mean_closure)
+        ops = self._ops = operators(n, self.dx, self.hoop_mean_closure,
+                                    self.layout.nodes_in_dx)
         Dnm, Inm, Dmn = (ops[k].matrix() for k in ("n2m_d", "n2m_i", "m2n_d"))
         Imn = ops["m2n_i"].matrix()
         Imn_c = Imn[1:-1]
