@@ -38,6 +38,12 @@ def test_both_layouts_against_a_reference_finer_in_space():
     assert (two["layout"], four["layout"]) == ("staggered", "staggered4")
     assert two["status"] == four["status"] == "ok"
     assert four["max_error"] < two["max_error"] / 5
+    # staggered4's graded grid is not staggered's: the reference is read at each layout's
+    # own nodes, so a second-order reference (16 times less accurate than the run, no
+    # interpolation) gives the same error of the second-order run
+    own = work_precision(CASE, methods[:1], reference_rtol=1e-10, reference_refine=4,
+                         reference_layout="staggered").points[0]
+    assert own["max_error"] == pytest.approx(two["max_error"], rel=0.1)
     # the same study against a reference on the spec's grid sees the time error only,
     # and the second-order layout against a fourth-order reference its space error
     same_grid = work_precision(CASE, methods[:1], reference_rtol=1e-10)

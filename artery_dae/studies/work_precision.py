@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
 
 from ..params import LAYOUT_NAMES
 from ..problem import Problem
@@ -255,6 +256,20 @@ def errors(R: np.ndarray, R_ref: np.ndarray, mid: int, p_mid: np.ndarray | None 
             "max_error": float(np.max(np.abs(e))), "mid_p_error": p_error}
 
 
+def reference_on_nodes(reference: Solution, k: int, x: np.ndarray) -> np.ndarray:
+    """R of the reference (on k times the cells) at the nodes ``x`` of a run.
+
+    Every k-th node when the grids nest (the same layout's grid, uniform or graded);
+    otherwise (a graded grid against a uniform one: staggered4 against staggered) a cubic
+    spline in x of each output time (x = L / 2 is a node of both, so R(L / 2, t) and
+    p(L / 2, t) need none).
+    """
+    nested = reference.x[::k]
+    if nested.shape == x.shape and np.allclose(nested, x, rtol=0.0, atol=1e-12 * x[-1]):
+        return reference.R[:, ::k]
+    return CubicSpline(reference.x, reference.R, axis=1)(x)
+
+
 def _status(reason: str) -> str:
     return "wall limit" if reason.startswith("wall-clock limit") else "failed"
 
@@ -405,7 +420,13 @@ def work_precision(
     if reference is None:
         reference = ref_run.integrate(problem_of(ref_base.layout) if k == 1
                                       else ref_run.problem())
-    R_ref, p_mid_ref, mid = reference.R[:, ::k], reference.p_mid, spec.n // 2
+    p_mid_ref, mid = reference.p_mid, spec.n // 2
+    refs: dict[str, np.ndarray] = {}
+
+    def reference_R(layout: str) -> np.ndarray:
+        if layout not in refs:
+            refs[layout] = reference_on_nodes(reference, k, problem_of(layout).model.layout.x)
+        return refs[layout]
     ref_info = {"label": ref_base.label(), "method": reference.method,
                 "rtol": reference.options.get("rtol"),
                 "cpu_s": float(reference.stats.get("cpu_s", float("nan"))),
@@ -426,7 +447,8 @@ def work_precision(
             problem = problem_of(m.layout or spec.layout)
             try:
                 R, p_mid, stats = runner(spec, m, problem, max_wall_s, clock)
-                point.update(errors(R, R_ref, mid, p_mid, p_mid_ref))
+                point.update(errors(R, reference_R(m.layout or spec.layout), mid, p_mid,
+                                    p_mid_ref))
                 runs = [stats]
                 if stats["cpu_s"] <= repeat_below_s:
                     runs += [runner(spec, m, problem, max_wall_s, clock)[2]
