@@ -16,7 +16,9 @@ For each case and target, in one process and interleaved:
    15 000 for the second-order layout; a cubic spline in x of the reference onto the
    run's nodes).
 
-Ratios: (1) / (the pair of 2 alone), and (1) / (the whole call of 2). The staggered4
+Also the chosen (layout, n, rtol) of 1 rerun alone and timed ("alone": what meeting the
+target costs once the choice is known). Ratios: (1) / (the pair of 2 alone), (1) / (the
+whole call of 2) and (1 alone) / (the pair of 2 alone). The staggered4
 layout is a black box here (``GridParameters(layout=...)``): rerun this script after
 changes to it to re-measure the table.
 
@@ -70,7 +72,9 @@ def row_of(name: str, spec: RunSpec, target: float, spline) -> dict:
         row["error"] = str(exc)
         return row
     c = sol.chosen
-    row.update(layout=c["layout"], n=c["n"], rtol=c["rtol"],
+    _, alone = timed(lambda: spec.replace(n=c["n"], rtol=c["rtol"], atol=c["rtol"] / 100,
+                                          layout=c["layout"]).build().solve())
+    row.update(layout=c["layout"], n=c["n"], rtol=c["rtol"], chosen_alone_cpu_s=alone,
                estimate=sol.error_estimate["R_max"], true_error=true_error(sol, spline),
                cost_cpu_s=cost, trials=len(c["trials"]),
                statuses={x["layout"]: x["status"] for x in c["layouts"]},
@@ -88,7 +92,8 @@ def row_of(name: str, spec: RunSpec, target: float, spline) -> dict:
     row.update(second_order={"n": n2, "rtol": r2, "estimate": two.error_estimate["R_max"],
                              "true_error": true_error(pair, spline), "pair_cpu_s": pair_cpu,
                              "targeted_cpu_s": cost2},
-               ratio_to_pair=cost / pair_cpu, ratio_to_targeted=cost / cost2)
+               ratio_to_pair=cost / pair_cpu, ratio_to_targeted=cost / cost2,
+               alone_to_pair=alone / pair_cpu)
     return row
 
 
@@ -103,7 +108,8 @@ def main(argv: list[str]) -> None:
             ref, ref_cpu = timed(lambda spec=spec: spec.replace(
                 n=N_REF, layout="staggered4", rtol=RTOL_REF, atol=RTOL_REF / 100)
                 .build().solve())
-            spline = CubicSpline(np.linspace(0.0, spec.L, N_REF + 1), ref.R, axis=1)
+            # on the reference's own nodes (staggered4's grid is graded)
+            spline = CubicSpline(ref.x, ref.R, axis=1)
             del ref
             for target in targets:
                 row = {**row_of(name, spec, target, spline), "reference_cpu_s": ref_cpu}
