@@ -1,0 +1,104 @@
+"""The targeted run's entries: :func:`solve_to` for a run specification, :func:`solve_run_to`
+for a built run (:mod:`artery_dae.targeted`)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from typing import Protocol, runtime_checkable
+
+from .compete import candidate_layouts, choose_layout_and_solve
+from .plan import TrialGrid, TrialSolution
+from .screen import unstable_layout
+from .settings import N_MAX, PILOT_N
+
+
+class TrialOptions(Protocol):
+    """What the targeted run reads of a run's options (:class:`artery_dae.solvers.IDAOptions`
+    is one; the trials replace rtol and atol)."""
+
+    rtol: float
+    atol: float
+    max_order: int
+
+
+@runtime_checkable
+class TargetedRun(Protocol):
+    """What :func:`solve_run_to` reads of a run: a dataclass (its trials are
+    ``dataclasses.replace`` copies) with these fields and :meth:`solve`.
+
+    :class:`artery_dae.run.Run` is one; a protocol, since :mod:`artery_dae.run` imports
+    this package for ``simulate(..., target_error=...)``.
+    """
+
+    method: str
+    grid: TrialGrid
+    options: TrialOptions
+
+    def solve(self, progress=None, clock=None) -> TrialSolution:
+        """The run's solution."""
+        ...
+
+
+@runtime_checkable
+class TargetedSpec(Protocol):
+    """What :func:`solve_to` reads of a run specification (:class:`artery_dae.spec.RunSpec`
+    is one; it imports :mod:`artery_dae.run`, which imports this package)."""
+
+    method: str
+
+    def build(self) -> TargetedRun:
+        """The validated run."""
+        ...
+
+
+def solve_to(spec: TargetedSpec, target_error: float, *, n_max: int = N_MAX,
+             pilot_n: int = PILOT_N, layouts: Sequence[str] | None = None,
+             cpu_clock: Callable[[], float] = time.process_time) -> TrialSolution:
+    """Run ``spec`` (IDA) in the layout, on the grid and at the rtol chosen for
+    ``target_error``.
+
+    The spec's n, rtol and atol are replaced (atol = rtol / 100), and its layout by the
+    chosen one of :func:`candidate_layouts` (``layouts``: the candidates, e.g.
+    :data:`TARGET_LAYOUTS`; default: the spec's ``target_layouts`` if it has them, else
+    its own layout alone); its other
+    fields, max_order included, are kept. ``cpu_clock`` measures the trials' costs. See
+    :mod:`artery_dae.targeted` for the estimate.
+
+    Raises
+    ------
+    ValueError
+        A spec whose method is not IDA, a bad target, or a target that cannot be met.
+    """
+    if spec.method != "ida":
+        raise ValueError(f"method = {spec.method!r} with target_error; admissible: 'ida' "
+                         "(the trapezoid's dt is not chosen)")
+    if layouts is None:
+        layouts = getattr(spec, "target_layouts", None)
+    return solve_run_to(spec.build(), target_error, n_max=n_max, pilot_n=pilot_n,
+                        layouts=layouts, cpu_clock=cpu_clock)
+
+
+def solve_run_to(run: TargetedRun, target_error: float, *, progress=None, clock=None,
+                 n_max: int = N_MAX, pilot_n: int = PILOT_N,
+                 layouts: Sequence[str] | None = None,
+                 cpu_clock: Callable[[], float] = time.process_time) -> TrialSolution:
+    """:func:`solve_to` for a built :class:`~artery_dae.run.Run` (IDA): its trials are the
+    run with layout, n, rtol and atol = rtol / 100 replaced, each solved with ``progress``
+    and ``clock`` (``simulate(..., target_error=...)``)."""
+    if run.method != "ida":
+        raise ValueError(f"method = {run.method!r} with target_error; admissible: 'ida' "
+                         "(the trapezoid's dt is not chosen)")
+
+    def solve_at(layout: str, n: int, rtol: float) -> TrialSolution:
+        trial = replace(run, grid=replace(run.grid, n=n, layout=layout),
+                        options=replace(run.options, rtol=rtol, atol=rtol / 100))
+        return trial.solve(progress, clock)
+
+    return choose_layout_and_solve(solve_at, target_error,
+                                   candidate_layouts(run.grid.layout, layouts), n_max=n_max,
+                                   pilot_n=pilot_n, max_order=run.options.max_order,
+                                   clock=cpu_clock,
+                                   screen=lambda layout: unstable_layout(layout, run.physics,
+                                                                         pilot_n))
