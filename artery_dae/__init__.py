@@ -23,7 +23,7 @@ from .entry import simulate
 from .fitting import FitResult, fit
 from .params import GridParameters, PhysicalParameters
 from .problem import InitialStateError, Problem, build_problem
-from .run import Run
+from .run import Run, build_run, solve_spec
 from .scenarios import Scenario
 from .scenes.scene import Scene, load_scene
 from .solution import RunInterrupted, Solution, SolverFailure
@@ -33,6 +33,6 @@ from .spec import RunSpec
 __all__ = [
     "FitResult", "GridParameters", "IDAOptions", "InitialStateError", "METHODS",
     "PhysicalParameters", "Problem", "Run", "RunInterrupted", "RunSpec", "Scenario", "Scene",
-    "Solution", "SolverFailure", "T0", "TrapezoidOptions", "build_problem", "fit",
-    "load_scene", "simulate", "solve_ida", "solve_trapezoid",
+    "Solution", "SolverFailure", "T0", "TrapezoidOptions", "build_problem", "build_run", "fit",
+    "load_scene", "simulate", "solve_ida", "solve_spec", "solve_trapezoid",
 ]

@@ -20,6 +20,7 @@ import numpy as np
 
 from .analysis import summary
 from .problem import InitialStateError
+from .run import solve_spec
 from .solution import RunInterrupted, Solution, SolverFailure
 from .spec import RunSpec
 from .threads import single_threaded
@@ -70,9 +71,9 @@ def grid_cases(**fields_: Any) -> list[Case]:
 
 
 def simulate_case(case: Case) -> Solution:
-    """The Solution of one case: ``case.solve()``, with its target error or sensitivities
-    (raises on bad input or a failed run)."""
-    return case.solve()
+    """The Solution of one case: :func:`artery_dae.run.solve_spec`, with its target error or
+    sensitivities (raises on bad input or a failed run)."""
+    return solve_spec(case)
 
 
 def run_case(case: Case) -> dict[str, Any]:

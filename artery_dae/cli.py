@@ -411,7 +411,7 @@ def _solving() -> Iterator[None]:
 def _case_spec(args: argparse.Namespace) -> RunSpec:
     """The run specification of the flags (and the config file), with the options the case
     leaves unread refused (a flag) or put back to their defaults (from the file, a
-    warning); not yet built: ``build()`` checks every field and combination."""
+    warning); not yet built: ``build_run`` checks every field and combination."""
     spec, lines = policy.unused_options(_args_spec(args), args.given, args.from_file,
                                         args.config)
     for line in lines:

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .params import shown
-from .run import Run
+from .run import Run, build_run
 from .solvers.sensitivity import check_sensitivities
 from .spec import RunSpec, field_info
 from .targeted import check_layouts, check_target_error
@@ -160,7 +160,7 @@ class CheckedRun:
     spec : RunSpec
         The spec, with the options a config file set but the case ignores at their defaults.
     run : Run
-        ``spec.build()``.
+        ``build_run(spec)``.
     target_error : float or None
     sensitivities : tuple of str
     warnings : list of str
@@ -202,7 +202,7 @@ def check_run(spec: RunSpec, given: Collection[str] = (), from_file: Collection[
     for line in lines:
         if warn is not None:
             warn(line)
-    run = spec.build()
+    run = build_run(spec)
     target = target_error(spec, given)
     names = sensitivities(spec, run)
     layouts = target_layouts(spec, given)

@@ -6,10 +6,16 @@ specification of the CLI, config files and sweeps) builds, and what
 one path from a case to a :class:`~artery_dae.solution.Solution`::
 
     RunSpec -> Run -> build_problem -> stepper and driver -> Solution
+
+:func:`build_run` is that first arrow (the specification does not know the run it
+becomes); :func:`solve_spec` and :func:`solve_to` are a specification's whole path, plain
+or targeted.
 """
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,7 +38,8 @@ from .solvers.base import (
     run_dt_out,
 )
 from .solvers.sensitivity import check_sensitivities
-from .targeted import N_MAX, solve_run_to
+from .spec import RunSpec
+from .targeted import N_MAX, PILOT_N, solve_run_to
 
 
 @dataclass(frozen=True)
@@ -215,7 +222,7 @@ def solve_run(
 ) -> Solution:
     """Solve a built run: targeted (``target_error``, :func:`~artery_dae.targeted.solve_run_to`)
     or with its ``sensitivities`` (:meth:`Run.solve`); what :func:`simulate` and
-    ``RunSpec.solve`` share. Parameters and exceptions as :func:`simulate`'s.
+    :func:`solve_spec` share. Parameters and exceptions as :func:`simulate`'s.
     """
     if target_error is None:
         if target_layouts is not None:
@@ -228,3 +235,57 @@ def solve_run(
                          "for R, not for its sensitivities)")
     return solve_run_to(run, target_error, progress=progress, clock=clock, n_max=n_max,
                         layouts=target_layouts)
+
+
+def build_run(spec: RunSpec) -> Run:
+    """The validated run of a run specification: every field and every combination checked
+    once.
+
+    Raises
+    ------
+    ValueError
+        ``spec`` not a :class:`~artery_dae.spec.RunSpec`; any bad value or combination,
+        naming the field, its value and what is admissible.
+    """
+    if not isinstance(spec, RunSpec):
+        raise ValueError(f"spec = {type(spec).__name__}(...) is not a run specification; "
+                         "admissible: a RunSpec")
+    return Run(spec.physics(), spec.grid(), spec.scenario_parameters(), spec.method,
+               spec.options(), spec.t_end, dt_out=spec.dt_out)
+
+
+def solve_spec(spec: RunSpec, progress: ProgressCallback | None = None,
+               clock: WallClock | None = None) -> Solution:
+    """The Solution of a run specification: :func:`build_run`, then the targeted run
+    (``target_error``) or the run with its ``sensitivities`` (:func:`solve_run`; the
+    exceptions of :func:`simulate`)."""
+    return solve_run(build_run(spec), target_error=spec.target_error,
+                     sensitivities=spec.sensitivities or (), progress=progress,
+                     clock=clock, target_layouts=spec.target_layouts)
+
+
+def solve_to(spec: RunSpec, target_error: float, *, n_max: int = N_MAX,
+             pilot_n: int = PILOT_N, layouts: Sequence[str] | None = None,
+             cpu_clock: Callable[[], float] = time.process_time) -> Solution:
+    """Run ``spec`` (IDA) in the layout, on the grid and at the rtol chosen for
+    ``target_error`` (:mod:`artery_dae.targeted`).
+
+    The spec's n, rtol and atol are replaced (atol = rtol / 100), and its layout by the
+    chosen one of :func:`~artery_dae.targeted.candidate_layouts` (``layouts``: the
+    candidates, e.g. :data:`~artery_dae.targeted.TARGET_LAYOUTS`; default: the spec's
+    ``target_layouts`` if it has them, else its own layout alone); its other fields,
+    max_order included, are kept. ``cpu_clock`` measures the trials' costs. See
+    :mod:`artery_dae.targeted` for the estimate.
+
+    Raises
+    ------
+    ValueError
+        A spec whose method is not IDA, a bad target, or a target that cannot be met.
+    """
+    if spec.method != "ida":
+        raise ValueError(f"method = {spec.method!r} with target_error; admissible: 'ida' "
+                         "(the trapezoid's dt is not chosen)")
+    if layouts is None:
+        layouts = spec.target_layouts
+    return solve_run_to(build_run(spec), target_error, n_max=n_max, pilot_n=pilot_n,
+                        layouts=layouts, cpu_clock=cpu_clock)

@@ -30,10 +30,10 @@ from .folder import output_folder
 from .policy import CheckedRun, check_run
 from .problem import InitialStateError
 from .record import RunRecord
+from .run import solve_to
 from .solution import RunInterrupted, Solution, SolverFailure
 from .solvers.base import ProgressCallback
 from .spec import RunSpec, field_info
-from .targeted import solve_to
 
 #: Exit status of each outcome (the command line's).
 EXIT_CODES = {"ok": 0, "failed": 1, "interrupted": 130}

@@ -4,7 +4,9 @@ One schema for the command line (each field is a flag, ``--t-end``), the
 TOML config files (each field a key, ``t_end = 5.0``) and the sweeps (a
 :class:`RunSpec` is a sweep's case). A RunSpec is not validated when it is
 built, so that a sweep holding a bad case still runs and reports it;
-:meth:`RunSpec.build` validates everything once and gives the :class:`Run`.
+:func:`artery_dae.run.build_run` validates everything once and gives the
+:class:`~artery_dae.run.Run` (the specification knows nothing of the run it becomes:
+the data flow is specification -> run -> discretised problem -> driver -> Solution).
 
 Fields by group (the paper's names where it has them):
 
@@ -19,7 +21,7 @@ Fields by group (the paper's names where it has them):
 - output: t_end, dt_out;
 - run: target_error (choose n and rtol for an error target, :mod:`artery_dae.targeted`),
   sensitivities (forward sensitivities to these parameters, ``docs/sensitivities.md``):
-  what :meth:`RunSpec.solve` does besides the Run it builds.
+  what :func:`artery_dae.run.solve_spec` does besides the Run it builds.
 
 The default output spacing is :data:`~artery_dae.solvers.base.DT_OUT`, the default of
 :class:`~artery_dae.run.Run` too: 0.01, cut to a shorter run's span; ``dt_out = None``
@@ -40,7 +42,6 @@ from .ends import ENDS, INFLOWS, OUTFLOWS
 from .geometry import geometry_parameters
 from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
-from .run import Run, solve_run
 from .scenarios import SCENARIOS, Scenario, end_parameters, users
 from .solvers import COMMON_OPTION_FIELDS, METHODS, IDAOptions, TrapezoidOptions, solver_method
 from .solvers.base import DT_OUT
@@ -123,7 +124,8 @@ class RunSpec:
     """The parameters of one run (nondimensional, as in the paper). See the module docstring.
 
     Numpy scalars are stored as Python numbers and a list of names as a tuple (a spec is
-    hashable); nothing else is converted or checked until :meth:`build`.
+    hashable); nothing else is converted or checked until
+    :func:`artery_dae.run.build_run`.
     """
 
     # physics
@@ -303,27 +305,6 @@ class RunSpec:
                 **{k: v for k, v in values.items() if v is not None})
         self.check_unused()
         return built[self.method]
-
-    def build(self) -> Run:
-        """The validated run: every field and every combination checked once.
-
-        Raises
-        ------
-        ValueError
-            Any bad value or combination, naming the field, its value and what
-            is admissible.
-        """
-        return Run(self.physics(), self.grid(), self.scenario_parameters(), self.method,
-                   self.options(), self.t_end, dt_out=self.dt_out)
-
-    def solve(self, progress=None, clock=None):
-        """The Solution of the run: :meth:`build`, then the targeted run
-        (``target_error``) or the run with its ``sensitivities``
-        (:func:`artery_dae.run.solve_run`; the exceptions of :func:`~artery_dae.run.simulate`).
-        """
-        return solve_run(self.build(), target_error=self.target_error,
-                         sensitivities=self.sensitivities or (), progress=progress,
-                         clock=clock, target_layouts=self.target_layouts)
 
     # ------------------------------------------------------------ conversion
     @classmethod

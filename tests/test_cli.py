@@ -12,6 +12,7 @@ from test_config import BAD_FILES
 from artery_dae import RunSpec, Solution, cli
 from artery_dae.analysis import end_flow_rates
 from artery_dae.cli import main
+from artery_dae.run import build_run
 
 BAD_INPUTS = [
     ["run", "--c", "2"],
@@ -417,7 +418,7 @@ def test_a_run_with_sensitivities_saves_and_summarises_them(tmp_path, capsys):
     summary = json.loads(capsys.readouterr().out)
     sol = Solution.load(first / "solution.npz")
     # The flag reaches the run: the library's own run with the same names gives the same.
-    expected = RunSpec(n=16, t_end=0.2, c=30.0, gamma=3.0).build().solve(
+    expected = build_run(RunSpec(n=16, t_end=0.2, c=30.0, gamma=3.0)).solve(
         sensitivities=("c", "gamma"))
     assert list(sol.sensitivities) == ["c", "gamma"]
     for param in ("c", "gamma"):

@@ -11,6 +11,7 @@ from artery_dae import GridParameters, IDAOptions, PhysicalParameters, RunSpec, 
 from artery_dae.analysis import end_flow_rates
 from artery_dae.ends import EndPressures, Ends, PrescribedPressure, ResistanceOutflow
 from artery_dae.problem import build_problem, consistent_start
+from artery_dae.run import build_run
 from artery_dae.solvers import solve_ida
 
 LAYOUTS = ["staggered", "paper"]
@@ -94,8 +95,8 @@ def test_volume_balance_with_a_resistance_outflow(resistance_run):
 def test_a_zero_resistance_is_the_prescribed_pressure():
     """r_out = 0: p(L) = p_out = p_ref, the paper's condition, through another unknown."""
     spec = RunSpec(n=20, t_end=0.5, dt_out=0.05, rtol=1e-9, atol=1e-11)
-    given = spec.build().solve()
-    zero = spec.replace(outflow="resistance", r_out=0.0).build().solve()
+    given = build_run(spec).solve()
+    zero = build_run(spec.replace(outflow="resistance", r_out=0.0)).solve()
     np.testing.assert_array_equal(zero.p[:, -1], 10.0)
     assert np.abs(zero.R - given.R).max() < 1e-8
     assert np.abs(zero.u - given.u).max() < 1e-7

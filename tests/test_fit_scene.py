@@ -17,6 +17,7 @@ from artery_dae.fitting.physical import (
 )
 from artery_dae.fitting.record import Record
 from artery_dae.fitting.scene_fit import fit_scene, physical_estimates
+from artery_dae.run import build_run
 from artery_dae.scenes.scene import load_scene
 
 MMHG = 133.322387415  # Pa
@@ -83,7 +84,7 @@ def record_file(tmp_path_factory):
     the carotid-membrane scene from its start, written in mmHg and s."""
     scene = load_scene("carotid-membrane")
     with tempfile.TemporaryDirectory() as tmp:
-        sol = scene.run_spec(tmp).replace(n=N, t_end=150.0, dt_out=1.5).build().solve()
+        sol = build_run(scene.run_spec(tmp).replace(n=N, t_end=150.0, dt_out=1.5)).solve()
     path = tmp_path_factory.mktemp("fit_scene") / "record.csv"
     return write_physical_record(Record(sol.t, {"p_mid": sol.p_mid}), path, scene.scaling)
 

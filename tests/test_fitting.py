@@ -32,6 +32,7 @@ from artery_dae.fitting import (
 from artery_dae.fitting.estimate import check_duration, dominant_frequency
 from artery_dae.fitting.least_squares import Objective, correlation, covariance, solve_start
 from artery_dae.fitting.model import fd_step
+from artery_dae.run import build_run
 
 #: The small case of these tests: n = 8, IDA rtol 1e-6, t in [0, 1] every 0.02.
 CASE = {"n": 8, "rtol": 1e-6, "atol": 1e-8}
@@ -40,7 +41,7 @@ TRUTH = {"c": 30.0, "gamma": 3.0}
 
 def _solution(c=TRUTH["c"], gamma=TRUTH["gamma"], t_end=1.0, dt=0.02, **extra):
     spec = ad.RunSpec(c=c, gamma=gamma, t_end=t_end, dt_out=dt, **{**CASE, **extra})
-    return spec.build().solve()
+    return build_run(spec).solve()
 
 
 @pytest.fixture(scope="module")
@@ -528,7 +529,7 @@ def test_a_fit_recovers_the_windkessel_r2_and_compliance_from_a_pressure_record(
     case = ad.RunSpec(inflow="flow", q_in=0.5, outflow="windkessel", r1=0.5, r2=4.0,
                       compliance=0.2, p_out=10.0, n=20, t_end=1.0, dt_out=0.02, rtol=1e-6,
                       atol=1e-8)
-    sol = case.build().solve()
+    sol = build_run(case).solve()
     coords = Coordinates.of(("r2", "compliance"), case)
     assert np.allclose(coords.to_z([4.0, 0.2]), np.log([4.0, 0.2]))
     result = fit({"t": sol.t, "p_mid": sol.p_mid}, ("r2", "compliance"),

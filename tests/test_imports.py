@@ -162,8 +162,9 @@ def test_the_import_graph_has_no_cycle():
 
 def test_the_bottom_modules_import_nothing_above_them():
     """The parameters know nothing of the layouts (nor of the model); a Solution nothing of
-    the problem, its Newton solver or the solvers; a run specification is built into a Run
-    and the targeted run reads both through protocols, not imports."""
+    the problem, its Newton solver or the solvers; a run specification knows nothing of the
+    run it becomes (run.py builds it: specification -> run -> driver), and the targeted run
+    reads a run through its protocol, not an import."""
     graph = _graph()
     layers = _shown({k: v for k, v in graph.items() if k != TOP})
     params = _closure(graph, "artery_dae.params")
@@ -176,12 +177,41 @@ def test_the_bottom_modules_import_nothing_above_them():
     assert not {"artery_dae.problem", "artery_dae.newton", "artery_dae.model",
                 "artery_dae.layouts", "artery_dae.solvers"} & solution, layers
     assert "artery_dae.run" not in _closure(graph, "artery_dae.targeted"), layers
-    assert "artery_dae.spec" not in _closure(graph, "artery_dae.run"), layers
+    spec = _closure(graph, "artery_dae.spec")
+    assert not {"artery_dae.run", "artery_dae.runner", "artery_dae.targeted"} & spec, layers
+    assert "artery_dae.spec" in graph["artery_dae.run"], layers
     # The command line's run is a library call: the run record and the policy are below
     # the runner, and none of them knows the command line.
     for module in ("runner", "record", "policy"):
         assert "artery_dae.cli" not in _closure(graph, f"artery_dae.{module}"), layers
     assert {"artery_dae.record", "artery_dae.policy"} <= _closure(graph, "artery_dae.runner")
+
+
+FRESH_IMPORTS = """
+import importlib, json, sys
+failed = {}
+for name in sys.argv[1:]:
+    for loaded in [m for m in sys.modules if m == "artery_dae" or m.startswith("artery_dae.")]:
+        del sys.modules[loaded]
+    try:
+        importlib.import_module(name)
+    except Exception as exc:
+        failed[name] = f"{type(exc).__name__}: {exc}"
+print(json.dumps(failed))
+"""
+
+
+def test_each_module_imports_first_in_a_fresh_package():
+    """Each module of the package imports on its own, first, with none of the package
+    loaded before it (a cycle that the graph misses would fail here, in some order: the
+    partly initialised module's names are missing). One interpreter for all of them, the
+    package's modules dropped before each (third-party modules stay loaded: quicker);
+    ``__main__`` left out (importing it runs the command line)."""
+    names = sorted(m for m in _graph() if m != f"{TOP}.__main__")
+    assert len(names) > 25
+    proc = subprocess.run([sys.executable, "-c", FRESH_IMPORTS, *names], capture_output=True,
+                          text=True, check=True)
+    assert json.loads(proc.stdout.strip().splitlines()[-1]) == {}
 
 
 def test_the_layers_and_cycle_finder_work_on_small_graphs():

@@ -8,6 +8,7 @@ import pytest
 from artery_dae import GridParameters, PhysicalParameters, RunSpec, Scenario, Solution, simulate
 from artery_dae.analysis import forced_amplitudes, natural_oscillation, spectral_peak, summary
 from artery_dae.dispersion import natural_frequency_estimate
+from artery_dae.run import build_run
 
 
 def _solution(t, R_mid, p_mid=None, scenario=None):
@@ -85,7 +86,7 @@ def test_summary_reports_why_an_oscillation_is_missing():
 def test_an_oscillation_damped_away_is_not_called_a_run_too_short():
     # a resistance r_out = 10 damps R(L/2) within a second of a run 10 long: the fit's
     # window ends where the deviation falls below the floor, not at the end of the run
-    sol = RunSpec(n=16, outflow="resistance", r_out=10.0).build().solve()
+    sol = build_run(RunSpec(n=16, outflow="resistance", r_out=10.0)).solve()
     with pytest.raises(ValueError, match="the oscillation falls below 0.001 of the record's "
                        "largest deviation by t = 1.2") as info:
         natural_oscillation(sol)

@@ -27,6 +27,7 @@ from artery_dae.plots import (
     run_title,
     write_figures,
 )
+from artery_dae.run import build_run
 
 PLOTS = [plot_R_mid, plot_p_mid, plot_spacetime]
 
@@ -163,7 +164,7 @@ def test_an_output_step_too_coarse_for_the_oscillation_is_warned_about(sol):
 
 def test_the_figures_of_a_partial_run_say_how_far_it_got(tmp_path):
     with pytest.raises(SolverFailure) as info:
-        RunSpec(n=8, t_end=1.0, dt_out=2e-4, max_steps=20).build().solve()
+        build_run(RunSpec(n=8, t_end=1.0, dt_out=2e-4, max_steps=20)).solve()
     partial = info.value.partial
     assert partial.t.size >= 2 and partial.stats["t_end"] == 1.0
     note = (f"partial: t reached {info.value.t_reached:.4g} of 1 (step budget max_steps = 20 "

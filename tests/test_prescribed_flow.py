@@ -17,6 +17,7 @@ from artery_dae.flow_table import FlowTable
 from artery_dae.layouts import make_model
 from artery_dae.newton import newton
 from artery_dae.params import GridParameters, PhysicalParameters
+from artery_dae.run import build_run
 from artery_dae.scenarios import Scenario
 from artery_dae.spec import RunSpec
 
@@ -73,7 +74,7 @@ def test_bad_inflow_input_is_refused(tmp_path):
     with pytest.raises(ValueError, match="^dp = 2.0 is not used with inflow 'flow'"):
         Scenario(inflow="flow", q_in=0.5, dp=2.0)
     with pytest.raises(ValueError, match="^layout = 'paper' does not take"):
-        RunSpec(layout="paper", **CLOSED).build()
+        build_run(RunSpec(layout="paper", **CLOSED))
 
 
 def test_the_cli_refuses_the_paper_layout_with_a_flow_in_one_line(tmp_path, capsys):
@@ -115,7 +116,7 @@ def test_jacobian_with_a_table_inflow_and_a_windkessel(tmp_path, gamma):
 def closed_run():
     """The issue's case: artery-dae run --inflow flow --q-in 0.5 --outflow windkessel
     --r1 0.5 --r2 4 --compliance 0.2 --p-out 10 (n = 200, t in [0, 10])."""
-    run = RunSpec(**CLOSED).build()
+    run = build_run(RunSpec(**CLOSED))
     return run, run.solve()
 
 

@@ -9,6 +9,7 @@ from artery_dae import Run, RunSpec
 from artery_dae.cases import case_key
 from artery_dae.policy import check_run, refuse_run_only, target_error, unused_options
 from artery_dae.record import RunRecord
+from artery_dae.run import build_run, solve_spec
 from artery_dae.runner import recorded_options, run_to_folder
 from artery_dae.solvers.base import DT_OUT, run_dt_out
 
@@ -92,12 +93,12 @@ def test_the_default_output_spacing_is_one_rule_for_run_simulate_and_runspec():
     assert run_dt_out(0.0, 10.0, t_eval=[1.0]) is None  # the default yields to t_eval
     assert run_dt_out(0.0, 1.0, dt_out=5.0) == 5.0  # a choice passes (refused later)
     assert run_dt_out(0.0, 10.0, dt_out=None) is None  # (t_end - t0) / 1000
-    assert RunSpec(t_end=0.004).build().output_times.tolist() == [0.0, 0.004]
+    assert build_run(RunSpec(t_end=0.004)).output_times.tolist() == [0.0, 0.004]
     assert Run(t_end=1.0, t_eval=[0.5, 1.0]).output_times.tolist() == [0.5, 1.0]
 
 
 def test_runspec_solve_honours_its_run_options():
-    sol = TINY.replace(sensitivities=["c"]).solve()
+    sol = solve_spec(TINY.replace(sensitivities=["c"]))
     assert list(sol.sensitivities) == ["c"]
     assert TINY.replace(sensitivities=["c"]).label().endswith("sensitivities=c")
 

@@ -11,6 +11,7 @@ import tomllib
 import numpy as np
 import pytest
 
+from artery_dae.run import build_run
 from artery_dae.scaling import Scaling, wave_speed
 from artery_dae.scenes import membrane
 from artery_dae.scenes.cycles import cycle_change, join, run_cycles
@@ -370,7 +371,7 @@ def test_a_cycle_of_the_thoracic_aorta_carries_the_inflows_mean_flow(tmp_path):
     series' mean flow (the table to its stated error), the outlet's P = P_c + R1 Q."""
     scene = load_scene("thoracic-aorta")
     spec = scene.run_spec(tmp_path).replace(n=20, rtol=1e-5, atol=1e-7)
-    assert spec.build().physics.wall == "tube"
+    assert build_run(spec).physics.wall == "tube"
     run = run_cycles(spec, scene.cycles.period, count=1, samples=400)
     sol = run.solution
     Q_in = sol.R[:, 0] ** 2 * sol.u[:, 0]
@@ -426,7 +427,7 @@ def test_the_charged_start_begins_at_the_windkessels_mean_pressure(tmp_path):
     scene = load_scene("thoracic-aorta")
     assert scene.cycles.start == "charged"
     f = scene.fields
-    run = scene.run_spec(tmp_path).replace(n=20).build()
+    run = build_run(scene.run_spec(tmp_path).replace(n=20))
     problem = run.problem()
     charged = charged_start(problem, scene.inflow.mean)
     model = problem.model
@@ -444,7 +445,7 @@ def test_the_charged_start_begins_at_the_windkessels_mean_pressure(tmp_path):
     assert P_c == pytest.approx(expected - f["r1"] * Q0, abs=1e-4)
     assert np.max(np.abs(model.residual(0.0, charged.y0, charged.yp0))) < 1e-8
     with pytest.raises(ValueError, match="start = 'charged' with inflow 'pressure'"):
-        charged_start(RunSpec(n=8, t_end=0.1).build().problem(), 1.0)
+        charged_start(build_run(RunSpec(n=8, t_end=0.1)).problem(), 1.0)
 
 
 def test_a_bad_start_is_refused(tmp_path):

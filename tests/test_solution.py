@@ -8,6 +8,7 @@ import pytest
 
 from artery_dae import GridParameters, PhysicalParameters, Scenario, Solution, simulate
 from artery_dae.analysis import end_flow_rates, stretches, summary
+from artery_dae.run import build_run
 
 
 @pytest.fixture(scope="module")
@@ -147,8 +148,8 @@ def test_a_resistance_outflow_brakes_the_through_flow_as_the_summary_says():
     # (p_ref - p_out) / r_out = 0.1 at the rate r_out R^2 / L the note states
     from artery_dae import RunSpec
 
-    sol = RunSpec(n=16, outflow="resistance", r_out=2.0, p_out=9.8, t_end=3.0,
-                  dt_out=0.05).build().solve()
+    sol = build_run(RunSpec(n=16, outflow="resistance", r_out=2.0, p_out=9.8, t_end=3.0,
+                            dt_out=0.05)).solve()
     s = summary(sol)
     rate = float(re.search(r"at the rate r_out R\^2 / L = ([0-9.]+)",
                            s["outflow_note"]).group(1))

@@ -20,6 +20,7 @@ from artery_dae import (
 )
 from artery_dae.cli import _parsers
 from artery_dae.config import run_options
+from artery_dae.run import build_run, solve_spec
 from artery_dae.scenarios import end_parameters
 from artery_dae.solvers import (
     COMMON_OPTION_FIELDS,
@@ -66,21 +67,21 @@ def test_the_method_table_is_the_one_source_of_the_methods_and_their_options():
     with pytest.raises(ValueError, match="^dt = 0.5 is out of range"):
         METHODS["trapezoid"].check_span(0.1, TrapezoidOptions(dt=0.5))
     with pytest.raises(ValueError, match="^dt = 0.5 is out of range"):
-        RunSpec(method="trapezoid", dt=0.5, t_end=0.1).build()
+        build_run(RunSpec(method="trapezoid", dt=0.5, t_end=0.1))
 
 
 def test_build_gives_the_validated_objects():
     spec = RunSpec(c=20.0, gamma=8.0, p_ref=12.0, L=3.0, Re=100.0, n=16, layout="paper",
                    scenario="forced", eps=0.5, St=2.0, end="left", Re_initial=2.0,
                    max_order=3, max_steps=1000, t_end=0.5, dt_out=0.05)
-    run = spec.build()
+    run = build_run(spec)
     assert isinstance(run, Run)
     assert run.physics == PhysicalParameters(c=20.0, gamma=8.0, p_ref=12.0, L=3.0, Re=100.0)
     assert run.grid == GridParameters(n=16, layout="paper")
     assert run.scenario == Scenario("forced", eps=0.5, St=2.0, end="left", Re_initial=2.0)
     assert run.options == IDAOptions(max_order=3, max_steps=1000)
     assert run.output_times.size == 11 and run.t_end == 0.5
-    trapezoid = RunSpec(method="trapezoid", dt=0.01, max_wall_s=5.0).build()
+    trapezoid = build_run(RunSpec(method="trapezoid", dt=0.01, max_wall_s=5.0))
     assert trapezoid.options == TrapezoidOptions(dt=0.01, max_wall_s=5.0)
 
 
@@ -107,7 +108,7 @@ def test_build_gives_the_validated_objects():
 def test_build_refuses_each_bad_field_or_combination(changes, match):
     spec = RunSpec(**{"n": 8, "t_end": 0.1, **changes})  # plain data: nothing is checked yet
     with pytest.raises(ValueError, match=match):
-        spec.build()
+        build_run(spec)
 
 
 def test_round_trip_through_a_dict_and_json():
@@ -143,10 +144,16 @@ def test_spec_and_simulate_give_the_same_solution():
     from artery_dae import simulate
 
     spec = RunSpec(c=20.0, n=8, t_end=0.1, dt_out=0.01)
-    a = spec.build().solve()
+    a = build_run(spec).solve()
     b = simulate(PhysicalParameters(c=20.0), GridParameters(n=8), t_end=0.1, dt_out=0.01)
     np.testing.assert_array_equal(a.R, b.R)
     assert a.stats["steps"] == b.stats["steps"]
+    np.testing.assert_array_equal(solve_spec(spec).R, a.R)
+
+
+def test_build_run_refuses_what_is_not_a_run_specification():
+    with pytest.raises(ValueError, match=r"^spec = dict\(...\) is not a run specification"):
+        build_run({"n": 8})
 
 
 @pytest.mark.parametrize(("changes", "words"), [
@@ -157,7 +164,7 @@ def test_spec_and_simulate_give_the_same_solution():
 ])
 def test_a_field_the_case_leaves_unread_is_refused(changes, words):
     with pytest.raises(ValueError, match=re.escape(words)):
-        RunSpec(**changes).build()
+        build_run(RunSpec(**changes))
 
 
 def test_unused_fields_follow_the_choices():
@@ -169,7 +176,7 @@ def test_unused_fields_follow_the_choices():
     tube = RunSpec(wall="tube", beta=20.0)
     assert {"c", "c1", "c3"} <= set(tube.unused_fields()) and "gamma" not in \
         tube.unused_fields() and "beta" not in tube.unused_fields()
-    forced.build()  # reads every field it sets
+    build_run(forced)  # reads every field it sets
     # p_out is read by two outflows: used by either.
     windkessel = RunSpec(outflow="windkessel", r1=0.5, r2=4.0, compliance=0.2, p_out=9.0)
     assert "p_out" not in windkessel.unused_fields()

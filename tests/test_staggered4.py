@@ -18,6 +18,7 @@ from artery_dae.layouts.staggered4 import (
     truncation_order,
 )
 from artery_dae.params import GridParameters, PhysicalParameters
+from artery_dae.run import build_run
 
 
 def test_interior_stencils_are_the_fourth_order_ones():
@@ -228,8 +229,9 @@ def test_relaxation_run_converges_at_order_above_three_and_a_half():
     against n = 400 (IDA rtol 1e-10: the time error, about 1e-11, does not show)."""
     from artery_dae import RunSpec
 
-    R = {n: np.asarray(RunSpec(n=n, layout="staggered4", t_end=2.0, dt_out=0.01, rtol=1e-10,
-                               atol=1e-12).build().solve().R_mid) for n in (100, 200, 400)}
+    R = {n: np.asarray(build_run(RunSpec(n=n, layout="staggered4", t_end=2.0, dt_out=0.01,
+                                         rtol=1e-10, atol=1e-12)).solve().R_mid)
+         for n in (100, 200, 400)}
     err = [np.abs(R[n] - R[400]).max() for n in (100, 200)]
     assert np.log2(err[0] / err[1]) > 3.5, err
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from artery_dae import RunSpec
+from artery_dae.run import build_run
 from artery_dae.studies import (
     Method,
     convergence,
@@ -236,7 +237,7 @@ def test_work_precision_times_are_medians_of_the_repeats(monkeypatch):
         return R, p_mid, {**stats, "cpu_s": next(cpu), "wall_s": 1.0}
 
     monkeypatch.setattr(wp, "_run_dae", timed)
-    reference = TINY.replace(t_end=0.2, rtol=1e-9, atol=1e-11).build().solve()
+    reference = build_run(TINY.replace(t_end=0.2, rtol=1e-9, atol=1e-11)).solve()
     reference.stats["cpu_s"] = 4.0
     result = work_precision(TINY.replace(t_end=0.2), [Method("ida", 1e-4)],
                             reference=reference, repeats=3)

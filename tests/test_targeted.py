@@ -22,13 +22,12 @@ from artery_dae import (
     cli,
     simulate,
 )
+from artery_dae.run import build_run, solve_to
 from artery_dae.targeted import (
     TargetedRun,
-    TargetedSpec,
     check_target_error,
     choose_and_solve,
     solve_run_to,
-    solve_to,
 )
 
 SPEC = RunSpec(c=100, gamma=4, t_end=0.5, dt_out=0.05)
@@ -39,7 +38,7 @@ def true_errors(spec: RunSpec, sol: Solution, k: int = 4) -> tuple[float, float,
     """(total, space, time) max errors of R of a returned run: the truth is the Richardson
     extrapolation of k n and 2 k n at rtol / 100, on the nodes of n."""
     n, rtol = sol.chosen["n"], sol.chosen["rtol"] / 100
-    a, b, tight = (spec.replace(n=m * n, rtol=rtol, atol=rtol / 100).build().solve()
+    a, b, tight = (build_run(spec.replace(n=m * n, rtol=rtol, atol=rtol / 100)).solve()
                    for m in (k, 2 * k, 1))
     exact = (b.R[:, ::2] + (b.R[:, ::2] - a.R) / 3.0)[:, ::k]
     return (float(np.abs(sol.R - exact).max()), float(np.abs(tight.R - exact).max()),
@@ -78,8 +77,8 @@ def test_a_tighter_target_takes_a_finer_grid_and_stays_honest():
 
 def test_the_cost_is_the_sum_of_the_trials_on_the_injected_clock():
     ticks = itertools.count()
-    sol = choose_and_solve(lambda n, rtol: SPEC.replace(n=n, rtol=rtol, atol=rtol / 100)
-                           .build().solve(), 1e-3, clock=lambda: float(next(ticks)))
+    sol = choose_and_solve(lambda n, rtol: build_run(SPEC.replace(n=n, rtol=rtol, atol=rtol / 100))
+                           .solve(), 1e-3, clock=lambda: float(next(ticks)))
     trials = sol.chosen["trials"]
     assert all(t["cpu_s"] == 1.0 for t in trials)
     assert sol.chosen["cost_cpu_s"] == len(trials)
@@ -125,19 +124,19 @@ def test_simulate_with_a_target_error_is_the_targeted_run():
 def test_solve_run_to_is_solve_to_for_a_built_run_with_its_progress_and_clock():
     calls = []
     ticks = itertools.count(step=100)  # every step is 100 s late: progress reports each
-    sol = solve_run_to(SPEC.build(), 1e-3, clock=lambda: float(next(ticks)),
+    sol = solve_run_to(build_run(SPEC), 1e-3, clock=lambda: float(next(ticks)),
                        progress=lambda t, t_end, steps: calls.append(t_end))
     assert sol.chosen["n"] == solve_to(SPEC, 1e-3).chosen["n"]
     assert calls and set(calls) == {SPEC.t_end}
     with pytest.raises(ValueError, match="'trapezoid' with target_error"):
-        solve_run_to(SPEC.replace(method="trapezoid").build(), 1e-3)
+        solve_run_to(build_run(SPEC.replace(method="trapezoid")), 1e-3)
 
 
-def test_a_run_and_a_spec_are_what_the_targeted_run_reads():
-    """targeted reads them through its protocols: run.py imports targeted, spec.py run.py."""
-    assert isinstance(SPEC, TargetedSpec) and isinstance(SPEC.build(), TargetedRun)
-    assert dataclasses.is_dataclass(SPEC.build())  # the trials are replace() copies
-    assert not isinstance(object(), TargetedRun | TargetedSpec)
+def test_a_run_is_what_the_targeted_run_reads():
+    """targeted reads a run through its protocol: run.py imports targeted (and spec.py)."""
+    assert isinstance(build_run(SPEC), TargetedRun)
+    assert dataclasses.is_dataclass(build_run(SPEC))  # the trials are replace() copies
+    assert not isinstance(object(), TargetedRun)
 
 
 def test_the_estimate_and_choice_survive_save_and_load(tmp_path):
@@ -145,7 +144,7 @@ def test_the_estimate_and_choice_survive_save_and_load(tmp_path):
     again = Solution.load(sol.save(tmp_path / "targeted"))
     assert again == sol
     assert again.error_estimate == sol.error_estimate and again.chosen == sol.chosen
-    plain = SPEC.build().solve()
+    plain = build_run(SPEC).solve()
     assert Solution.load(plain.save(tmp_path / "plain")).error_estimate is None
 
 

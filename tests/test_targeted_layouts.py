@@ -14,7 +14,7 @@ import pytest
 
 from artery_dae import PhysicalParameters, RunSpec, cli
 from artery_dae.grid_modes import GROWING, growing_grid_modes
-from artery_dae.run import solve_run
+from artery_dae.run import build_run, solve_run, solve_to
 from artery_dae.targeted import (
     TARGET_LAYOUTS,
     candidate_layouts,
@@ -24,7 +24,6 @@ from artery_dae.targeted import (
     next_trial_cpu,
     pilot_rtol,
     predicted_cpu,
-    solve_to,
     unstable_layout,
 )
 
@@ -186,8 +185,8 @@ def test_a_real_run_in_the_fourth_order_layout_is_honest():
     n, rtol = sol.chosen["n"], sol.chosen["rtol"]
     assert sol.grid.layout == "staggered4" == sol.chosen["layout"]
     assert sol.error_estimate["R_max"] <= 1e-4
-    a, b = (SPEC.replace(n=m * n, rtol=rtol / 100, atol=rtol / 1e4, layout="staggered4")
-            .build().solve() for m in (2, 4))
+    a, b = (build_run(SPEC.replace(n=m * n, rtol=rtol / 100, atol=rtol / 1e4,
+                                   layout="staggered4")).solve() for m in (2, 4))
     exact = (b.R[:, ::2] + (b.R[:, ::2] - a.R) / 15.0)[:, ::2]
     true = float(np.abs(sol.R - exact).max())
     assert true <= sol.error_estimate["R_max"] <= 10 * true
@@ -255,7 +254,7 @@ def test_a_run_plans_only_its_own_layout_unless_the_competition_is_asked_for(tmp
                          "--no-plots", "--out", str(tmp_path / "c")])
         assert code != 0 and message in capsys.readouterr().err
     with pytest.raises(ValueError, match="target_layouts .* without target_error"):
-        solve_run(SPEC.build(), target_layouts=TARGET_LAYOUTS)
+        solve_run(build_run(SPEC), target_layouts=TARGET_LAYOUTS)
 
 
 def test_a_screened_layout_is_refused_with_the_reason_before_any_trial():

@@ -13,6 +13,7 @@ from artery_dae.ends import OUTFLOWS, EndPressures, Ends
 from artery_dae.ends_windkessel import Windkessel
 from artery_dae.layouts import make_model
 from artery_dae.params import GridParameters, PhysicalParameters
+from artery_dae.run import build_run
 from artery_dae.scenarios import Scenario
 from artery_dae.spec import RunSpec, field_info
 
@@ -41,7 +42,7 @@ def windkessel_run():
     """Prescribed p(0) = p_ref = 10 and p_out = 9: the inviscid tube carries a steady flow
     with p(L) = p(0) (Bernoulli between the clamped ends), so Q -> (p_ref - p_out) / (R1 + R2)."""
     spec = RunSpec(n=40, t_end=30.0, dt_out=0.25, rtol=1e-8, atol=1e-10, p_out=9.0, **WK)
-    return spec.build().solve()
+    return build_run(spec).solve()
 
 
 def test_the_windkessel_settles_to_its_closed_form(windkessel_run):

@@ -30,6 +30,7 @@ import numpy as np  # noqa: E402
 
 from artery_dae import RunSpec  # noqa: E402
 from artery_dae.layouts import LAYOUTS  # noqa: E402
+from artery_dae.run import build_run
 
 
 def main() -> None:
@@ -50,15 +51,15 @@ def main() -> None:
 
     spec = RunSpec(c=args.c, gamma=args.gamma, n=args.n, layout=args.layout,
                    t_end=args.t_end, dt_out=args.dt_out, rtol=args.rtol, atol=args.rtol * 1e-2)
-    problem = spec.build().problem()
+    problem = build_run(spec).problem()
     t0 = time.perf_counter()
-    ida = spec.build().integrate(problem)
+    ida = build_run(spec).integrate(problem)
     ida_s = time.perf_counter() - t0
     runs = {}
     for dt in (args.dt, args.dt / 2):
         t0 = time.perf_counter()
-        trap = spec.replace(method="trapezoid", dt=dt, rtol=RunSpec().rtol,
-                            atol=RunSpec().atol).build()
+        trap = build_run(spec.replace(method="trapezoid", dt=dt, rtol=RunSpec().rtol,
+                                      atol=RunSpec().atol))
         runs[dt] = (trap.integrate(problem), time.perf_counter() - t0)
 
     print(f"case {spec.label()}; one run each, wall times on a shared machine")

@@ -41,6 +41,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from artery_dae import PhysicalParameters, RunSpec, studies  # noqa: E402
+from artery_dae.run import build_run
 
 DTS = (8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4)
 RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
@@ -83,7 +84,7 @@ def _case(n: int, layout: str, t_end: float) -> RunSpec:
 
 def _reference(spec: RunSpec, rtol: float, label: str):
     t0 = time.perf_counter()
-    ref = studies.reference_spec(spec, rtol).build().solve()
+    ref = build_run(studies.reference_spec(spec, rtol)).solve()
     print(f"[{label}] reference IDA rtol {rtol:g}: {ref.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.0f} s")
     return ref

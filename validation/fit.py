@@ -40,6 +40,7 @@ import numpy as np
 
 import artery_dae as ad
 from artery_dae.fitting import FIT_DEFAULTS, Record, fit
+from artery_dae.run import build_run
 
 RECORDS = {"R_mid": ("R_mid",), "p_mid": ("p_mid",), "both": ("R_mid", "p_mid")}
 
@@ -52,7 +53,7 @@ def synthetic(c: float, gamma: float, n: int, rtol: float, t_end: float, dt: flo
     standard deviations."""
     spec = ad.RunSpec(c=c, gamma=gamma, n=n, rtol=rtol, atol=rtol / 100, t_end=t_end,
                       dt_out=dt)
-    sol = spec.build().solve()
+    sol = build_run(spec).solve()
     rng = np.random.default_rng(seed)
     data, sigma = {"t": sol.t}, {}
     for name in ("R_mid", "p_mid"):

@@ -33,6 +33,7 @@ import time
 import numpy as np
 
 from artery_dae import RunSpec
+from artery_dae.run import build_run
 
 GRIDS = (50, 100, 200, 400)
 FINEST = 800
@@ -40,8 +41,8 @@ FINEST = 800
 
 def run(n: int, layout: str, scenario: str, rtol: float, t_end: float):
     t0 = time.perf_counter()
-    sol = RunSpec(n=n, layout=layout, scenario=scenario, c=50.0, gamma=2.0, t_end=t_end,
-                  dt_out=0.01, rtol=rtol, atol=rtol / 100).build().solve()
+    sol = build_run(RunSpec(n=n, layout=layout, scenario=scenario, c=50.0, gamma=2.0,
+                            t_end=t_end, dt_out=0.01, rtol=rtol, atol=rtol / 100)).solve()
     print(f"  {layout} n = {n}: {sol.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.1f} s", flush=True)
     return np.asarray(sol.R_mid), np.asarray(sol.p_mid)
@@ -81,8 +82,8 @@ COST_RTOLS = (1e-6, 1e-7, 1e-8, 1e-9)
 def cost_run(case: str, layout: str, n: int, rtol: float, atol: float | None = None):
     """(R(1, t), p(1, t), CPU s, steps) of one run of a cost case."""
     c, gamma, t_end = COST_CASES[case]
-    sol = RunSpec(n=n, layout=layout, c=c, gamma=gamma, t_end=t_end, dt_out=0.01, rtol=rtol,
-                  atol=rtol / 100 if atol is None else atol).build().solve()
+    sol = build_run(RunSpec(n=n, layout=layout, c=c, gamma=gamma, t_end=t_end, dt_out=0.01,
+                            rtol=rtol, atol=rtol / 100 if atol is None else atol)).solve()
     return np.asarray(sol.R_mid), np.asarray(sol.p_mid), sol.stats["cpu_s"], sol.stats["steps"]
 
 

@@ -36,6 +36,7 @@ import numpy as np
 import artery_dae.layouts.staggered4 as s4
 from artery_dae.grid_modes import GROWING, finite_modes, static_state
 from artery_dae.params import GridParameters, PhysicalParameters
+from artery_dae.run import build_run
 
 CS = (5.0, 20.0, 50.0, 100.0, 1000.0)
 GAMMAS = (0.0, 0.1, 0.3, 0.5, 2.0)
@@ -120,8 +121,8 @@ def _solve(hoop, **spec):
     from artery_dae import RunSpec
 
     with closures(hoop):
-        sol = RunSpec(layout="staggered4", dt_out=0.01, rtol=1e-10, atol=1e-12,
-                      **spec).build().solve()
+        sol = build_run(RunSpec(layout="staggered4", dt_out=0.01, rtol=1e-10, atol=1e-12,
+                                **spec)).solve()
     return np.asarray(sol.R_mid), np.asarray(sol.p_mid), np.asarray(sol.R)
 
 

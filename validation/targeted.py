@@ -38,7 +38,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from artery_dae import RunSpec
-from artery_dae.targeted import TIME_SAFETY, solve_to
+from artery_dae.run import build_run, solve_to
+from artery_dae.targeted import TIME_SAFETY
 
 CASES = [
     ("relaxation c=100 gamma=4 t_end=5", RunSpec(c=100.0, gamma=4.0, t_end=5.0), 1e-7),
@@ -54,7 +55,7 @@ REPEATS = 3
 def solve(spec: RunSpec, n: int, rtol: float):
     """One IDA run and its CPU time (process time of build and solve)."""
     start = time.process_time()
-    sol = spec.replace(n=n, rtol=rtol, atol=rtol / 100).build().solve()
+    sol = build_run(spec.replace(n=n, rtol=rtol, atol=rtol / 100)).solve()
     return sol, time.process_time() - start
 
 

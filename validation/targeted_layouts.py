@@ -36,7 +36,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from artery_dae import RunSpec
-from artery_dae.targeted import TARGET_LAYOUTS, solve_to
+from artery_dae.run import build_run, solve_to
+from artery_dae.targeted import TARGET_LAYOUTS
 
 #: (name, spec, targets); the third is forced.
 CASES = [
@@ -84,7 +85,7 @@ def row_of(name: str, spec: RunSpec, target: float, spline) -> dict:
         row["second_order"] = f"unreachable: {exc}"[:200]
         return row
     n2, r2 = two.chosen["n"], two.chosen["rtol"]
-    pair, pair_cpu = timed(lambda: spec.replace(n=n2, rtol=r2, atol=r2 / 100).build().solve())
+    pair, pair_cpu = timed(lambda: build_run(spec.replace(n=n2, rtol=r2, atol=r2 / 100)).solve())
     row.update(second_order={"n": n2, "rtol": r2, "estimate": two.error_estimate["R_max"],
                              "true_error": true_error(pair, spline), "pair_cpu_s": pair_cpu,
                              "targeted_cpu_s": cost2},
@@ -96,13 +97,12 @@ def main(argv: list[str]) -> None:
     warnings.simplefilter("ignore")
     cases = CASES[:1] if "--quick" in argv else CASES
     OUT.parent.mkdir(exist_ok=True)
-    RunSpec(t_end=0.2).replace(n=16).build().solve()  # warm-up: the first run pays imports
+    build_run(RunSpec(t_end=0.2).replace(n=16)).solve()  # warm-up: the first run pays imports
     rows = []
     with OUT.open("w") as fh:
         for name, spec, targets in cases:
-            ref, ref_cpu = timed(lambda spec=spec: spec.replace(
-                n=N_REF, layout="staggered4", rtol=RTOL_REF, atol=RTOL_REF / 100)
-                .build().solve())
+            ref, ref_cpu = timed(lambda spec=spec: build_run(spec.replace(
+                n=N_REF, layout="staggered4", rtol=RTOL_REF, atol=RTOL_REF / 100)).solve())
             spline = CubicSpline(np.linspace(0.0, spec.L, N_REF + 1), ref.R, axis=1)
             del ref
             for target in targets:

@@ -55,6 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from artery_dae import RunSpec, studies
+from artery_dae.run import build_run
 
 OUT = Path(__file__).parent / "out"
 #: name -> (c, layout, t_end, rtol of the reference)
@@ -99,7 +100,7 @@ def run_case(name: str, repeat: int, max_wall: float, reference_check: bool) -> 
     spec = case_spec(name)
     ref_rtol = CASES[name][3]
     t0 = time.perf_counter()
-    reference = studies.reference_spec(spec, ref_rtol).build().solve()
+    reference = build_run(studies.reference_spec(spec, ref_rtol)).solve()
     print(f"[{name}] reference IDA rtol {ref_rtol:g}: {reference.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.0f} s", flush=True)
 

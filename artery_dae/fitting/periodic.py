@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..problem import InitialStateError
+from ..run import build_run
 from ..scenes.cycles import CycleRun, run_cycles
 from .model import ModelEvaluation, _at, difference_columns, fd_step, field_of
 from .record import series_location
@@ -174,9 +175,9 @@ class PeriodicEvaluation(ModelEvaluation):
         self._phases, self._index = record_phases(self.record.t, self.period, where)
         if self.step is None:
             self.step = fd_step(self.spec.rtol)
-        # A bad case is refused now (what RunSpec.build refuses).
-        self.spec.replace(**self.coordinates.start_values(), t_end=self.period,
-                          dt_out=None).build()
+        # A bad case is refused now (what build_run refuses).
+        build_run(self.spec.replace(**self.coordinates.start_values(), t_end=self.period,
+                                    dt_out=None))
 
     # ------------------------------------------------------------------ runs
     def cycles_of(self, values: dict[str, float], initial: np.ndarray | None = None,

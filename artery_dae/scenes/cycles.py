@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from artery_dae.problem import Problem, consistent_start, steady_flow
+from artery_dae.run import build_run
 from artery_dae.solution import FIELD_NAMES, Solution
 from artery_dae.solvers.driver import drive
 from artery_dae.solvers.ida import IDAStepper
@@ -190,7 +191,7 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
     Raises
     ------
     ValueError
-        A method other than IDA, bad counts; and what :meth:`RunSpec.build` refuses.
+        A method other than IDA, bad counts; and what :func:`artery_dae.run.build_run` refuses.
     InitialStateError, SolverFailure
         As :meth:`artery_dae.run.Run.solve` (a failure in cycle k carries that cycle's
         partial solution).
@@ -215,7 +216,7 @@ def run_cycles(spec: RunSpec, period: float, *, count: int | None = None,
         raise ValueError(f"phases = {np.array2string(phases, threshold=6)} are not a "
                          f"cycle's outputs; admissible: increasing, from 0 to the period "
                          f"{period:g}")
-    run = spec.replace(t_end=period, dt_out=period / samples).build()
+    run = build_run(spec.replace(t_end=period, dt_out=period / samples))
     problem = run.problem()
     if mean_flow is not None and initial is not None:
         raise ValueError("mean_flow and initial are both given; admissible: one start")

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from artery_dae.folder import output_folder
+from artery_dae.run import build_run
 from artery_dae.scenes.scene import Scene
 from artery_dae.scenes.simulate import (
     SceneRun,
@@ -52,7 +53,7 @@ def run_scene_to_folder(scene: Scene, out: str | os.PathLike, *,
     if target is not None:
         check_target(scene, target, changes)
     with tempfile.TemporaryDirectory() as tmp:
-        scene_spec(scene, tmp, **changes).build()  # every field checked before any write
+        build_run(scene_spec(scene, tmp, **changes))  # every field checked before any write
     folder = output_folder(out, "scene")
     if target is None:
         result = simulate_scene(scene, folder, progress=progress, **changes)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from artery_dae.run import build_run
 from artery_dae.scenes import report
 from artery_dae.scenes.cycles import CycleRun, run_cycles
 from artery_dae.scenes.scene import Scene
@@ -112,7 +113,7 @@ def simulate_scene(scene: Scene, folder: str | os.PathLike | None = None, *,
         spec = scene_spec(scene, tmp if folder is None else folder, **changes)
         c = scene.cycles
         if c.period is None:
-            return SceneRun(scene, spec.build().solve())
+            return SceneRun(scene, build_run(spec).solve())
         mean_flow = scene.inflow.mean if c.start == "charged" else None
         cycles = run_cycles(spec, c.period, count=c.count, tolerance=c.tolerance,
                             max_cycles=c.max_cycles, samples=c.samples, progress=progress,

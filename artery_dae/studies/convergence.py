@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..orders import observed_orders
+from ..run import build_run
 from ..solution import SolverFailure
 from ..spec import RunSpec
 from .quantities import (
@@ -219,7 +220,7 @@ def _nan_to_none(values: Sequence[float]) -> list[float | None]:
 def measure_run(spec: RunSpec, names: Sequence[str]) -> dict[str, Any]:
     """Run ``spec`` and read the quantities: ``readings`` (name -> Reading), ``label``,
     ``cpu_s``, ``steps``. Module-level, so that a process pool can run it."""
-    sol = spec.build().solve()
+    sol = build_run(spec).solve()
     return {"label": spec.label(), "readings": {n: measure(sol, n) for n in names},
             "cpu_s": float(sol.stats.get("cpu_s", float("nan"))),
             "steps": int(sol.stats.get("steps", 0))}
@@ -319,7 +320,7 @@ def convergence(
     refine, levels = _levels(grids, rtols, dts)
     specs, method = _level_specs(spec, refine, levels, time_rtol)
     for s in specs:
-        s.build()  # every bad field before any run
+        build_run(s)  # every bad field before any run
     if executor is None:
         results = [_checked(lambda s=s: measure_run(s, names), s, refine) for s in specs]
     else:

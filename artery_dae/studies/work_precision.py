@@ -42,6 +42,7 @@ from scipy.integrate import solve_ivp
 
 from ..params import LAYOUT_NAMES
 from ..problem import Problem
+from ..run import build_run
 from ..solution import Solution, SolverFailure
 from ..solvers.base import WallClock, check_clock
 from ..spec import RunSpec
@@ -261,7 +262,7 @@ def _status(reason: str) -> str:
 
 def _run_dae(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
              clock: WallClock | None) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
-    sol = _method_spec(spec, method, max_wall_s).build().integrate(problem, clock=clock)
+    sol = build_run(_method_spec(spec, method, max_wall_s)).integrate(problem, clock=clock)
     counts = ("steps", "error_test_failures", "nonlinear_conv_failures")
     return sol.R, sol.p_mid, {"cpu_s": sol.stats["cpu_s"], "wall_s": sol.stats["wall_s"],
                               **{k: sol.stats[k] for k in counts if k in sol.stats}}
@@ -270,7 +271,7 @@ def _run_dae(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
 def _run_ivp(spec: RunSpec, method: Method, problem: Problem, max_wall_s: float,
              clock: WallClock | None) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
     ode = OdeForm(problem)
-    t_eval = spec.build().output_times
+    t_eval = build_run(spec).output_times
     f, jac = Deadline(ode.f, max_wall_s, clock), Deadline(ode.jac, max_wall_s, clock)
     jac.t0 = f.t0
     wall0, cpu0 = time.perf_counter(), time.process_time()
@@ -379,7 +380,7 @@ def work_precision(
         raise ValueError(f"repeats = {repeats!r} is out of range; admissible: integers >= 1")
     for m in methods:
         if m.kind in ("ida", "trapezoid"):
-            _method_spec(spec, m, max_wall_s).build()
+            build_run(_method_spec(spec, m, max_wall_s))
     _check_reference_rtol(reference_rtol, methods, reference)
     if (isinstance(reference_refine, bool) or not isinstance(reference_refine, int)
             or reference_refine < 1):
@@ -388,7 +389,7 @@ def work_precision(
     k = reference_refine
     base = reference_spec(spec, reference_rtol)
     ref_base = base.replace(n=spec.n * k, layout=reference_layout or spec.layout)
-    ref_run = ref_base.build()
+    ref_run = build_run(ref_base)
     if reference is not None and (not isinstance(reference, Solution)
                                   or reference.R.shape != (ref_run.output_times.size,
                                                            spec.n * k + 1)):
@@ -399,7 +400,7 @@ def work_precision(
 
     def problem_of(layout: str) -> Problem:
         if layout not in problems:
-            problems[layout] = base.replace(layout=layout).build().problem()
+            problems[layout] = build_run(base.replace(layout=layout)).problem()
         return problems[layout]
 
     if reference is None:

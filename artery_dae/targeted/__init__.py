@@ -1,6 +1,6 @@
 """Accuracy-targeted runs: the layout, the grid n and IDA's rtol chosen for a target error of R.
 
-:func:`solve_to` (and ``simulate(..., target_error=...)``, ``artery-dae run
+:func:`artery_dae.run.solve_to` (and ``simulate(..., target_error=...)``, ``artery-dae run
 --target-error``) returns the solution of the chosen (layout, n, rtol) with
 ``error_estimate``, the estimated max over nodes and output times of
 |R - R_exact| of that run, and ``chosen``, the choice and the trials behind it.
@@ -81,7 +81,8 @@ own layout).
 The modules: :mod:`.settings` (the constants above and the layouts' scheme orders),
 :mod:`.plan` (steps 1 to 3 for one layout), :mod:`.cost` (the cost model and the
 pruning), :mod:`.screen` (:func:`unstable_layout`), :mod:`.compete` (the layouts
-planned in turn, the choice), :mod:`.solve` (:func:`solve_to`, :func:`solve_run_to`).
+planned in turn, the choice), :mod:`.solve` (:func:`solve_run_to`, for a built run; a
+specification's entry, :func:`artery_dae.run.solve_to`, builds the run first).
 
 Where it can fail (what the estimator cannot see): a pilot order that looks
 asymptotic on the max differences but is not pointwise; a time error that grows
@@ -121,12 +122,11 @@ from .settings import (
     pilot_rtol,
     scheme_order,
 )
-from .solve import TargetedRun, TargetedSpec, solve_run_to, solve_to
+from .solve import TargetedRun, solve_run_to
 
 __all__ = ["ASYMPTOTIC", "MAX_REFINES", "NOT_ASYMPTOTIC_SAFETY", "N_MAX", "PILOT_MAX",
            "PILOT_N", "PILOT_NOISE", "PILOT_REACH", "ROUND_OFF_MARGIN", "RTOLS", "RTOL_PILOT",
            "SCHEME_ORDERS", "SPACE_AIM", "TARGET_LAYOUTS", "TIME_SAFETY", "TargetedRun",
-           "TargetedSpec", "candidate_layouts", "check_layouts", "check_target_error",
+           "candidate_layouts", "check_layouts", "check_target_error",
            "choose_and_solve", "choose_layout_and_solve", "fit_step_cost", "next_trial_cpu",
-           "pilot_rtol", "predicted_cpu", "scheme_order", "solve_run_to", "solve_to",
-           "unstable_layout"]
+           "pilot_rtol", "predicted_cpu", "scheme_order", "solve_run_to", "unstable_layout"]

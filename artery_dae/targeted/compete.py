@@ -28,7 +28,8 @@ def choose_and_solve(solve_at: Callable[[int, float], TrialSolution], target_err
                      max_order: int | None = None,
                      clock: Callable[[], float] = time.process_time,
                      layout: str = "staggered") -> TrialSolution:
-    """The core of :func:`solve_to` for one layout: ``solve_at(n, rtol)`` runs one trial.
+    """The core of :func:`~artery_dae.run.solve_to` for one layout: ``solve_at(n, rtol)``
+    runs one trial.
 
     Parameters
     ----------
@@ -69,7 +70,7 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], TrialSolution]
                             max_order: int | None = None,
                             clock: Callable[[], float] = time.process_time,
                             screen: Callable[[str], str | None] | None = None) -> TrialSolution:
-    """The core of :func:`solve_to`: ``solve_at(layout, n, rtol)`` runs one trial.
+    """The core of :func:`~artery_dae.run.solve_to`: ``solve_at(layout, n, rtol)`` runs one trial.
 
     Parameters
     ----------

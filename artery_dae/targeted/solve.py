@@ -1,5 +1,5 @@
-"""The targeted run's entries: :func:`solve_to` for a run specification, :func:`solve_run_to`
-for a built run (:mod:`artery_dae.targeted`)."""
+"""The targeted run's entry for a built run: :func:`solve_run_to` (:mod:`artery_dae.targeted`;
+a run specification's is :func:`artery_dae.run.solve_to`)."""
 
 from __future__ import annotations
 
@@ -41,52 +41,13 @@ class TargetedRun(Protocol):
         ...
 
 
-@runtime_checkable
-class TargetedSpec(Protocol):
-    """What :func:`solve_to` reads of a run specification (:class:`artery_dae.spec.RunSpec`
-    is one; it imports :mod:`artery_dae.run`, which imports this package)."""
-
-    method: str
-
-    def build(self) -> TargetedRun:
-        """The validated run."""
-        ...
-
-
-def solve_to(spec: TargetedSpec, target_error: float, *, n_max: int = N_MAX,
-             pilot_n: int = PILOT_N, layouts: Sequence[str] | None = None,
-             cpu_clock: Callable[[], float] = time.process_time) -> TrialSolution:
-    """Run ``spec`` (IDA) in the layout, on the grid and at the rtol chosen for
-    ``target_error``.
-
-    The spec's n, rtol and atol are replaced (atol = rtol / 100), and its layout by the
-    chosen one of :func:`candidate_layouts` (``layouts``: the candidates, e.g.
-    :data:`TARGET_LAYOUTS`; default: the spec's ``target_layouts`` if it has them, else
-    its own layout alone); its other
-    fields, max_order included, are kept. ``cpu_clock`` measures the trials' costs. See
-    :mod:`artery_dae.targeted` for the estimate.
-
-    Raises
-    ------
-    ValueError
-        A spec whose method is not IDA, a bad target, or a target that cannot be met.
-    """
-    if spec.method != "ida":
-        raise ValueError(f"method = {spec.method!r} with target_error; admissible: 'ida' "
-                         "(the trapezoid's dt is not chosen)")
-    if layouts is None:
-        layouts = getattr(spec, "target_layouts", None)
-    return solve_run_to(spec.build(), target_error, n_max=n_max, pilot_n=pilot_n,
-                        layouts=layouts, cpu_clock=cpu_clock)
-
-
 def solve_run_to(run: TargetedRun, target_error: float, *, progress=None, clock=None,
                  n_max: int = N_MAX, pilot_n: int = PILOT_N,
                  layouts: Sequence[str] | None = None,
                  cpu_clock: Callable[[], float] = time.process_time) -> TrialSolution:
-    """:func:`solve_to` for a built :class:`~artery_dae.run.Run` (IDA): its trials are the
-    run with layout, n, rtol and atol = rtol / 100 replaced, each solved with ``progress``
-    and ``clock`` (``simulate(..., target_error=...)``)."""
+    """:func:`artery_dae.run.solve_to` for a built :class:`~artery_dae.run.Run` (IDA): its
+    trials are the run with layout, n, rtol and atol = rtol / 100 replaced, each solved with
+    ``progress`` and ``clock`` (``simulate(..., target_error=...)``)."""
     if run.method != "ida":
         raise ValueError(f"method = {run.method!r} with target_error; admissible: 'ida' "
                          "(the trapezoid's dt is not chosen)")
