@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from test_config import BAD_FILES
 
-from artery_dae import RunSpec, Solution, cli
+from artery_dae import RunSpec, Solution
 from artery_dae.analysis import end_flow_rates
 from artery_dae.cli import main
+from artery_dae.cli.case import refuse_run_only
 from artery_dae.run import build_run
 
 BAD_INPUTS = [
@@ -493,9 +494,9 @@ def test_sensitivities_from_a_config_file_are_only_a_warning_for_a_study(capsys)
     args = argparse.Namespace(sensitivities=["c"], target_error=None, target_layouts=None,
                               given=set(),
                               command="compare", config="case.toml")
-    cli._refuse_run_only(args)
+    refuse_run_only(args)
     assert capsys.readouterr().err == (
         "artery-dae: warning: config file case.toml: sensitivities = ['c'] is an option of "
         "artery-dae run only; compare saves no solution to carry them; they are ignored\n")
-    cli._refuse_run_only(argparse.Namespace(**{**vars(args), "sensitivities": None}))
+    refuse_run_only(argparse.Namespace(**{**vars(args), "sensitivities": None}))
     assert capsys.readouterr().err == ""

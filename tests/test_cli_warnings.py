@@ -13,12 +13,13 @@ HANG_GUARD_S = 120
 
 SCRIPT = """
 import warnings
-from artery_dae import cli
-with cli._warnings_as_lines():
+from artery_dae.cli.console import warnings_as_lines
+from artery_dae.solvers.trapezoid import StepWarning
+with warnings_as_lines():
     warnings.warn("overflow in exp", RuntimeWarning)
     warnings.warn("overflow in exp", RuntimeWarning)
     warnings.warn("two\\nlines", UserWarning)
-    warnings.warn("a step too long", cli.StepWarning)
+    warnings.warn("a step too long", StepWarning)
 print("returned")
 """
 

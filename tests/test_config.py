@@ -12,8 +12,16 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from artery_dae.cli import _parsers, main, run_options
-from artery_dae.config import Option, dump_toml, load_config, options_from_parser, versions
+from artery_dae.cli import main
+from artery_dae.cli.parse import parsers
+from artery_dae.config import (
+    Option,
+    dump_toml,
+    load_config,
+    options_from_parser,
+    run_options,
+    versions,
+)
 from artery_dae.scenarios import end_parameters
 
 OPTIONS = run_options()
@@ -53,7 +61,7 @@ def write(tmp_path, text: str | bytes, name: str = "case.toml"):
 
 def test_the_keys_are_the_run_flags():
     # --config and --scene name the case's file: no key of a config file.
-    flags = {a.dest for a in _parsers()[1]._actions if a.option_strings} - {
+    flags = {a.dest for a in parsers()[1]._actions if a.option_strings} - {
         "help", "config", "scene"}
     assert set(OPTIONS) == flags
     assert OPTIONS["n"] == Option("n", int) and OPTIONS["c"].kind is float

@@ -310,7 +310,7 @@ def test_fit_reports_progress_per_evaluation_and_per_start(both_fit_progress, so
 def test_the_fit_commands_progress_lines_are_throttled_by_the_clock():
     import io
 
-    from artery_dae.cli import _FitProgressLines
+    from artery_dae.cli.fit import _FitProgressLines
     from artery_dae.fitting import FitProgress
 
     now = [0.0]
@@ -491,13 +491,13 @@ def test_fit_command_json_and_files(tmp_path, capsys, solution):
 
 
 def test_fit_command_uses_the_fit_defaults_of_grid_and_tolerance():
-    from artery_dae.cli import _parse
+    from artery_dae.cli.parse import parse
     from artery_dae.fitting import FIT_DEFAULTS
 
-    args = _parse(["fit", "data.csv"])
+    args = parse(["fit", "data.csv"])
     assert (args.n, args.rtol, args.atol) == (FIT_DEFAULTS["n"], FIT_DEFAULTS["rtol"],
                                               FIT_DEFAULTS["atol"])
-    assert _parse(["fit", "d.csv", "--n", "40"]).n == 40
+    assert parse(["fit", "d.csv", "--n", "40"]).n == 40
 
 
 @pytest.mark.parametrize("text, words", [

@@ -183,7 +183,8 @@ def test_the_bottom_modules_import_nothing_above_them():
     # The command line's run is a library call: the run record and the policy are below
     # the runner, and none of them knows the command line.
     for module in ("runner", "record", "policy"):
-        assert "artery_dae.cli" not in _closure(graph, f"artery_dae.{module}"), layers
+        assert not [m for m in _closure(graph, f"artery_dae.{module}")
+                    if m == "artery_dae.cli" or m.startswith("artery_dae.cli.")], layers
     assert {"artery_dae.record", "artery_dae.policy"} <= _closure(graph, "artery_dae.runner")
 
 
@@ -206,8 +207,8 @@ def test_each_module_imports_first_in_a_fresh_package():
     loaded before it (a cycle that the graph misses would fail here, in some order: the
     partly initialised module's names are missing). One interpreter for all of them, the
     package's modules dropped before each (third-party modules stay loaded: quicker);
-    ``__main__`` left out (importing it runs the command line)."""
-    names = sorted(m for m in _graph() if m != f"{TOP}.__main__")
+    the ``__main__`` modules left out (importing one runs the command line)."""
+    names = sorted(m for m in _graph() if not m.endswith(".__main__"))
     assert len(names) > 25
     proc = subprocess.run([sys.executable, "-c", FRESH_IMPORTS, *names], capture_output=True,
                           text=True, check=True)
@@ -233,11 +234,12 @@ def test_the_cycle_finder_finds_a_cycle():
 #: (validation/startup.py). They still count as edges of the graph checked for cycles.
 START_UP_IMPORTS = {
     ("artery_dae.runner", "artery_dae.plots"),
-    ("artery_dae.cli", "artery_dae.modes"),
+    ("artery_dae.cli.modes", "artery_dae.modes"),
     # ``converge`` and ``compare`` only: the studies load matplotlib and scipy.integrate.
-    ("artery_dae.cli", "artery_dae.studies"),
+    ("artery_dae.cli.converge", "artery_dae.studies"),
+    ("artery_dae.cli.compare", "artery_dae.studies"),
     # ``fit`` only: the fit's figure loads matplotlib.
-    ("artery_dae.cli", "artery_dae.fitting.charts"),
+    ("artery_dae.cli.fit", "artery_dae.fitting.charts"),
 }
 
 

@@ -18,7 +18,7 @@ from artery_dae import (
     Scenario,
     TrapezoidOptions,
 )
-from artery_dae.cli import _parsers
+from artery_dae.cli.parse import parsers
 from artery_dae.config import run_options
 from artery_dae.run import build_run, solve_spec
 from artery_dae.scenarios import end_parameters
@@ -33,7 +33,7 @@ from artery_dae.spec import FIELD_NAMES, GROUPS, field_info
 
 
 def test_every_field_is_a_flag_and_a_config_key():
-    flags = {a.dest for a in _parsers()[1]._actions if a.option_strings}
+    flags = {a.dest for a in parsers()[1]._actions if a.option_strings}
     assert set(FIELD_NAMES) <= flags and set(FIELD_NAMES) <= set(run_options())
     info = field_info()
     assert {f.group for f in info.values()} == set(GROUPS)

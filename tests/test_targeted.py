@@ -22,6 +22,7 @@ from artery_dae import (
     cli,
     simulate,
 )
+from artery_dae.cli.case import refuse_run_only
 from artery_dae.run import build_run, solve_to
 from artery_dae.targeted import (
     TargetedRun,
@@ -184,9 +185,9 @@ def test_a_target_error_from_a_config_file_is_only_a_warning_for_a_study(capsys)
     args = argparse.Namespace(target_error=1e-6, sensitivities=None, target_layouts=None,
                               given=set(),
                               command="converge", config="case.toml")
-    cli._refuse_run_only(args)
+    refuse_run_only(args)
     assert "warning: config file case.toml: target_error = 1e-06 is an option" in (
         capsys.readouterr().err)
     with pytest.raises(ValueError, match="leave out --target-error"):
-        cli._refuse_run_only(argparse.Namespace(**{**vars(args), "given": {"target_error"}}))
+        refuse_run_only(argparse.Namespace(**{**vars(args), "given": {"target_error"}}))
 
