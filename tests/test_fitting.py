@@ -32,6 +32,7 @@ from artery_dae.fitting import (
 from artery_dae.fitting.estimate import check_duration, dominant_frequency
 from artery_dae.fitting.least_squares import Objective, correlation, covariance, solve_start
 from artery_dae.fitting.model import fd_step
+from artery_dae.run import build_run
 
 #: The small case of these tests: n = 8, IDA rtol 1e-6, t in [0, 1] every 0.02.
 CASE = {"n": 8, "rtol": 1e-6, "atol": 1e-8}
@@ -40,7 +41,7 @@ TRUTH = {"c": 30.0, "gamma": 3.0}
 
 def _solution(c=TRUTH["c"], gamma=TRUTH["gamma"], t_end=1.0, dt=0.02, **extra):
     spec = ad.RunSpec(c=c, gamma=gamma, t_end=t_end, dt_out=dt, **{**CASE, **extra})
-    return spec.build().solve()
+    return build_run(spec).solve()
 
 
 @pytest.fixture(scope="module")
@@ -309,7 +310,7 @@ def test_fit_reports_progress_per_evaluation_and_per_start(both_fit_progress, so
 def test_the_fit_commands_progress_lines_are_throttled_by_the_clock():
     import io
 
-    from artery_dae.cli import _FitProgressLines
+    from artery_dae.cli.fit import _FitProgressLines
     from artery_dae.fitting import FitProgress
 
     now = [0.0]
@@ -490,13 +491,13 @@ def test_fit_command_json_and_files(tmp_path, capsys, solution):
 
 
 def test_fit_command_uses_the_fit_defaults_of_grid_and_tolerance():
-    from artery_dae.cli import _parse
+    from artery_dae.cli.parse import parse
     from artery_dae.fitting import FIT_DEFAULTS
 
-    args = _parse(["fit", "data.csv"])
+    args = parse(["fit", "data.csv"])
     assert (args.n, args.rtol, args.atol) == (FIT_DEFAULTS["n"], FIT_DEFAULTS["rtol"],
                                               FIT_DEFAULTS["atol"])
-    assert _parse(["fit", "d.csv", "--n", "40"]).n == 40
+    assert parse(["fit", "d.csv", "--n", "40"]).n == 40
 
 
 @pytest.mark.parametrize("text, words", [
@@ -528,7 +529,7 @@ def test_a_fit_recovers_the_windkessel_r2_and_compliance_from_a_pressure_record(
     case = ad.RunSpec(inflow="flow", q_in=0.5, outflow="windkessel", r1=0.5, r2=4.0,
                       compliance=0.2, p_out=10.0, n=20, t_end=1.0, dt_out=0.02, rtol=1e-6,
                       atol=1e-8)
-    sol = case.build().solve()
+    sol = build_run(case).solve()
     coords = Coordinates.of(("r2", "compliance"), case)
     assert np.allclose(coords.to_z([4.0, 0.2]), np.log([4.0, 0.2]))
     result = fit({"t": sol.t, "p_mid": sol.p_mid}, ("r2", "compliance"),
