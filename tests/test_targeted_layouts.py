@@ -79,15 +79,18 @@ def choose(target: float, synthetic: Synthetic | None = None, layouts=TARGET_LAY
     return sol, synthetic
 
 
-def test_a_tight_target_takes_the_fourth_order_layout_and_a_loose_one_the_second():
+def test_a_tight_target_takes_the_fourth_order_layout_and_prunes_the_second_early():
     tight, syn = choose(1e-7)
     assert tight.chosen["layout"] == "staggered4"
     lines = {line["layout"]: line for line in tight.chosen["layouts"]}
     assert lines["staggered4"]["status"] == "chosen"
-    assert lines["staggered"]["status"] == "candidate"
-    # the chosen layout's predicted CPU is below the other's, and the why says both
-    assert lines["staggered4"]["predicted_cpu_s"] < lines["staggered"]["predicted_cpu_s"]
-    assert "layout staggered4" in tight.chosen["why"] and "staggered candidate" in (
+    # planned second (highest scheme order first), the second-order layout stops at the
+    # pilot its cost model prices above staggered4's candidate, and the why says both
+    assert [line["layout"] for line in tight.chosen["layouts"]] == ["staggered4", "staggered"]
+    assert lines["staggered"]["status"] == "pruned"
+    # (here at once: staggered4's candidate is one of its pilots, run already)
+    assert max((c[1] for c in syn.calls if c[0] == "staggered"), default=0) < 3162
+    assert "layout staggered4" in tight.chosen["why"] and "staggered pruned" in (
         tight.chosen["why"])
     # the estimate is honest against the model's true error and meets the target
     n, rtol = tight.chosen["n"], tight.chosen["rtol"]
@@ -96,15 +99,13 @@ def test_a_tight_target_takes_the_fourth_order_layout_and_a_loose_one_the_second
     assert tight.error_estimate["layout"] == "staggered4"
     assert syn.calls[-1] == ("staggered4", n, rtol) or ("staggered4", n, rtol) in syn.calls
 
-    loose, _ = choose(1e-3)
-    assert loose.chosen["layout"] == "staggered"
-
 
 def test_a_layout_dearer_per_step_is_not_chosen_where_its_order_does_not_pay():
-    # the same error model, a fourth-order layout 200 times dearer per step: at 1e-7 the
-    # second-order layout is cheaper by the cost models
-    dear = {**LAYOUT_MODELS, "staggered4": {**LAYOUT_MODELS["staggered4"], "b": 6e-2,
-                                            "a": 1e-4}}
+    # a fourth-order layout 200 times dearer per step, with an error constant whose pilots
+    # (to n = 256) do not meet 1e-7 (its n would be about 416): the second-order layout is
+    # cheaper by the cost models
+    dear = {**LAYOUT_MODELS, "staggered4": {**LAYOUT_MODELS["staggered4"], "A": 3000.0,
+                                            "b": 6e-2, "a": 1e-4}}
     sol, _ = choose(1e-7, Synthetic(dear))
     assert sol.chosen["layout"] == "staggered"
     line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
@@ -122,26 +123,27 @@ def test_the_order_used_is_never_above_the_observed_one():
     assert syn.true_error("staggered4", sol.chosen["n"], sol.chosen["rtol"]) <= est["R_max"]
 
 
-def test_a_layout_that_refuses_the_case_is_left_out_and_the_first_layouts_errors_propagate():
+def test_a_layout_that_refuses_the_case_is_left_out_and_errors_propagate_when_all_do():
     sol, syn = choose(1e-7, Synthetic(refuses=("staggered4",)))
     assert sol.chosen["layout"] == "staggered"
     line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
     assert line["status"] == "refused" and "does not take this case" in line["why"]
-    with pytest.raises(ValueError, match="does not take this case"):
-        choose(1e-7, Synthetic(refuses=("staggered",)))
+    with pytest.raises(ValueError, match="layout = 'staggered' does not take this case"):
+        choose(1e-7, Synthetic(refuses=("staggered", "staggered4")))
 
 
 def test_a_later_layout_is_pruned_before_a_trial_dearer_than_the_best_so_far():
-    # at 1e-3 the second-order layout's best is one of its pilots (free): the other layout
-    # is not run at all
+    # at 1e-3 the fourth-order layout (planned first) has its best among its pilots (run
+    # already, free): the other layout is not run at all
     sol, syn = choose(1e-3)
-    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")
+    assert sol.chosen["layout"] == "staggered4"
+    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered")
     assert line["status"] == "pruned"
-    assert not any(call[0] == "staggered4" for call in syn.calls)
-    # what a layout has spent does not count against it: the fourth-order layout is
-    # planned second and still chosen at 1e-7
-    assert choose(1e-7, layouts=("staggered", "staggered4"))[0].chosen["layout"] == \
-        "staggered4"
+    assert not any(call[0] == "staggered" for call in syn.calls)
+    # the order given does not matter: the highest scheme order is planned first
+    for layouts in (("staggered", "staggered4"), ("staggered4", "staggered")):
+        sol, syn = choose(1e-7, layouts=layouts)
+        assert sol.chosen["layout"] == "staggered4" and syn.calls[0][0] == "staggered4"
 
 
 def test_the_cost_model_is_fitted_to_the_trials():
@@ -246,7 +248,7 @@ def test_a_run_plans_only_its_own_layout_unless_the_competition_is_asked_for(tmp
                      "--json", "--no-plots", "--out", str(tmp_path / "b")])
     assert code == 0
     lines = json.loads(capsys.readouterr().out)["chosen"]["layouts"]
-    assert [x["layout"] for x in lines] == ["staggered", "staggered4"]
+    assert [x["layout"] for x in lines] == ["staggered4", "staggered"]
     # --target-layouts needs --target-error, and does not go with --layout
     for extra, message in ((["--t-end", "0.5"], "without --target-error"),
                            (["--target-error", "1e-3", "--layout", "staggered"],

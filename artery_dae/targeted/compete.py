@@ -12,7 +12,7 @@ from typing import Any
 from ..params import LAYOUT_NAMES
 from .cost import Pruned, prune_reason
 from .plan import LayoutPlan, TrialSolution
-from .settings import N_MAX, PILOT_N
+from .settings import N_MAX, PILOT_N, scheme_order
 
 
 def check_target_error(target_error: float) -> None:
@@ -79,10 +79,14 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], TrialSolution]
     target_error : float
         The target of the max over nodes and output times of |R - R_exact|.
     layouts : sequence of str
-        The candidate layouts, planned in this order. Errors of the first propagate; a
-        later one whose trials raise ValueError (it refuses the case) or RuntimeError
-        (SolverFailure, or a layout that cannot build the grid) is left out, with the
-        reason in ``chosen["layouts"]``.
+        The candidate layouts. They are planned highest scheme order first (the order
+        given among equals): a high order's pilots are cheap where it pays, and its
+        candidate's predicted CPU then prunes the others' pilots early (measured: the
+        second-order layout's pilots to n = 1024 at 1e-8 on c = 100, gamma = 4, when it
+        was planned first). A layout whose trials raise ValueError (it refuses the case)
+        or RuntimeError (SolverFailure, or a layout that cannot build the grid) is left
+        out, with the reason in ``chosen["layouts"]``; if every layout is left out so, the
+        error of the first given propagates.
     n_max, pilot_n, max_order, clock :
         As :func:`choose_and_solve`.
     screen : callable layout -> str or None, optional
@@ -109,7 +113,9 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], TrialSolution]
     if isinstance(n_max, bool) or not isinstance(n_max, int) or n_max < 4 * pilot_n:
         raise ValueError(f"n_max = {n_max!r} is out of range; admissible: an integer >= "
                          f"4 pilot_n = {4 * pilot_n}")
-    layouts = check_layouts(layouts)
+    given = check_layouts(layouts)
+    layouts = tuple(sorted(given, key=lambda name: -scheme_order(name)[0]))
+    refusals: dict[str, Exception] = {}
     trials: list[dict[str, Any]] = []
     plans: list[LayoutPlan] = []
     lines: list[dict[str, Any]] = []
@@ -126,7 +132,7 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], TrialSolution]
                 f"target_error = {target_error:g}: every layout was left out ("
                 + "; ".join(f"{x['layout']}: {x['why']}" for x in lines)
                 + "); admissible: a layout that takes the case")
-    for i, layout in enumerate(layouts):
+    for layout in layouts:
         budget = best_cpu
         mine: list[dict[str, Any]] = []
         pruned: list[str] = []
@@ -156,8 +162,9 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], TrialSolution]
                               t["n"] for t in mine if t["role"] == "pilot"]})
             continue
         except (ValueError, RuntimeError) as exc:  # SolverFailure is a RuntimeError
-            if i == 0:
+            if len(layouts) == 1:
                 raise
+            refusals[layout] = exc
             lines.append({"layout": layout, "status": "refused",
                           "why": f"{type(exc).__name__}: {exc}"[:300]})
             continue
@@ -170,6 +177,8 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], TrialSolution]
         lines.append(plan.summary("candidate", cpu))
         if cpu < best_cpu:
             best_plan, best_cpu = plan, cpu
+    if best_plan is None and refusals and first_error is None:
+        raise refusals[next(x for x in given if x in refusals)]
     if best_plan is None:
         raise first_error or ValueError(
             f"target_error = {target_error:g}: no layout of {', '.join(layouts)} can run the "
