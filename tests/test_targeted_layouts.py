@@ -146,6 +146,17 @@ def test_a_later_layout_is_pruned_before_a_trial_dearer_than_the_best_so_far():
         assert sol.chosen["layout"] == "staggered4" and syn.calls[0][0] == "staggered4"
 
 
+def test_a_later_layout_stops_when_its_least_final_run_is_dearer_than_the_best():
+    # at 1e-9 staggered4's grid is beyond its pilots (a budget above 0), and the
+    # second-order layout's grid (about 31 600, beyond n_max) is priced from its first
+    # pilots: it stops there instead of doubling its pilots to n_max
+    sol, syn = choose(1e-9)
+    assert sol.chosen["layout"] == "staggered4"
+    line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered")
+    assert line["status"] == "pruned" and "its final run, n >= " in line["why"]
+    assert max(c[1] for c in syn.calls if c[0] == "staggered") <= 128
+
+
 def test_the_cost_model_is_fitted_to_the_trials():
     trials = [{"n": n, "rtol": r, "steps": s, "cpu_s": s * (2e-4 + 3e-7 * n)}
               for n, r, s in [(32, 1e-5, 900), (64, 1e-5, 950), (128, 1e-5, 1000),

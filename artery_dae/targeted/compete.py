@@ -153,7 +153,15 @@ def choose_layout_and_solve(solve_at: Callable[[str, int, float], TrialSolution]
             mine.append(trial)
             return sol
 
-        plan = LayoutPlan(layout, get, target_error, n_max, pilot_n)
+        def final_check(n: int, rtol: float, mine: list[dict[str, Any]] = mine,
+                        budget: float = budget, pruned: list[str] = pruned) -> None:
+            why = prune_reason(mine, n, rtol, budget, "final run")
+            if why is not None:
+                pruned.append(why)
+                raise Pruned
+
+        plan = LayoutPlan(layout, get, target_error, n_max, pilot_n,
+                          final_check if math.isfinite(budget) else None)
         try:
             plan.prepare()
         except Pruned:

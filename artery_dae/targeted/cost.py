@@ -69,15 +69,19 @@ class Pruned(Exception):
 
 
 def prune_reason(trials: Sequence[dict[str, Any]], n: int, rtol: float,
-                 budget: float) -> str | None:
+                 budget: float, what: str = "next trial") -> str | None:
     """Why a layout whose ``trials`` so far are these does not run its next trial (n,
     rtol): its cost model (:func:`next_trial_cpu`) predicts more CPU than ``budget``, the
     predicted CPU of the best candidate so far (any CPU at all when that candidate is a
-    trial already run, ``budget`` 0); None to run it."""
+    trial already run, ``budget`` 0); None to run it. ``what``: "next trial", or "final
+    run" for the least final run the layout's pilots allow (its n a lower bound, its
+    steps the fewest at the pilots' rtol: a lower bound of its cost)."""
     guess = next_trial_cpu(trials, n, rtol) if budget > 0 else math.inf
     if not guess > budget:
         return None
-    return (f"its next trial, n = {n} at rtol {rtol:g}, would take "
+    where = (f"n >= {n} at rtol <= {rtol:g}" if what == "final run"
+             else f"n = {n} at rtol {rtol:g}")
+    return (f"its {what}, {where}, would take "
             + (f"about {guess:.3g} s CPU by its cost model" if
                math.isfinite(guess) else "CPU")
             + f", more than the predicted {budget:.3g} s of the best "

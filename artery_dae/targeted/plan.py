@@ -50,12 +50,17 @@ class TrialSolution(Protocol):
 class LayoutPlan:
     """Steps 1 and 2 of :mod:`artery_dae.targeted` for one layout, and step 3 if it is chosen.
 
-    ``get(n, rtol, role)`` runs (or returns the stored) trial of this layout.
+    ``get(n, rtol, role)`` runs (or returns the stored) trial of this layout;
+    ``final_check(n, rtol)``, if given, may raise :class:`~artery_dae.targeted.cost.Pruned`
+    when a final run on at least n cells at rtol would cost too much (the competition's
+    budget), asked after each pilot with the smallest grid the pilots allow.
     """
 
     def __init__(self, layout: str, get: Callable[[int, float, str], TrialSolution],
-                 target_error: float, n_max: int, pilot_n: int) -> None:
+                 target_error: float, n_max: int, pilot_n: int,
+                 final_check: Callable[[int, float], None] | None = None) -> None:
         self.layout, self.get, self.target = layout, get, target_error
+        self.final_check = final_check
         self.n_max, self.pilot_n = n_max, pilot_n
         self.scheme, window = scheme_order(layout)
         self.rtol_pilot = pilot_rtol(self.scheme, target_error)
@@ -115,6 +120,13 @@ class LayoutPlan:
             p = min(self.scheme, p_obs) if math.isfinite(p_obs) and p_obs > 0.5 else 0.5
             C = diffs[-1] / (2.0**p - 1.0) * n**p
             n_need = (C / (SPACE_AIM * target)) ** (1 / p)
+            if self.final_check is not None:
+                # the least grid the target can need: the scheme's order, the largest the
+                # estimator could take (a smaller observed order asks for more)
+                q = self.scheme
+                n_least = n * (diffs[-1] / ((2.0**q - 1.0) * SPACE_AIM * target)) ** (1 / q)
+                if n_least > n:
+                    self.final_check(math.ceil(n_least), rtol)
             asymptotic = all(window[0] <= q <= window[1]
                              for q in orders[-self.orders_needed:]) and (
                 len(orders) >= self.orders_needed)
