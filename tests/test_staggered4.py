@@ -236,16 +236,27 @@ def test_static_membrane_converges_at_order_four():
     assert np.log2(err[0] / err[1]) > 3.5, err
 
 
-@pytest.mark.slow
-def test_relaxation_run_converges_at_order_above_three_and_a_half():
-    """R(1, t), max over t in [0, 2], of the relaxation (c = 50, gamma = 2) at n = 100 and 200
-    against n = 400 (IDA rtol 1e-10: the time error, about 1e-11, does not show)."""
+def relaxation_orders(grids=(50, 100, 200), finest=800) -> np.ndarray:
+    """Observed orders of R(1, t), max over the outputs (every 0.01) in t in [0, 2], of the
+    relaxation (c = 50, gamma = 2) between neighbouring ``grids`` against n = ``finest``
+    (IDA rtol 1e-10, atol 1e-12: the time error, about 1e-11, does not show)."""
     from artery_dae import RunSpec
 
-    R = {n: np.asarray(RunSpec(n=n, layout="staggered4", t_end=2.0, dt_out=0.01, rtol=1e-10,
-                               atol=1e-12).build().solve().R_mid) for n in (100, 200, 400)}
-    err = [np.abs(R[n] - R[400]).max() for n in (100, 200)]
-    assert np.log2(err[0] / err[1]) > 3.5, err
+    R = {n: np.asarray(RunSpec(n=n, layout="staggered4", c=50.0, gamma=2.0, t_end=2.0,
+                               dt_out=0.01, rtol=1e-10, atol=1e-12).build().solve().R_mid)
+         for n in (*grids, finest)}
+    err = np.array([np.abs(R[n] - R[finest]).max() for n in grids])
+    return np.log2(err[:-1] / err[1:])
+
+
+@pytest.mark.slow
+def test_relaxation_run_converges_at_order_four():
+    """Issue 23: the observed order of R(1, t) between n = 50 and 100 and between 100 and
+    200 (against n = 800) lies in 3.8..4.2 (measured 4.08, 3.99; on the uniform grid,
+    stretch 0, 2.82, 3.74: the closures span the clamped-end layers; docs/layouts.md,
+    "Convergence")."""
+    orders = relaxation_orders()
+    assert np.all((3.8 <= orders) & (orders <= 4.2)), orders
 
 
 @pytest.mark.parametrize("name", ["c", "gamma", "eps"])

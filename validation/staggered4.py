@@ -1,16 +1,23 @@
 """Spatial convergence of the fourth-order staggered layout (issue 23), and its cost.
 
-R(1, t) and p(1, t) (max over the output times in [0, t_end]) of the relaxation and of
-the forced run (c = 50, gamma = 2), layout ``staggered4`` at n = 50, 100, 200, 400
-against n = 800 and against a Richardson extrapolation of 400 and 800 (order 4), and
-the default layout (``staggered``) at n = 400 and 800 against the same reference.
-n = 25 of the issue is refused by the grid (n must be even: x = L/2 a node), so the
-grids start at 50.  IDA's rtol (default 1e-11, atol rtol / 100) is small enough that
-the time error does not show: the script prints the difference of the n = 100 run at
-rtol and at rtol * 100.
+R(1, t) and p(1, t) (max over the output times, every 0.01, in [0, t_end]) of three
+cases on c = 50, gamma = 2 (``--cases``): the relaxation, the forced run (right end,
+eps 1, St 1) and a prescribed inflow Q = 0.5 with a Windkessel outflow (R1 0.5, R2 4,
+C 0.2, p_out 10; from the steady flow of Q). Layout ``staggered4`` at n = 24, 50, 100,
+200, 400 (n = 25 of the issue is refused: n must be even, x = L/2 a node) against
+n = 1600 and against the Richardson extrapolation (16 R_1600 - R_800) / 15 (order 4);
+observed orders log(e_n / e_m) / log(m / n) between neighbouring grids. ``--stretch``
+runs the whole study on each grid map given (``Staggered4Layout.stretch``: 0.8 the
+layout's graded grid, 0 the uniform one), so that both are in one run. IDA's rtol
+(default 1e-10, atol rtol / 100) is small enough that the time error does not show:
+the script prints the difference of the n = 100 and n = 400 runs at rtol and at
+rtol * 10 and rtol * 100 (about the time error of the looser run; ``--time-check``:
+that check alone). Then the default layout
+(``staggered``) at n = 400 and 800 against the same reference, and staggered4 at
+n = 100 beside it.
 
 ``--cost``: error against CPU time of both layouts, in one interleaved run.  Cases
-(``--cases``): ``c50`` (c = 50, gamma = 2, t in [0, 2], relaxation) and ``c100``
+(``--cases`` with ``--cost``): ``c50`` (c = 50, gamma = 2, t in [0, 2], relaxation) and ``c100``
 (c = 100, gamma = 4, t in [0, 5], relaxation).  Reference: staggered4 at n = 1600,
 rtol 1e-10 (atol 1e-12).  Runs: staggered4 at n = 100, 200, 400 and staggered at
 n = 400, 800, 1600, each at rtol 1e-6 ... 1e-9 (atol rtol / 100); error = max over the
@@ -21,7 +28,8 @@ alike.  Prints the table and the ratios: staggered4 at n = 100 against staggered
 n = 400 and 800 at the same rtol, and the cheapest run of each layout meeting each
 error level.
 
-Run: ``python -m validation.staggered4 [--rtol 1e-11] [--t-end 2]``,
+Run: ``python -m validation.staggered4 [--rtol 1e-10] [--t-end 2] [--stretch 0.8 0]
+[--cases relaxation forced flow-windkessel] [--time-check]``,
 ``python -m validation.staggered4 --cost [--cases c50 c100] [--repeat 3]``.
 """
 
@@ -33,42 +41,88 @@ import time
 import numpy as np
 
 from artery_dae import RunSpec
+from artery_dae.layouts.staggered4 import STRETCH, Staggered4Layout
 
-GRIDS = (50, 100, 200, 400)
-FINEST = 800
+GRIDS = (24, 50, 100, 200, 400)
+#: The two finest grids: the reference and the Richardson extrapolation's partner.
+FINE, FINEST = 800, 1600
+
+#: case -> the RunSpec fields of the convergence study (c = 50, gamma = 2 for all).
+CASES = {
+    "relaxation": {"scenario": "relaxation"},
+    "forced": {"scenario": "forced"},
+    "flow-windkessel": {"inflow": "flow", "q_in": 0.5, "outflow": "windkessel", "r1": 0.5,
+                        "r2": 4.0, "compliance": 0.2, "p_out": 10.0},
+}
 
 
-def run(n: int, layout: str, scenario: str, rtol: float, t_end: float):
+def run(n: int, layout: str, case: str, rtol: float, t_end: float):
+    """(R(1, t), p(1, t)) at the output times of one run of a convergence case."""
     t0 = time.perf_counter()
-    sol = RunSpec(n=n, layout=layout, scenario=scenario, c=50.0, gamma=2.0, t_end=t_end,
-                  dt_out=0.01, rtol=rtol, atol=rtol / 100).build().solve()
+    sol = RunSpec(n=n, layout=layout, c=50.0, gamma=2.0, t_end=t_end, dt_out=0.01,
+                  rtol=rtol, atol=rtol / 100, **CASES[case]).build().solve()
     print(f"  {layout} n = {n}: {sol.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.1f} s", flush=True)
     return np.asarray(sol.R_mid), np.asarray(sol.p_mid)
 
 
-def study(scenario: str, rtol: float, t_end: float) -> None:
-    print(f"[{scenario}] rtol {rtol:g}, t in [0, {t_end:g}]", flush=True)
-    runs = {n: run(n, "staggered4", scenario, rtol, t_end) for n in (*GRIDS, FINEST)}
-    coarse = run(100, "staggered4", scenario, rtol * 100, t_end)
-    print(f"  time error at n = 100 (rtol x 100 against rtol): max |dR(1,t)| = "
-          f"{np.abs(coarse[0] - runs[100][0]).max():.2e}, max |dp(1,t)| = "
-          f"{np.abs(coarse[1] - runs[100][1]).max():.2e}")
-    fine, finer = runs[GRIDS[-1]], runs[FINEST]
-    rich = [(16.0 * b - a) / 15.0 for a, b in zip(fine, finer, strict=True)]
+def observed_orders(grids, errs) -> np.ndarray:
+    """log(e_n / e_m) / log(m / n) between neighbouring grids n < m."""
+    g, e = np.asarray(grids, dtype=float), np.asarray(errs)
+    return np.log(e[:-1] / e[1:]) / np.log(g[1:] / g[:-1])
+
+
+def richardson(fine: np.ndarray, finer: np.ndarray) -> np.ndarray:
+    """The order-4 extrapolation of two runs on grids n and 2 n."""
+    return (16.0 * finer - fine) / 15.0
+
+
+def time_errors(case: str, rtol: float, t_end: float, runs: dict, factors=(10, 100)) -> None:
+    """Print max |R(1,t) - R'(1,t)| (and p) of each run in ``runs`` (n -> (R, p) at rtol)
+    against the same n at rtol * factor: about the time error of the looser run, which
+    falls with rtol, so the one at rtol is below that at rtol * 10."""
+    for n, (R, p) in runs.items():
+        for f in factors:
+            loose = run(n, "staggered4", case, rtol * f, t_end)
+            print(f"  time error at n = {n} (rtol x {f} against rtol): max |dR(1,t)| = "
+                  f"{np.abs(loose[0] - R).max():.2e}, max |dp(1,t)| = "
+                  f"{np.abs(loose[1] - p).max():.2e}", flush=True)
+
+
+def study(case: str, rtol: float, t_end: float, stretch: float,
+          time_check_only: bool = False) -> None:
+    """The convergence tables of one case on the grid map of alpha ``stretch``."""
+    kept = Staggered4Layout.stretch
+    Staggered4Layout.stretch = stretch
+    try:
+        if time_check_only:
+            print(f"[{case}] stretch {stretch:g}: time error only", flush=True)
+            time_errors(case, rtol, t_end, {n: run(n, "staggered4", case, rtol, t_end)
+                                            for n in (100, 400)})
+        else:
+            _study(case, rtol, t_end, stretch)
+    finally:
+        Staggered4Layout.stretch = kept
+
+
+def _study(case: str, rtol: float, t_end: float, stretch: float) -> None:
+    print(f"[{case}] stretch {stretch:g}, rtol {rtol:g}, t in [0, {t_end:g}]", flush=True)
+    runs = {n: run(n, "staggered4", case, rtol, t_end) for n in (*GRIDS, FINE, FINEST)}
+    time_errors(case, rtol, t_end, {n: runs[n] for n in (100, 400)})
+    rich = [richardson(a, b) for a, b in zip(runs[FINE], runs[FINEST], strict=True)]
     for k, name in enumerate(("R(1,t)", "p(1,t)")):
-        for label, ref in ((f"n = {FINEST}", finer[k]), ("Richardson 400/800", rich[k])):
-            errs = np.array([np.abs(runs[n][k] - ref).max() for n in GRIDS])
-            orders = np.log2(errs[:-1] / errs[1:])
-            print(f"  {name} against {label}: errors " +
-                  " ".join(f"n={n}: {e:.3e}" for n, e in zip(GRIDS, errs, strict=True)) +
-                  "; orders " + " ".join(f"{o:.2f}" for o in orders))
-    default = {n: run(n, "staggered", scenario, rtol, t_end) for n in (400, 800)}
+        for label, ref, grids in ((f"n = {FINEST}", runs[FINEST][k], (*GRIDS, FINE)),
+                                  (f"Richardson {FINE}/{FINEST}", rich[k], GRIDS)):
+            errs = [np.abs(runs[n][k] - ref).max() for n in grids]
+            print(f"  | {name}, {case}, stretch {stretch:g}, against {label} | " +
+                  " | ".join(f"{e:.3g}" for e in errs) + " | " +
+                  ", ".join(f"{o:.2f}" for o in observed_orders(grids, errs)) + " |")
+    default = {n: run(n, "staggered", case, rtol, t_end) for n in (400, 800)}
     for k, name in enumerate(("R(1,t)", "p(1,t)")):
         e4 = np.abs(runs[100][k] - rich[k]).max()
         e2 = {n: np.abs(default[n][k] - rich[k]).max() for n in default}
-        print(f"  {name} against Richardson 400/800 of staggered4: staggered4 n = 100 "
-              f"{e4:.3e}; staggered n = 400 {e2[400]:.3e}, n = 800 {e2[800]:.3e}")
+        print(f"  {name} against Richardson {FINE}/{FINEST} of staggered4: staggered4 "
+              f"n = 100 {e4:.3e}; staggered n = 400 {e2[400]:.3e}, n = 800 {e2[800]:.3e}")
 
 
 #: case -> (c, gamma, t_end)
@@ -123,25 +177,41 @@ def cost(case: str, repeat: int) -> None:
             print(f"  error R(1,t) <= {level:.0e}: cheapest staggered4 n = {a[1]} rtol "
                   f"{a[2]:.0e} ({med[a]:.2f} s), staggered n = {b[1]} rtol {b[2]:.0e} "
                   f"({med[b]:.2f} s): CPU ratio {med[a] / med[b]:.2f}")
+        elif best:
+            (lay, a), = best.items()
+            print(f"  error R(1,t) <= {level:.0e}: met by {lay} only, cheapest n = {a[1]} rtol "
+                  f"{a[2]:.0e} ({med[a]:.2f} s)")
         else:
-            print(f"  error R(1,t) <= {level:.0e}: met by {sorted(best) or 'neither'} only")
+            print(f"  error R(1,t) <= {level:.0e}: met by neither")
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rtol", type=float, default=1e-11)
+    ap.add_argument("--rtol", type=float, default=1e-10)
     ap.add_argument("--t-end", type=float, default=2.0)
-    ap.add_argument("--scenarios", nargs="+", default=["relaxation", "forced"])
+    ap.add_argument("--cases", nargs="+", choices=[*CASES, *COST_CASES],
+                    help=f"convergence: {', '.join(CASES)} (default all); with --cost: "
+                         f"{', '.join(COST_CASES)} (default all)")
+    ap.add_argument("--stretch", nargs="+", type=float, default=[STRETCH],
+                    help="the grid maps' alpha (0.8 the layout's, 0 the uniform grid)")
+    ap.add_argument("--time-check", action="store_true",
+                    help="only the time-error check of the convergence study")
     ap.add_argument("--cost", action="store_true", help="error against CPU of both layouts")
-    ap.add_argument("--cases", nargs="+", default=list(COST_CASES), choices=list(COST_CASES))
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
+    table = COST_CASES if args.cost else CASES
+    cases = args.cases or list(table)
+    wrong = [c for c in cases if c not in table]
+    if wrong:
+        ap.error(f"--cases {' '.join(wrong)}: admissible{' with --cost' * args.cost}: "
+                 f"{', '.join(table)}")
     if args.cost:
-        for case in args.cases:
+        for case in cases:
             cost(case, args.repeat)
         return
-    for scenario in args.scenarios:
-        study(scenario, args.rtol, args.t_end)
+    for stretch in args.stretch:
+        for case in cases:
+            study(case, args.rtol, args.t_end, stretch, args.time_check)
 
 
 if __name__ == "__main__":
