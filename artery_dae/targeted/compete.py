@@ -229,8 +229,8 @@ def candidate_layouts(layout: str, layouts: Sequence[str] | None = None) -> tupl
 
     ``layouts`` given: those (checked; the competition is opt-in, e.g.
     :data:`TARGET_LAYOUTS`). Otherwise ``layout`` alone: a run plans only its own layout
-    (staggered4's max-norm orders and its spectrum at small gamma on stiff walls make it
-    unsafe as a default choice: docs/performance.md).
+    (the competition pays at tight targets, 0.28 to 0.46 of the second-order run at 1e-7,
+    but costs 1.9 to 3.3 times the one-layout call at 1e-5 and looser: docs/performance.md).
     """
     if layouts is not None:
         return check_layouts(layouts)
