@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 
+from artery_dae.layouts.grid_map import stretched_nodes
+from validation.spectrum import dominant_wavenumber
 from validation.spectrum4 import resolved_wavenumber, wave_frequencies
 from validation.stability import C_FINE, build_cases, layouts_markdown
 
@@ -22,6 +24,23 @@ def test_wave_frequencies_names_modes_by_wavenumber_and_drops_real_roots():
     assert St.size == 4
     assert np.array_equal(St[:3], [6.0, 12.0, 18.0])
     assert math.isnan(St[3])
+
+
+def test_dominant_wavenumber_is_that_of_a_sine_in_x_on_the_graded_grid():
+    from scipy import fft
+
+    x = stretched_nodes(100, 2.0, 0.8)
+    for m in (1, 3, 4, 5, 10, 20, 30):
+        v = np.sin(m * np.pi * x[1:-1] / 2.0) * (1.0 + 0.5j)
+        assert dominant_wavenumber(v, x, 2.0) == m
+    # The sine transform in the node index names m = 5 by a side band (m +- 2).
+    v = np.sin(5 * np.pi * x[1:-1] / 2.0)
+    assert int(np.argmax(np.abs(fft.dst(v, type=1)))) + 1 != 5
+    # On the uniform grid it is the index transform (DST-I).
+    u = np.linspace(0.0, 2.0, 51)
+    w = np.random.default_rng(1).standard_normal(49)
+    assert dominant_wavenumber(w, u, 2.0) == int(np.argmax(np.abs(fft.dst(w, type=1)))) + 1
+    assert dominant_wavenumber(np.zeros(49), u, 2.0) == 0
 
 
 def test_resolved_wavenumber_stops_at_the_first_mode_out_of_tolerance():
@@ -70,3 +89,4 @@ def test_layouts_markdown_shows_class_steps_early_stop_and_growth():
     assert line.startswith("| staggered4 | 50 | 100 | ok 3.0k |")
     assert "fail:budget 40.0k (t = 0.45) **Re s 80.3 grid**" in line
     assert "Re s 1e-09" not in line
+

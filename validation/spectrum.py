@@ -5,9 +5,10 @@ eigenproblem (dF/dy + s dF/dy') v = 0 about the static state is solved
 densely, by the eigenvalues mu of (A + sigma B)^-1 B (s = sigma - 1/mu; the
 algebraic components give mu = 0 and drop out). For each mode: frequency
 St = Im(s) / 2 pi, decay rate -Re(s), the dominant wavenumber index m of its
-R component (largest coefficient of its sine transform over the inner nodes;
-m = 1 is half a wave over the tube, m > n/2 is grid scale) and its grid-scale
-energy fraction (upper half of the wavenumbers).
+R component (largest coefficient of its sine transform in x over the inner nodes,
+:func:`dominant_wavenumber`; m = 1 is half a wave over the tube) and its grid-scale
+energy fraction (upper half of the wavenumbers of the node index,
+:func:`artery_dae.grid_modes.grid_scale_fraction`).
 
 Layouts: "paper", "staggered" (the library's default), and for the layout
 study the two halves of the staggered change on their own: "u-mid" (velocity
@@ -38,7 +39,6 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy import fft  # noqa: E402
 
 from artery_dae import GridParameters, PhysicalParameters  # noqa: E402
 from artery_dae.dispersion import continuum_dispersion  # noqa: E402
@@ -70,6 +70,25 @@ def static_state(cls, physics: PhysicalParameters, n: int):
     return cls(physics, grid, EndPressures(physics.p_ref, physics.p_ref)), y
 
 
+def dominant_wavenumber(v: np.ndarray, x: np.ndarray, L: float) -> int:
+    """The m = 1..n - 1 of the largest |c_m|^2, c_m = sum_i w_i v_i sin(m pi x_i / L), of a
+    nodal field v on the inner nodes x_1..x_(n-1) (complex: the real and imaginary parts'
+    energies added), w_i = (x_(i+1) - x_(i-1)) / 2 the trapezoid weights; 0 if v = 0.
+
+    The sine transform in x, not in the node index: on the uniform grid the two are the
+    same (DST-I, up to the factor 2 dx), but on staggered4's graded grid a wave
+    sin(m pi x / L) is, in the node index, a frequency-modulated sine whose energy the
+    index transform spreads over the side bands m +- 2, m +- 4, ... (Jacobi-Anger, index
+    0.4 m for the stretch 0.8), so that its maximum names the modes 4, 5, ... wrongly
+    (docs/layouts.md, "Highest resolved wavenumber").
+    """
+    n = x.size - 1
+    w = 0.5 * (x[2:] - x[:-2])
+    basis = np.sin(np.arange(1, n)[:, None] * np.pi * x[None, 1:-1] / L)
+    c = np.abs(basis @ (w * v.real)) ** 2 + np.abs(basis @ (w * np.imag(v))) ** 2
+    return int(np.argmax(c)) + 1 if c.sum() > 0 else 0
+
+
 def spectrum(cls, physics: PhysicalParameters, n: int, sigma: float = 0.5) -> list[dict]:
     """All finite modes with St > 0 of the model class ``cls`` on n cells."""
     model, y = static_state(cls, physics, n)
@@ -78,10 +97,9 @@ def spectrum(cls, physics: PhysicalParameters, n: int, sigma: float = 0.5) -> li
     R_idx = model.layout.indices("R")
     for j in np.flatnonzero(s.imag > 1e-9):
         v_R = V[R_idx, j]
-        c = np.abs(fft.dst(v_R.real, type=1)) ** 2 + np.abs(fft.dst(v_R.imag, type=1)) ** 2
         rows.append({
             "n": n, "St": s[j].imag / (2 * np.pi), "decay_rate": -s[j].real,
-            "wavenumber": int(np.argmax(c)) + 1 if c.sum() > 0 else 0,
+            "wavenumber": dominant_wavenumber(v_R, model.layout.x, model.layout.L),
             "grid_scale": grid_scale_fraction(v_R),
         })
     return sorted(rows, key=lambda r: r["St"])
