@@ -7,10 +7,11 @@ uniform p_ref (:func:`static_state`, which :mod:`artery_dae.modes` uses too;
 is grid scale when more than half of the sine-transform energy of its R component is in
 the upper half of the wavenumbers (:func:`grid_scale_fraction`). The targeted run's
 layout competition (:mod:`artery_dae.targeted`) leaves out a layout whose
-discretisation grows for the case's wall (measured, staggered4 on n = 32: +83 at c = 100,
-gamma = 0, +65 at gamma = 0.1, +15 at 0.3, none at gamma >= 0.5 or c = 20;
-docs/layouts.md). About 0.2 s at n = 32. Light on purpose (numpy only, no eigen-solver
-module): :mod:`artery_dae.targeted` imports it at the command line's start-up.
+discretisation grows for the case's wall (measured, staggered4 on the uniform grid of
+n = 32: +83 at c = 100, gamma = 0, +65 at gamma = 0.1, +15 at 0.3, none at gamma >= 0.5
+or c = 20; on its graded grid none on c 5..1000, gamma 0..8; docs/layouts.md). About
+0.2 s at n = 32. Light on purpose (numpy only, no eigen-solver module):
+:mod:`artery_dae.targeted` imports it at the command line's start-up.
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ from .layouts import make_model
 from .params import GridParameters, PhysicalParameters
 from .problem import steady_state
 
-#: A growth rate Re(s) above this grows (the undamped spectrum's round-off is ~1e-10).
+#: A growth rate Re(s) above this grows (the undamped spectrum's round-off is ~1e-10 at
+#: n = 32; it grows with max |s|: up to 1e-7 at n = 100 and 7e-7 at n = 200 on
+#: staggered4's graded grid, docs/layouts.md "Spectrum over gamma and c").
 GROWING = 1e-6
 
 
@@ -45,13 +48,17 @@ def grid_scale_fraction(v: np.ndarray) -> float:
     return float(c[m // 2:].sum() / total) if total > 0 else 0.0
 
 
-def finite_modes(model, y: np.ndarray, sigma: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+def finite_modes(model, y: np.ndarray, sigma: float = 0.5,
+                 yp: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Every finite eigenvalue s, and its eigenvector (a column), of ``model`` about ``y``.
 
-    The eigenvalues mu of (A + sigma B)^-1 B (A = dF/dy, B = dF/dy', dense), s = sigma -
-    1/mu; the algebraic components give mu = 0 and drop out.
+    The eigenvalues mu of (A + sigma B)^-1 B (A = dF/dy, B = dF/dy', dense, at (y, yp);
+    yp = 0 by default, a steady state), s = sigma - 1/mu; the algebraic components give
+    mu = 0 and drop out. A ``yp`` other than 0 gives the frozen spectrum about a state that
+    is not steady for the model (a run's consistent start).
     """
-    J_y, J_yp = model.jacobian_values(0.0, y, np.zeros(model.size))
+    yp = np.zeros(model.size) if yp is None else yp
+    J_y, J_yp = model.jacobian_values(0.0, y, yp)
     A, B = model.to_dense(J_y), model.to_dense(J_yp)
     mu, V = np.linalg.eig(np.linalg.solve(A + sigma * B, B))
     finite = np.abs(mu) > 1e-13 * np.abs(mu).max()

@@ -90,3 +90,28 @@ def test_layouts_markdown_shows_class_steps_early_stop_and_growth():
     assert "fail:budget 40.0k (t = 0.45) **Re s 80.3 grid**" in line
     assert "Re s 1e-09" not in line
 
+
+def test_growth_about_the_static_state_is_round_off_on_the_graded_grid(monkeypatch):
+    import artery_dae.layouts.staggered4 as s4
+    from validation.spectrum4 import SHIFTS, growth
+
+    graded = growth("staggered4", 32, 100.0, 0.0)
+    for sigma in SHIFTS:
+        g = graded[f"sigma {sigma:g}"]
+        assert g["max_re"] < 1e-12 * g["max_abs"]  # measured 7e-11 / 1.2e4 and 1.2e-11
+    # The uniform grid grows there (measured +83, grid scale).
+    monkeypatch.setattr(s4.Staggered4Layout, "stretch", 0.0)
+    uniform = growth("staggered4", 32, 100.0, 0.0)["sigma 0.5"]
+    assert uniform["max_re"] > 10.0 and uniform["grid_scale_of_max"] > 0.5
+
+
+def test_growth_about_a_steady_flow_is_the_frozen_spectrum_of_the_run_start():
+    from validation.spectrum4 import steady_flow_growth
+
+    # No mode of the staggered layout grows about the flow (measured on n = 16: -0.058 at
+    # gamma = 0, -0.53 at gamma = 0.1, the same to 1e-12 with both shifts).
+    elastic = steady_flow_growth("staggered", 16, 50.0, 0.0)
+    viscous = steady_flow_growth("staggered", 16, 50.0, 0.1)
+    rates = [elastic[f"sigma {sigma:g}"]["max_re"] for sigma in (0.5, 5)]
+    assert max(rates) < 0.0 and abs(rates[0] - rates[1]) < 1e-9
+    assert viscous["sigma 0.5"]["max_re"] < -0.1

@@ -4,11 +4,13 @@ wavenumber, against the second-order layout on the same grid.
 
 The dense generalized eigenproblem of ``validation/spectrum.py`` (every finite mode about
 the static state). Per (layout, n, c, gamma): the largest growth rate max(-decay) (a mode
-grows if it is > 1e-9), the oscillatory grid-scale modes (more than half of the DST
-energy of R in the upper half of the wavenumbers) and the smallest decay rate among
-them, and the highest resolved wavenumber: the largest m such that each of the m
-lowest-frequency wave modes has its frequency within ``RESOLVED`` (relative) of the
-clamped tube's m-th mode (``RESOLVED``: 1 % and 0.1 %).
+grows if it is > ``ROUND_OFF`` times the largest |s|: the undamped spectrum's round-off
+is below 1e-12 of it, and above 1e-9 absolute on the graded grid of n >= 100), the
+oscillatory grid-scale modes (more than half of the DST energy of R, in the node index,
+in the upper half of the wavenumbers) and the smallest decay rate among them, and the
+highest resolved wavenumber: the largest m such that each of the m lowest-frequency
+wave modes has its frequency within ``RESOLVED`` (relative) of the clamped tube's m-th
+mode (``RESOLVED``: 1 % and 0.1 %).
 
 The clamped tube's modes are not those of the infinite tube at k = m pi / L
 (:func:`artery_dae.dispersion.continuum_dispersion`): the clamped ends, their layers in
@@ -19,7 +21,9 @@ of staggered4 on n_ref / 2 and n_ref (order 4), checked against that of staggere
 same grids (order 2); modes where the two references differ by more than a fifth of the
 tolerance are not judged (the figure is then a lower bound, marked ">="; "(all)" marks
 a count that reached the last underdamped mode). A mode's
-wavenumber m is the dominant DST wavenumber of its R, among the underdamped modes only
+wavenumber m is the dominant wavenumber of the sine transform in x of its R
+(:func:`validation.spectrum.dominant_wavenumber`; in x, not in the node index, which on
+staggered4's graded grid spreads a mode over side bands), among the underdamped modes only
 (the real roots of the axial strain carry round-off imaginary parts and arbitrary DST
 maxima; on a very viscous wall, gamma = 8, the high wavenumbers are overdamped and have
 no frequency to compare), and a wavenumber claimed by two modes counts as unresolved.
@@ -28,6 +32,16 @@ Run: python -m validation.spectrum4 [--grids 50 100] [--ref 200]; prints one JSO
 per case and a table; a few minutes. ``--check`` runs the known-answer check instead:
 staggered on n = 50, 100, 200 at c = 50, gamma = 2, whose frequency errors follow the
 second-order law C (m pi / n)^2, so that the resolved m grows in proportion to n.
+
+``--growth`` measures growth instead (:func:`growth`): the largest Re(s) of every finite
+mode (real ones too) about the static state, c in ``GROWTH_CS``, gamma in
+``GROWTH_GAMMAS``, on ``--grids``, with two shifts sigma of
+:func:`~artery_dae.grid_modes.finite_modes` (round-off changes with the shift, a growing
+mode does not) and as a fraction of max |s|; and about a steady flow
+(:func:`steady_flow_growth`: flow in Q = 0.5, Windkessel out, r1 0.5, r2 4, C 0.2, the
+run's consistent start, the frozen spectrum of its inviscid model) at c = 50 and 1000,
+gamma = 0 and 0.1, n = 50 and 100; ``--layouts`` as above. About 15 minutes with
+n = 200 on two shared cores, most of it n = 200.
 """
 
 from __future__ import annotations
@@ -37,12 +51,22 @@ import json
 
 import numpy as np
 
-from artery_dae import PhysicalParameters
+from artery_dae import GridParameters, PhysicalParameters, RunSpec
+from artery_dae.grid_modes import finite_modes, grid_scale_fraction, static_state
 from artery_dae.layouts import LAYOUTS
 from validation.spectrum import spectrum
 
 GAMMAS = (0.0, 0.1, 0.5, 1.0, 2.0, 4.0, 8.0)
 CS = (5.0, 20.0, 100.0, 1000.0)
+GROWTH_CS = (5.0, 20.0, 50.0, 100.0, 300.0, 1000.0)
+GROWTH_GAMMAS = (0.0, 0.01, 0.1, 0.3, 0.5, 1.0, 2.0, 4.0, 8.0)
+#: The two shifts of the growth measurement.
+SHIFTS = (0.5, 5.0)
+#: The steady flow of the growth measurement (docs/layouts.md, "Spectrum over gamma and c").
+STEADY_FLOW = {"inflow": "flow", "q_in": 0.5, "outflow": "windkessel", "r1": 0.5, "r2": 4.0,
+               "compliance": 0.2}
+#: A growth rate above this fraction of the largest |s| grows (round-off is below 1e-12).
+ROUND_OFF = 1e-9
 #: Relative frequency tolerances of the resolved wavenumber (the first is the headline).
 RESOLVED = (0.01, 0.001)
 def wave_frequencies(rows: list[dict]) -> np.ndarray:
@@ -112,8 +136,9 @@ def case(layout: str, n: int, c: float, gamma: float,
     osc = [r for r in rows if 2 * np.pi * r["St"] > abs(r["decay_rate"])]
     grid = [r for r in osc if r["grid_scale"] > 0.5]
     growth = max(-r["decay_rate"] for r in rows)
+    s_max = max(np.hypot(2 * np.pi * r["St"], r["decay_rate"]) for r in rows)
     out = {"layout": layout, "n": n, "c": c, "gamma": gamma, "modes": len(rows),
-           "max_growth": float(growth), "growing": bool(growth > 1e-9),
+           "max_growth": float(growth), "growing": bool(growth > ROUND_OFF * s_max),
            "grid_scale_oscillatory": len(grid),
            "grid_scale_min_decay": min((float(r["decay_rate"]) for r in grid), default=None)}
     if reference is not None:
@@ -146,6 +171,37 @@ def check(grids=(50, 100, 200), c: float = 50.0, gamma: float = 2.0) -> None:
         print("; ".join(line), flush=True)
 
 
+def _largest(model, y: np.ndarray, yp: np.ndarray | None = None) -> dict:
+    """Per shift: the largest Re(s) (all finite modes; and without the neutral mode u =
+    const, s = 0, of an inviscid tube under equal end pressures), max |s|, and the
+    frequency and grid-scale fraction of the fastest-growing mode."""
+    R = model.layout.indices("R")
+    out = {}
+    for sigma in SHIFTS:
+        s, V = finite_modes(model, y, sigma, yp)
+        j = int(np.argmax(s.real))
+        out[f"sigma {sigma:g}"] = {
+            "max_re": float(s.real[j]), "max_re_nonzero": float(s.real[np.abs(s) > 1e-6].max()),
+            "max_abs": float(np.abs(s).max()), "im_of_max": float(abs(s[j].imag)),
+            "grid_scale_of_max": grid_scale_fraction(V[R, j])}
+    return out
+
+
+def growth(layout: str, n: int, c: float, gamma: float) -> dict:
+    """Largest growth rates about the static state (:func:`_largest`) of one case."""
+    model, y = static_state(PhysicalParameters(c=c, gamma=gamma),
+                            GridParameters(n=n, layout=layout))
+    return {"layout": layout, "n": n, "c": c, "gamma": gamma, **_largest(model, y)}
+
+
+def steady_flow_growth(layout: str, n: int, c: float, gamma: float) -> dict:
+    """Largest growth rates (:func:`_largest`) of the frozen spectrum about the consistent
+    start of a run from the viscous steady flow of :data:`STEADY_FLOW`."""
+    problem = RunSpec(layout=layout, n=n, c=c, gamma=gamma, **STEADY_FLOW).build().problem()
+    return {"layout": layout, "n": n, "c": c, "gamma": gamma, "state": "steady flow",
+            **_largest(problem.model, problem.y0, problem.yp0)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grids", type=int, nargs="+", default=[50])
@@ -154,9 +210,23 @@ def main() -> None:
                         help="finer reference grid (Richardson with ref / 2)")
     parser.add_argument("--check", action="store_true",
                         help="the known-answer check of the resolved wavenumber")
+    parser.add_argument("--growth", action="store_true",
+                        help="the largest growth rates about the static state and a steady "
+                             "flow instead")
     args = parser.parse_args()
     if args.check:
         check()
+        return
+    if args.growth:
+        for layout in args.layouts:
+            for n in args.grids:
+                for c in GROWTH_CS:
+                    for gamma in GROWTH_GAMMAS:
+                        print(json.dumps(growth(layout, n, c, gamma)), flush=True)
+            for n in (50, 100):
+                for c in (50.0, 1000.0):
+                    for gamma in (0.0, 0.1):
+                        print(json.dumps(steady_flow_growth(layout, n, c, gamma)), flush=True)
         return
     out = []
     for c in CS:

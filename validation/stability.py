@@ -174,7 +174,7 @@ def measure(sol: Solution, period: float) -> dict[str, Any]:
     mid = sol.mid
     a0, a1 = _half_ptp(R[first, mid]), _half_ptp(R[last, mid])
     span = 0.5 * (t[last][0] + t[last][-1]) - 0.5 * (t[first][0] + t[first][-1])
-    dx = float(sol.x[1] - sol.x[0])
+    dx = np.diff(sol.x)  # each cell's own width (staggered4's grid is graded)
     Rx = np.abs(np.diff(R, axis=1)) / dx
     ux = np.abs(np.diff(u, axis=1)) / dx
     every = max(1, int(round(period / 10.0 / (t[1] - t[0]))))
@@ -253,7 +253,7 @@ def run_stability(case: StabilityCase) -> dict[str, Any]:
         metrics["steps"] = int(sol.stats.get("steps", 0))
         metrics["t_reached"] = float(sol.stats.get("t_reached", sol.t[-1] if sol.t.size else 0))
         stride = max(1, int(round(0.004 / case.dt_out)))
-        Rx = np.abs(np.diff(sol.R, axis=1)).max(axis=1) / float(sol.x[1] - sol.x[0])
+        Rx = (np.abs(np.diff(sol.R, axis=1)) / np.diff(sol.x)).max(axis=1)
         record["series"] = {"t": sol.t[::stride].tolist(), "R_mid": sol.R_mid[::stride].tolist(),
                             "Rx_max": Rx[::stride].tolist()}
     metrics["cls"] = classify(status == "ok", metrics, reason)
