@@ -1,5 +1,5 @@
-"""Which closure of staggered4 made its grid-scale modes grow, and the hoop mean that does not
-(issue 23, build item 2; docs/layouts.md, "The closures and the spectrum").
+"""Which closure of staggered4 made its grid-scale modes grow on the uniform grid, and the hoop
+mean that does not (issue 23, build item 2; docs/layouts.md, "The closures and the spectrum").
 
 The largest Re(s) of the dense spectrum about the static state
 (:func:`artery_dae.grid_modes.finite_modes`) over c in {5, 20, 50, 100, 1000}, gamma in
@@ -19,6 +19,12 @@ The largest Re(s) of the dense spectrum about the static state
   |R - R_ref| on the work-precision test's case (c = 20, gamma = 3, t in [0, 0.2]) at
   n = 20..160 against the layout at n = 640;
 - default: the layout and the variant, every case.
+
+Everything here is on the uniform grid, where the closures were studied: the context
+:func:`closures` sets ``Staggered4Layout.stretch = 0`` (the layout's own grid is graded,
+stretch 0.8, on which the layout's closures have no growing mode on these cases;
+docs/layouts.md, "The graded grid"). The variant's row, ``HOOP_MEAN_CLOSURE``, has
+uniform-grid weights and is meant for the uniform grid only.
 
 A case grows if Re(s) > GROWING (1e-6; round-off about the undamped spectrum is 1e-10).
 Run: ``python -m validation.staggered4_closures [--swap] [--hoop] [--orders]``; about 20 s
@@ -53,13 +59,14 @@ SECOND_ORDER = {"n2m_d": (0, [0, 1], [-1.0, 1.0]), "n2m_i": (0, [0, 1], [0.5, 0.
 
 @contextlib.contextmanager
 def closures(hoop, swap: str | None = None):
-    """The layout with the hoop mean ``hoop`` and, if ``swap``, that operator's closure row
-    replaced by the second-order stencil (padded with zeros to the row's points, which the
-    Jacobian's chains need)."""
+    """The layout on the uniform grid (``stretch = 0``) with the hoop mean ``hoop`` and, if
+    ``swap``, that operator's closure row replaced by the second-order stencil (padded with
+    zeros to the row's points, which the Jacobian's chains need)."""
     original, saved = s4.operators, s4.Staggered4DAE.hoop_mean_closure
+    stretch = s4.Staggered4Layout.stretch
 
-    def operators(n, dx, _hoop=None):
-        ops = original(n, dx, hoop)
+    def operators(n, dx, _hoop=None, nodes=None):
+        ops = original(n, dx, hoop, nodes)
         if swap is not None:
             row, points, w = SECOND_ORDER[swap]
             op = ops[swap]
@@ -72,10 +79,12 @@ def closures(hoop, swap: str | None = None):
         return ops
 
     s4.operators, s4.Staggered4DAE.hoop_mean_closure = operators, hoop
+    s4.Staggered4Layout.stretch = 0.0
     try:
         yield
     finally:
         s4.operators, s4.Staggered4DAE.hoop_mean_closure = original, saved
+        s4.Staggered4Layout.stretch = stretch
 
 
 def largest_growth(n: int, c: float, gamma: float) -> float:
