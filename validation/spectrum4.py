@@ -54,6 +54,7 @@ import numpy as np
 from artery_dae import GridParameters, PhysicalParameters, RunSpec
 from artery_dae.grid_modes import finite_modes, grid_scale_fraction, static_state
 from artery_dae.layouts import LAYOUTS
+from artery_dae.run import build_run
 from validation.spectrum import spectrum
 
 GAMMAS = (0.0, 0.1, 0.5, 1.0, 2.0, 4.0, 8.0)
@@ -197,7 +198,7 @@ def growth(layout: str, n: int, c: float, gamma: float) -> dict:
 def steady_flow_growth(layout: str, n: int, c: float, gamma: float) -> dict:
     """Largest growth rates (:func:`_largest`) of the frozen spectrum about the consistent
     start of a run from the viscous steady flow of :data:`STEADY_FLOW`."""
-    problem = RunSpec(layout=layout, n=n, c=c, gamma=gamma, **STEADY_FLOW).build().problem()
+    problem = build_run(RunSpec(layout=layout, n=n, c=c, gamma=gamma, **STEADY_FLOW)).problem()
     return {"layout": layout, "n": n, "c": c, "gamma": gamma, "state": "steady flow",
             **_largest(problem.model, problem.y0, problem.yp0)}
 
