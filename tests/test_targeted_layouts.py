@@ -25,6 +25,7 @@ from artery_dae.targeted import (
     next_trial_cpu,
     pilot_rtol,
     predicted_cpu,
+    run_start,
     unstable_layout,
 )
 
@@ -290,27 +291,31 @@ def test_a_screened_layout_is_refused_with_the_reason_before_any_trial():
                                 screen=lambda layout: "it grows")
 
 
-def test_staggered4_is_left_out_where_its_spectrum_grows(monkeypatch):
-    # staggered4's own graded grid has no growing mode on c 5..1000, gamma 0..8: the screen is
-    # shown on the uniform grid of the closure studies (stretch 0), measured on n = 32:
-    # staggered4 grows at c = 100, gamma = 0.1 (+65); not at gamma = 4, nor at c = 20,
-    # gamma = 0; the second-order layout is not checked
-    assert unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=0.1)) is None
+def screen(layout: str, **fields) -> str | None:
+    """unstable_layout of ``layout`` for the run of RunSpec(**fields) (n = 32)."""
+    return unstable_layout(layout, run_start(build_run(RunSpec(**fields))))
+
+
+def test_staggered4_is_left_out_where_its_spectrum_about_the_runs_start_grows(monkeypatch):
+    # measured on n = 32, graded grid: about the viscous steady flow a relaxation run starts
+    # from, staggered4 grows at gamma = 0 (+3.4 at c = 50, against staggered's +0.001);
+    # gamma = 0.1 decays, and so does every mode about the static state
+    why = screen("staggered4", c=50.0, gamma=0.0)
+    assert why is not None and "growing mode" in why and "against" in why
+    assert screen("staggered4", c=50.0, gamma=0.1) is None
+    assert screen("staggered4", c=100.0, gamma=4.0) is None
+    assert growing_grid_modes("staggered4", PhysicalParameters(c=50.0, gamma=0.0)) < GROWING
+    assert screen("staggered", c=100.0, gamma=0.0) is None  # second order: not checked
+    # the tube law: no start for staggered4 (its model refuses the case): not screened
+    assert screen("staggered4", wall="tube", beta=20.0) is None
+    # on the uniform grid (the closure studies' stretch 0) it grew at gamma = 0.1 too (+65
+    # about the static state), and at c = 1000, gamma = 0.3 in a mode that is not grid-scale
     monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
-    why = unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=0.1))
-    assert why is not None and "growing mode" in why
-    # c = 1000, gamma = 0.3: a growing mode that is not grid-scale (+3.9; its IDA run
-    # grows), which a screen of the grid-scale modes alone let through
-    assert unstable_layout("staggered4", PhysicalParameters(c=1000.0, gamma=0.3)) is not None
+    assert screen("staggered4", c=100.0, gamma=0.1) is not None
+    assert screen("staggered4", c=1000.0, gamma=0.3) is not None
     assert growing_grid_modes("staggered4", PhysicalParameters(c=1000.0, gamma=0.3)) < GROWING
-    assert unstable_layout("staggered4", PhysicalParameters(c=100.0, gamma=4.0)) is None
-    assert unstable_layout("staggered4", PhysicalParameters(c=20.0, gamma=0.0)) is None
-    assert unstable_layout("staggered", PhysicalParameters(c=100.0, gamma=0.0)) is None
-    assert growing_grid_modes("staggered4", PhysicalParameters(c=100.0, gamma=0.0)) > 10.0
-    assert growing_grid_modes("staggered", PhysicalParameters(c=100.0, gamma=0.0)) < GROWING
-    # the tube law: no spectrum for staggered4 (its model refuses the case): not screened
-    assert unstable_layout("staggered4", PhysicalParameters(wall="tube", beta=20.0)) is None
-    # in a real competition it is refused with the reason, and staggered runs
+    # in a real competition it is refused with the reason, and staggered runs (a case
+    # whose staggered pilots are cheap: at gamma = 0 they would ring up to n = 1024)
     spec = RunSpec(c=100, gamma=0.1, t_end=0.3, dt_out=0.05)
     sol = solve_to(spec, 1e-3, layouts=TARGET_LAYOUTS)
     line = next(x for x in sol.chosen["layouts"] if x["layout"] == "staggered4")

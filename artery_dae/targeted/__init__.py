@@ -122,11 +122,12 @@ from .settings import (
     pilot_rtol,
     scheme_order,
 )
-from .solve import TargetedRun, solve_run_to
+from .solve import TargetedRun, run_start, solve_run_to
 
 __all__ = ["ASYMPTOTIC", "MAX_REFINES", "NOT_ASYMPTOTIC_SAFETY", "N_MAX", "PILOT_MAX",
            "PILOT_N", "PILOT_NOISE", "PILOT_REACH", "ROUND_OFF_MARGIN", "RTOLS", "RTOL_PILOT",
            "SCHEME_ORDERS", "SPACE_AIM", "TARGET_LAYOUTS", "TIME_SAFETY", "TargetedRun",
            "candidate_layouts", "check_layouts", "check_target_error",
            "choose_and_solve", "choose_layout_and_solve", "fit_step_cost", "next_trial_cpu",
-           "pilot_rtol", "predicted_cpu", "scheme_order", "solve_run_to", "unstable_layout"]
+           "pilot_rtol", "predicted_cpu", "run_start", "scheme_order", "solve_run_to",
+           "unstable_layout"]

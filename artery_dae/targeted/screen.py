@@ -1,34 +1,61 @@
 """The layout screen: a layout left out of the competition before any trial, for a
-growing mode in its linear spectrum about the static state (:mod:`artery_dae.targeted`)."""
+growing mode in its linear spectrum about the run's own start (:mod:`artery_dae.targeted`)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
-from ..grid_modes import GROWING, largest_growth_rate
+import numpy as np
+
+from ..grid_modes import GROWING, finite_modes
 from .settings import PILOT_N, scheme_order
 
+#: The second-order layout whose growth at the same start is the continuum's (a steady flow
+#: can make the continuum's own modes grow a little: staggered +0.018 at c = 1000, gamma = 0).
+REFERENCE_LAYOUT = "staggered"
 
-def unstable_layout(layout: str, physics: Any, n: int = PILOT_N) -> str | None:
-    """The reason to leave ``layout`` out of a layout competition for ``physics``, or None.
 
-    A layout of scheme order above 2 whose model on n cells has a growing mode about the
-    static state, grid-scale or not (:func:`artery_dae.grid_modes.largest_growth_rate`,
-    about 0.1 s at n = 32), is left out: measured, staggered4 at c = 100 grows at +83
-    (gamma = 0), +65 (0.1), +30 (0.3) on n = 32, and at c = 1000, gamma = 0.3 at +3.9 in a
-    mode that is not grid-scale (its run grows: docs/layouts.md, the stability map); none
-    at gamma >= 0.5 or c <= 20. The second-order layouts have none, and are not checked. A
-    spectrum that cannot be computed (a case the layout's model does not take, no static
-    state) gives None: the layout's first pilot then refuses the case itself.
+def start_growth_rate(model: Any, y0: np.ndarray, yp0: np.ndarray) -> float:
+    """The largest Re(s) of the frozen linear spectrum (dF/dy + s dF/dy') v = 0 of ``model``
+    about a consistent state (y0, yp0) (:func:`artery_dae.grid_modes.finite_modes`)."""
+    s, _ = finite_modes(model, y0, yp=yp0)
+    return float(s.real.max()) if s.size else -np.inf
+
+
+def unstable_layout(layout: str, start_of: Callable[[str, int], tuple], n: int = PILOT_N
+                    ) -> str | None:
+    """The reason to leave ``layout`` out of a layout competition, or None.
+
+    Parameters
+    ----------
+    layout : str
+    start_of : callable (layout, n) -> (model, y0, yp0)
+        The run's model on n cells in that layout and its consistent start
+        (:func:`artery_dae.targeted.solve.run_start`).
+    n : int
+        The grid of the screen (the coarsest pilot).
+
+    A layout of scheme order above 2 is left out when its frozen spectrum about the run's
+    start on n cells has a mode growing faster than the second-order layout's at the same
+    start (:data:`REFERENCE_LAYOUT`) by more than :data:`GROWING` (about 0.1 s each at n =
+    32). Measured on n = 32, staggered4 on its graded grid: no mode grows about the static
+    state on c 5..1000, gamma 0..8, but about the viscous steady flow a relaxation run
+    starts from, at gamma = 0, +3.4 (c = 50) and +0.96 (c = 1000) against staggered's +0.001
+    and +0.018; gamma = 0.1 decays (docs/layouts.md, "Spectrum over gamma and c"). The
+    second-order layouts are not checked. A start that cannot be computed (a case the
+    layout's model does not take) gives None: the layout's first pilot then refuses the
+    case itself.
     """
     if scheme_order(layout)[0] <= 2.0:
         return None
     try:
-        rate = largest_growth_rate(layout, physics, n)
+        rate = start_growth_rate(*start_of(layout, n))
+        base = max(0.0, start_growth_rate(*start_of(REFERENCE_LAYOUT, n)))
     except (ValueError, RuntimeError):
         return None
-    if rate <= GROWING:
+    if rate <= base + GROWING:
         return None
-    return (f"its linear spectrum on n = {n} about the static state (c = {physics.c:g}, "
-            f"gamma = {physics.gamma:g}) has a growing mode, Re(s) = {rate:.3g} "
-            "(staggered4 grows at gamma <= 0.3 for c >= 50 on n = 32: docs/layouts.md)")
+    return (f"its linear spectrum on n = {n} about the run's start has a growing mode, "
+            f"Re(s) = {rate:.3g} against {base:.3g} in {REFERENCE_LAYOUT} (staggered4 grows "
+            "about a steady flow at gamma = 0: docs/layouts.md)")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 from .compete import candidate_layouts, choose_layout_and_solve
 from .plan import TrialGrid, TrialSolution
@@ -40,6 +40,10 @@ class TargetedRun(Protocol):
         """The run's solution."""
         ...
 
+    def problem(self) -> Any:
+        """The discretised problem (``model``, ``y0``, ``yp0``: the consistent start)."""
+        ...
+
 
 def solve_run_to(run: TargetedRun, target_error: float, *, progress=None, clock=None,
                  n_max: int = N_MAX, pilot_n: int = PILOT_N,
@@ -61,5 +65,16 @@ def solve_run_to(run: TargetedRun, target_error: float, *, progress=None, clock=
                                    candidate_layouts(run.grid.layout, layouts), n_max=n_max,
                                    pilot_n=pilot_n, max_order=run.options.max_order,
                                    clock=cpu_clock,
-                                   screen=lambda layout: unstable_layout(layout, run.physics,
-                                                                         pilot_n))
+                                   screen=lambda layout: unstable_layout(
+                                       layout, run_start(run), pilot_n))
+
+
+def run_start(run: TargetedRun) -> Callable[[str, int], tuple]:
+    """``start_of(layout, n)``: the run's model on n cells in ``layout`` and its consistent
+    start (model, y0, yp0), for the screen (:func:`.screen.unstable_layout`)."""
+
+    def start_of(layout: str, n: int) -> tuple:
+        problem = replace(run, grid=replace(run.grid, n=n, layout=layout)).problem()
+        return problem.model, problem.y0, problem.yp0
+
+    return start_of
