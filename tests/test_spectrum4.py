@@ -115,3 +115,28 @@ def test_growth_about_a_steady_flow_is_the_frozen_spectrum_of_the_run_start():
     rates = [elastic[f"sigma {sigma:g}"]["max_re"] for sigma in (0.5, 5)]
     assert max(rates) < 0.0 and abs(rates[0] - rates[1]) < 1e-9
     assert viscous["sigma 0.5"]["max_re"] < -0.1
+
+
+def test_second_order_row_is_the_two_point_stencil_of_its_positions_on_the_graded_grid():
+    import artery_dae.layouts.staggered4 as s4
+    from validation.staggered4_closures import SECOND_ORDER, second_order_row
+
+    x = stretched_nodes(16, 2.0, 0.8) / (2.0 / 16)
+    ops = s4.operators(16, 1.0, nodes=x)
+    mids = 0.5 * (x[1:] + x[:-1])
+    for name, row, f_src, exact in (("n2m_d", 0, x, 1.0), ("n2m_i", 0, x, mids[0]),
+                                    ("m2n_i", 0, mids, x[0]), ("m2n_d", 1, mids, 1.0)):
+        cols, w = second_order_row(ops[name], row)
+        assert np.count_nonzero(w) == 2
+        assert abs(w @ f_src[cols] - exact) < 1e-12   # exact for f = x
+    uniform = s4.operators(16, 1.0)
+    for name, (row, points, w_ref) in SECOND_ORDER.items():
+        cols, w = second_order_row(uniform[name], row, 3 if name in ("d1", "d2") else 2)
+        assert np.allclose(w[:len(points)], w_ref) and not w[len(points):].any()
+
+
+def test_the_steady_flow_growth_is_the_advective_terms_of_the_jacobian():
+    from validation.staggered4_flow import ADVECTIVE, frozen_growth
+
+    assert frozen_growth("flow+wk", 24, 50.0)[0] > 1.0
+    assert frozen_growth("flow+wk", 24, 50.0, drop=tuple(ADVECTIVE))[0] < 1e-4

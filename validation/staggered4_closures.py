@@ -21,9 +21,11 @@ The largest Re(s) of the dense spectrum about the static state
 - default: the layout and the variant, every case.
 
 Everything here is on the uniform grid, where the closures were studied: the context
-:func:`closures` sets ``Staggered4Layout.stretch = 0`` (the layout's own grid is graded,
-stretch 0.8, on which the layout's closures have no growing mode on these cases;
-docs/layouts.md, "The graded grid"). The variant's row, ``HOOP_MEAN_CLOSURE``, has
+:func:`closures` sets ``Staggered4Layout.stretch = 0`` by default (the layout's own grid
+is graded, stretch 0.8, on which the layout's closures have no growing mode on these cases;
+docs/layouts.md, "The graded grid"; ``validation/staggered4_flow.py`` uses the context at
+0.8, and the swapped rows take the second-order weights of their own positions,
+:func:`second_order_row`). The variant's row, ``HOOP_MEAN_CLOSURE``, has
 uniform-grid weights and is meant for the uniform grid only.
 
 A case grows if Re(s) > GROWING (1e-6; round-off about the undamped spectrum is 1e-10).
@@ -58,34 +60,46 @@ SECOND_ORDER = {"n2m_d": (0, [0, 1], [-1.0, 1.0]), "n2m_i": (0, [0, 1], [0.5, 0.
                 "d1": (0, [0, 1, 2], [-0.5, 0.0, 0.5]), "d2": (0, [0, 1, 2], [1.0, -2.0, 1.0])}
 
 
+def second_order_row(op: s4.Operator, row: int, k: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """(points, weights) of the second-order layout's stencil for ``op``'s row ``row``: the
+    k (2; R_x, R_xx: 3) of the row's points nearest its target, with the weights of
+    their positions (on the uniform grid those of :data:`SECOND_ORDER`), padded with zeros
+    to the row's points (which the Jacobian's chains need)."""
+    cols = op.cols[row][op.used[row]]
+    x = op._sources[cols]
+    near = np.sort(np.argsort(np.abs(x - op._targets[row]), kind="stable")[:k])
+    full = np.zeros(cols.size)
+    full[near] = s4.stencil_weights(x[near], op._targets[row], op._order)
+    return cols, full
+
+
 @contextlib.contextmanager
-def closures(hoop, swap: str | None = None):
-    """The layout on the uniform grid (``stretch = 0``) with the hoop mean ``hoop`` and, if
-    ``swap``, that operator's closure row replaced by the second-order stencil (padded with
-    zeros to the row's points, which the Jacobian's chains need)."""
+def closures(hoop, swap=None, stretch: float = 0.0):
+    """The layout on the grid of ``stretch`` (default 0, the uniform grid) with the hoop
+    mean ``hoop`` and, if ``swap``, one closure row (with its mirror) replaced by the
+    second-order stencil (:func:`second_order_row`): ``swap`` an operator's name (its row of
+    :data:`SECOND_ORDER`) or (name, row)."""
     original, saved = s4.operators, s4.Staggered4DAE.hoop_mean_closure
-    stretch = s4.Staggered4Layout.stretch
+    saved_stretch = s4.Staggered4Layout.stretch
 
     def operators(n, dx, _hoop=None, nodes=None):
         ops = original(n, dx, hoop, nodes)
         if swap is not None:
-            row, points, w = SECOND_ORDER[swap]
-            op = ops[swap]
-            cols = op.cols[row][op.used[row]]
-            full = np.zeros(cols.size)
-            full[:len(points)] = w
-            ops[swap] = op.with_row(row, cols, full)
-            if swap == "m2n_i":
-                ops["m2n_i_hoop"] = ops["m2n_i"] if hoop is None else ops[swap].with_row(1, *hoop)
+            name, row = (swap, SECOND_ORDER[swap][0]) if isinstance(swap, str) else swap
+            k = 3 if name in ("d1", "d2") else 2
+            ops[name] = ops[name].with_row(row, *second_order_row(ops[name], row, k))
+            if name == "m2n_i":
+                ops["m2n_i_hoop"] = (ops["m2n_i"] if hoop is None
+                                     else ops[name].with_row(1, *hoop))
         return ops
 
     s4.operators, s4.Staggered4DAE.hoop_mean_closure = operators, hoop
-    s4.Staggered4Layout.stretch = 0.0
+    s4.Staggered4Layout.stretch = stretch
     try:
         yield
     finally:
         s4.operators, s4.Staggered4DAE.hoop_mean_closure = original, saved
-        s4.Staggered4Layout.stretch = stretch
+        s4.Staggered4Layout.stretch = saved_stretch
 
 
 def largest_growth(n: int, c: float, gamma: float) -> float:
