@@ -37,8 +37,12 @@ stiff walls linear modes grow (+15 to +729 on c 50..1000, n 32..100, from the ho
 tension's node mean at nodes 1 and n - 1; a study variant replaces that row,
 :attr:`Staggered4DAE.hoop_mean_closure`, :data:`HOOP_MEAN_CLOSURE`,
 ``validation/staggered4_closures.py``, for the uniform grid only).  The graded grid
-resolves the layers: no growing mode on c 5..1000, gamma 0..8, n 16..200, and
-order 4 from n = 50 (docs/layouts.md, "The graded grid").
+resolves the layers: no growing mode about the static state on c 5..1000, gamma 0..8,
+n 16..200, and order 4 from n = 50 (docs/layouts.md, "The graded grid").  About a
+steady flow at gamma = 0 exactly, grid-scale modes in the end cells grow (+15 at
+c = 50, n = 50, Q = 0.5; from the advective terms of (M) and (C) over the closure
+rows, which are not summation-by-parts: ``validation/staggered4_flow.py``); gamma =
+0.01 damps them, and the targeted run's screen refuses the layout there.
 
 The residual is three sparse products (the node fields to every midpoint and node
 derivative and mean they go through; the midpoint quantities to the nodes; the
