@@ -38,7 +38,8 @@ tension's node mean at nodes 1 and n - 1; a study variant replaces that row,
 :attr:`Staggered4DAE.hoop_mean_closure`, :data:`HOOP_MEAN_CLOSURE`,
 ``validation/staggered4_closures.py``, for the uniform grid only).  The graded grid
 resolves the layers: no growing mode about the static state on c 5..1000, gamma 0..8,
-n 16..200, and order 4 from n = 50 (docs/layouts.md, "The graded grid").  About a
+every even n from 16 to 100 but n = 20 at c = 1000, and order 4 from n = 50
+(docs/layouts.md, "The graded grid").  About a
 steady flow at gamma = 0 exactly, grid-scale modes in the end cells grow (+15 at
 c = 50, n = 50, Q = 0.5; from the advective terms of (M) and (C) over the closure
 rows, which are not summation-by-parts: ``validation/staggered4_flow.py``); gamma =
@@ -301,7 +302,8 @@ class Staggered4Layout(StaggeredLayout):
     name = "staggered4"
     #: alpha of the graded grid (:func:`.grid_map.stretched_nodes`): end cells 0.2 dx,
     #: the middle one 1.8 dx (dx = L / n). The smallest of 0.6, 0.7, 0.8, 0.9 with no
-    #: growing mode on c 5..1000, gamma 0..8, n 16..200 (docs/layouts.md, "The graded
+    #: growing mode about the static state on c 5..1000, gamma 0..8, every even n
+    #: 16..100 but n = 20 at c = 1000 (docs/layouts.md, "The graded
     #: grid"); 0 is the uniform grid of the closure studies.
     stretch: float = STRETCH
 
