@@ -369,3 +369,15 @@ def test_a_fourth_order_layout_needs_two_consecutive_orders_in_the_window():
     syn = Synthetic()
     sol = choose_layout_and_solve(syn, 1e-4, ("staggered",), clock=syn.clock)
     assert len(sol.error_estimate["observed_orders"]) == 1
+
+
+def test_the_start_growth_rate_about_the_static_state_is_the_static_spectrums():
+    from artery_dae.grid_modes import largest_growth_rate, static_state
+    from artery_dae.params import GridParameters
+    from artery_dae.targeted.screen import start_growth_rate
+
+    physics = PhysicalParameters(c=50.0, gamma=0.5)
+    model, y = static_state(physics, GridParameters(n=16, layout="staggered4"))
+    rate = start_growth_rate(model, y, np.zeros(model.size))
+    assert rate == pytest.approx(largest_growth_rate("staggered4", physics, 16), abs=1e-9)
+    assert rate < 0.0  # gamma = 0.5 damps every mode
