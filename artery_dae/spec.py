@@ -23,7 +23,7 @@ Fields by group (the paper's names where it has them):
   sensitivities (forward sensitivities to these parameters, ``docs/sensitivities.md``):
   what :func:`artery_dae.run.solve_spec` does besides the Run it builds.
 
-The default output spacing is :data:`~artery_dae.solvers.base.DT_OUT`, the default of
+The default output spacing is :data:`~artery_dae.solver_options.DT_OUT`, the default of
 :class:`~artery_dae.run.Run` too: 0.01, cut to a shorter run's span; ``dt_out = None``
 spaces the outputs by (t_end - t0) / 1000.
 """
@@ -43,9 +43,15 @@ from .geometry import geometry_parameters
 from .layouts import LAYOUTS
 from .params import GridParameters, PhysicalParameters, shown
 from .scenarios import SCENARIOS, Scenario, end_parameters, users
-from .solvers import COMMON_OPTION_FIELDS, METHODS, IDAOptions, TrapezoidOptions, solver_method
-from .solvers.base import DT_OUT
-from .solvers.sensitivity import SENSITIVITY_PARAMETERS
+from .solver_options import (
+    COMMON_OPTION_FIELDS,
+    DT_OUT,
+    METHOD_OPTIONS,
+    SENSITIVITY_PARAMETERS,
+    IDAOptions,
+    TrapezoidOptions,
+    method_options,
+)
 from .walls import WALL_LAWS, wall_parameters, wall_users
 
 #: The fields read only under one choice of another field: (choosing field, choice) ->
@@ -53,7 +59,7 @@ from .walls import WALL_LAWS, wall_parameters, wall_users
 #: ignored). The method's fields come from the method table, the end conditions' from
 #: their declarations (:func:`choice_readers`).
 CHOICE_FIELDS: dict[tuple[str, str], tuple[str, ...]] = {
-    **{("method", name): entry.fields for name, entry in METHODS.items()},
+    **{("method", name): entry.fields for name, entry in METHOD_OPTIONS.items()},
     ("scenario", "forced"): ("eps", "St", "end"),
 }
 
@@ -183,7 +189,7 @@ class RunSpec:
                           "(docs/model.md, End conditions)", str, tuple(OUTFLOWS))
     # solver
     method: str = _field("ida", "solver", "time integrator: SUNDIALS IDA (adaptive BDF) or "
-                         "the fixed-step trapezoidal rule", str, tuple(METHODS))
+                         "the fixed-step trapezoidal rule", str, tuple(METHOD_OPTIONS))
     rtol: float = _field(_IDA["rtol"], "solver", "IDA relative tolerance", float)
     atol: float = _field(_IDA["atol"], "solver", "IDA absolute tolerance", float)
     max_order: int = _field(_IDA["max_order"], "solver", "IDA's largest BDF order (1..5)", int)
@@ -297,9 +303,9 @@ class RunSpec:
             other method set to a value other than its default (it would be
             ignored).
         """
-        solver_method(self.method)
+        method_options(self.method)
         built = {}
-        for method, entry in METHODS.items():
+        for method, entry in METHOD_OPTIONS.items():
             values = {name: getattr(self, name) for name in entry.fields + COMMON_OPTION_FIELDS}
             built[method] = entry.options_class(
                 **{k: v for k, v in values.items() if v is not None})

@@ -290,3 +290,33 @@ def test_the_cli_loads_no_heavy_module_it_does_not_need(tmp_path):
     plotted = _loaded("run", "--n", "8", "--t-end", "0.05", "--out", str(tmp_path / "plots"))
     assert {"matplotlib", "artery_dae.plots"} <= set(plotted["run"])
     assert "artery_dae.modes" not in plotted["run"]
+
+
+
+#: The top package's ``__init__`` imports the whole public API (the solvers too): an empty
+#: module on the package's path stands in for it here, so that what is loaded is what
+#: artery_dae.spec imports (with the ``__init__`` of each subpackage it imports from).
+SPEC_LOADS = """
+import json, sys, types
+package = types.ModuleType("artery_dae")
+package.__path__ = [sys.argv[1]]
+sys.modules["artery_dae"] = package
+import artery_dae.spec
+print(json.dumps(sorted(m for m in sys.modules if m.startswith("artery_dae."))))
+"""
+#: The driver and the steppers: a run specification names a method and checks its options
+#: but runs nothing, so it reads the method table's data (artery_dae.solver_options) only.
+DRIVER_MODULES = ("artery_dae.solvers", "artery_dae.solvers.base", "artery_dae.solvers.driver",
+                  "artery_dae.solvers.stepper", "artery_dae.solvers.ida",
+                  "artery_dae.solvers.trapezoid", "artery_dae.solvers.sensitivity")
+
+
+def test_the_run_specification_loads_no_driver():
+    """Importing artery_dae.spec in a fresh interpreter (without the top package's
+    ``__init__``) loads none of the solvers' modules, nor the solvers package (whose
+    ``__init__`` imports them all), nor the run."""
+    proc = subprocess.run([sys.executable, "-c", SPEC_LOADS, str(PACKAGE)], capture_output=True,
+                          text=True, check=True)
+    loaded = set(json.loads(proc.stdout.strip().splitlines()[-1]))
+    assert {"artery_dae.spec", "artery_dae.params", "artery_dae.layouts"} <= loaded
+    assert not loaded & {*DRIVER_MODULES, "artery_dae.run", "artery_dae.problem"}, sorted(loaded)

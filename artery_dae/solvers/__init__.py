@@ -1,9 +1,11 @@
 """Time integrators on the same residual; each returns a Solution.
 
 :data:`METHODS` is the one table of them: each :class:`SolverMethod` declares its name,
-its display name, its own option fields, its options class and its solve function. The
-run specification (:mod:`artery_dae.spec`), :class:`~artery_dae.run.Run` and the CLI
-read it; none of them names a method.
+its display name, its own option fields, its options class and its solve function.
+:class:`~artery_dae.run.Run` and the CLI read it, the run specification
+(:mod:`artery_dae.spec`) its data (names, option fields, options classes:
+:data:`artery_dae.solver_options.METHOD_OPTIONS`, without loading the integrators); none
+of them names a method.
 """
 
 from __future__ import annotations
@@ -12,29 +14,25 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .ida import IDAOptions, ToleranceWarning, solve_ida
-from .trapezoid import TrapezoidOptions, solve_trapezoid, step_count
-
-#: The option fields every method has (a field of its options class and of RunSpec).
-COMMON_OPTION_FIELDS = ("max_steps", "max_wall_s")
+from ..solver_options import (
+    COMMON_OPTION_FIELDS,
+    METHOD_OPTIONS,
+    IDAOptions,
+    MethodOptions,
+    TrapezoidOptions,
+    method_options,
+)
+from .ida import ToleranceWarning, solve_ida
+from .trapezoid import solve_trapezoid, step_count
 
 
 @dataclass(frozen=True)
-class SolverMethod:
-    """One time integrator of :data:`METHODS`.
+class SolverMethod(MethodOptions):
+    """One time integrator of :data:`METHODS`: its data (name, display name, option fields
+    and options class, :class:`~artery_dae.solver_options.MethodOptions`) and its solve.
 
     Attributes
     ----------
-    name : str
-        Its key: ``RunSpec.method``, ``--method``, ``Solution.method``.
-    display_name : str
-        Its name in a sentence ("IDA reached t = 10 in 3120 steps").
-    fields : tuple of str
-        Its own options, besides :data:`COMMON_OPTION_FIELDS`: fields of its options class
-        and of :class:`~artery_dae.spec.RunSpec`, which a run of another method must leave
-        at their defaults.
-    options_class : type
-        Its options (a frozen dataclass, validated on construction).
     solve : callable
         ``solve(problem, t_end, options, *, t_eval, dt_out, progress, clock,
         sensitivities) -> Solution``.
@@ -44,22 +42,25 @@ class SolverMethod:
         check.
     """
 
-    name: str
-    display_name: str
-    fields: tuple[str, ...]
-    options_class: type
     solve: Callable[..., Any]
     check_span: Callable[[float, Any], object] | None = None
 
 
-#: method name -> SolverMethod; the default first.
+def _method(name: str, solve: Callable[..., Any],
+            check_span: Callable[[float, Any], object] | None = None) -> SolverMethod:
+    data = METHOD_OPTIONS[name]
+    return SolverMethod(data.name, data.display_name, data.fields, data.options_class, solve,
+                        check_span)
+
+
+#: method name -> SolverMethod; the default first (the order of METHOD_OPTIONS).
 METHODS: dict[str, SolverMethod] = {
     m.name: m for m in (
-        SolverMethod("ida", "IDA", ("rtol", "atol", "max_order"), IDAOptions, solve_ida),
-        SolverMethod("trapezoid", "The trapezoidal rule", ("dt",), TrapezoidOptions,
-                     solve_trapezoid, check_span=step_count),
+        _method("ida", solve_ida),
+        _method("trapezoid", solve_trapezoid, check_span=step_count),
     )
 }
+assert tuple(METHODS) == tuple(METHOD_OPTIONS)
 
 
 def solver_method(name: object) -> SolverMethod:
@@ -70,9 +71,7 @@ def solver_method(name: object) -> SolverMethod:
     ValueError
         ``name`` is not a method, naming the admissible ones.
     """
-    if not isinstance(name, str) or name not in METHODS:
-        raise ValueError(f"method = {name!r} is not known; admissible: {', '.join(METHODS)}")
-    return METHODS[name]
+    return METHODS[method_options(name).name]
 
 
 __all__ = ["COMMON_OPTION_FIELDS", "METHODS", "IDAOptions", "SolverMethod", "ToleranceWarning",

@@ -10,6 +10,7 @@ import numpy as np
 from ..params import check_finite, check_range, shown
 from ..problem import Problem
 from ..solution import Solution
+from ..solver_options import DT_OUT
 
 #: progress(t, t_end, steps): called by the driver at most every
 #: :data:`artery_dae.solvers.driver.PROGRESS_INTERVAL_S` seconds.
@@ -24,10 +25,6 @@ class NonFiniteError(ArithmeticError):
 MAX_OUTPUT_TIMES = 10_000_000
 #: Most stored output values (output times x unknowns): 2**27 doubles, 1 GiB.
 MAX_OUTPUT_VALUES = 2**27
-#: The default spacing of the output times of a run (:class:`~artery_dae.run.Run`,
-#: :func:`~artery_dae.run.simulate`, ``RunSpec.dt_out``, ``--dt-out``): at most the run's
-#: span, and none when output times are listed (:func:`run_dt_out`).
-DT_OUT = 0.01
 
 
 def run_dt_out(t0: float, t_end: float, t_eval=None, dt_out: float | None = DT_OUT

@@ -38,20 +38,16 @@ extra steps), so the output times never change the integration.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import check_bool, check_int, check_range
 from ..problem import Problem
 from ..solution import Solution
+from ..solver_options import IDAOptions
 from .base import NonFiniteError, ProgressCallback, WallClock, first_non_finite
 from .driver import drive
 from .stepper import Counters, StepFailure, Stepper
 
-LINEAR_SOLVERS = ("auto", "band", "sparse", "dense")
-JACOBIANS = ("analytic", "finite-difference")
-OUTPUT_MODES = ("normal", "onestep")
 #: "auto" uses the band solver while scikit-sundae's full N x N Jacobian
 #: template (which it hands to a band ``jacfn``) stays below this size.
 BAND_TEMPLATE_MAX_BYTES = 256 * 2**20
@@ -61,103 +57,6 @@ MAX_NONLIN_ITERS = 4  # SUNDIALS' default, set explicitly so the statistics can 
 ALGEBRAIC_ATOL_FACTOR = 100.0
 #: The atol that takes the algebraic sensitivities out of IDA's error test.
 SUPPRESSED_ATOL = 1e20
-
-
-@dataclass(frozen=True)
-class IDAOptions:
-    """Options of the IDA integrator.
-
-    Parameters
-    ----------
-    rtol : float
-        Relative tolerance, in [1e-14, 1e-2]. Default 1e-6.
-    atol : float
-        Absolute tolerance (all components), > 0. Default 1e-8.
-    max_order : int
-        Largest BDF order, 1..5. Default 5. With sensitivities 4 takes 21 to 43 % fewer
-        steps on the default case (BDF5 is unstable on its damped oscillatory modes;
-        ``docs/sensitivities.md``).
-    max_steps : int
-        Step budget for the whole run; exceeding it raises SolverFailure.
-    max_wall_s : float or None
-        Wall-clock limit in seconds for the time stepping, or None.
-    linear_solver : {"auto", "band", "sparse", "dense"}
-        "auto": band while the N x N template of scikit-sundae fits in
-        256 MiB, SuperLU_MT sparse above (O(nnz) memory).
-    jacobian : {"analytic", "finite-difference"}
-        "finite-difference" lets SUNDIALS build the Jacobian by difference
-        quotients (scikit-sundae's default; for comparisons only).
-    algebraic_atol : "auto", "same" or float
-        Absolute tolerance of the algebraic unknowns (p, and S when gamma = 0),
-        which scikit-sundae keeps in IDA's local error test (no
-        ``IDASetSuppressAlg``). "auto" (default): ``max(atol, 100 delta_i)``
-        for each algebraic unknown whose round-off delta_i at the start
-        (:func:`algebraic_round_off`) satisfies 100 delta_i >= rtol |y_i|,
-        ``atol`` for the others. At the default rtol 1e-6 no component
-        qualifies up to n ~ 10^4 (the run is that of a scalar atol); at rtol
-        1e-9 and below it keeps the round-off of p (from the cancellation in
-        the radial equilibrium, growing like n^2) out of the error test.
-        "same": ``atol`` (the behaviour before this option). A float: that
-        value for every algebraic unknown.
-    output_mode : {"normal", "onestep"}
-        How IDA is called (see :mod:`artery_dae.solvers.ida`): "normal" once
-        per output time (default, faster), "onestep" once per internal step
-        (steps read from IDA, y and y' checked at every step; a cross-check
-        of the normal mode, whose outputs and counts it reproduces exactly).
-    sensitivity_error_control : bool
-        With sensitivities (``docs/sensitivities.md``): True (default, as IDAS's
-        ``IDASetSensErrCon``) keeps the differential sensitivities in IDA's local
-        error test, with rtol and atol / |theta|; False takes them out (and out of the
-        Newton convergence test, which reads the same weights in IDA): the steps are
-        then nearly the plain run's, and the sensitivities only as accurate as that
-        step sequence and the state's Newton iterations make them.
-    sensitivity_atol_factor : float
-        With sensitivities: their absolute tolerances are this factor times IDAS's
-        estimated ones, atol / |theta_i| (as ``IDASensSVtolerances`` would set them), > 0.
-        Default 1. A larger factor buys steps with accuracy of the sensitivities
-        only (the state's tolerances are unchanged): 100 brings the default case's
-        steps to within 25 % of the plain run's, the sensitivities then good to about
-        1e-3 of their size (``docs/sensitivities.md``).
-    """
-
-    rtol: float = 1e-6
-    atol: float = 1e-8
-    max_order: int = 5
-    max_steps: int = 5_000_000
-    max_wall_s: float | None = None
-    linear_solver: str = "auto"
-    jacobian: str = "analytic"
-    output_mode: str = "normal"
-    algebraic_atol: str | float = "auto"
-    sensitivity_error_control: bool = True
-    sensitivity_atol_factor: float = 1.0
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 1e-14, 1e-2))
-        object.__setattr__(self, "atol", check_range("atol", self.atol, 0.0, low_open=True))
-        object.__setattr__(self, "max_order", check_int("max_order", self.max_order, 1, 5))
-        object.__setattr__(self, "max_steps", check_int("max_steps", self.max_steps, 1))
-        if self.max_wall_s is not None:
-            object.__setattr__(
-                self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
-            )
-        check_bool("sensitivity_error_control", self.sensitivity_error_control)
-        object.__setattr__(self, "sensitivity_atol_factor", check_range(
-            "sensitivity_atol_factor", self.sensitivity_atol_factor, 0.0, low_open=True))
-        if isinstance(self.algebraic_atol, str):
-            if self.algebraic_atol not in ("auto", "same"):
-                raise ValueError(f"algebraic_atol = {self.algebraic_atol!r} is not known; "
-                                 "admissible: 'auto', 'same' or a float > 0")
-        else:
-            object.__setattr__(self, "algebraic_atol", check_range(
-                "algebraic_atol", self.algebraic_atol, 0.0, low_open=True))
-        for name, known in (("linear_solver", LINEAR_SOLVERS), ("jacobian", JACOBIANS),
-                            ("output_mode", OUTPUT_MODES)):
-            value = getattr(self, name)
-            if not isinstance(value, str) or value not in known:
-                raise ValueError(
-                    f"{name} = {value!r} is not known; admissible: {', '.join(known)}"
-                )
 
 
 class _Attempts:

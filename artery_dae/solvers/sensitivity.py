@@ -44,7 +44,8 @@ import numpy as np
 from ..ends import Ends
 from ..model_parameters import COMPLEX_STEP, complex_twin, placed, places, replaced
 from ..newton import BandedLU
-from ..scenarios import sensitivity_parameters, users
+from ..scenarios import users
+from ..solver_options import SENSITIVITY_PARAMETERS
 from ..walls import WALL_LAWS
 
 if TYPE_CHECKING:
@@ -52,8 +53,6 @@ if TYPE_CHECKING:
     from ..problem import Problem
     from ..scenarios import Scenario
 
-#: The parameters whose sensitivities a run can compute (from the declarations).
-SENSITIVITY_PARAMETERS = tuple(sensitivity_parameters())
 #: Smallest contraction rate the trapezoid's sensitivity iteration assumes from the state's.
 MIN_RATE_ESTIMATE = 1e-3
 #: The trapezoid's linear iteration of (S) stops at this relative tolerance or its rtol,

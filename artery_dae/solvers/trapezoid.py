@@ -25,15 +25,14 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..dispersion import natural_frequency_estimate
 from ..newton import BandedLU, SingularMatrixError
-from ..params import check_int, check_range
 from ..problem import Problem
 from ..solution import Solution
+from ..solver_options import TrapezoidOptions
 from .base import ProgressCallback, WallClock
 from .driver import drive
 from .sensitivity import SensitivityFailure, TrapezoidSensitivities
@@ -72,51 +71,6 @@ def check_step_against_period(problem: Problem, dt: float) -> str | None:
     return (f"dt = {dt:.4g} is longer than 1/{MIN_STEPS_PER_PERIOD} of the shortest physical "
             f"period, {what} = {period:.4g}: the trapezoidal rule cannot represent that "
             f"oscillation; dt <= {period / MIN_STEPS_PER_PERIOD:.3g} resolves it")
-
-
-@dataclass(frozen=True)
-class TrapezoidOptions:
-    """Options of the trapezoidal solver.
-
-    Parameters
-    ----------
-    dt : float
-        Time step, > 0 and at most t_end - t0. The run takes
-        ceil((t_end - t0) / dt) equal steps (so the last one lands on t_end).
-        Paper: 1e-3.
-    rtol, atol : float
-        Weights of the Newton convergence test, 1 / (rtol |y| + atol);
-        rtol in [1e-14, 1e-2]. Defaults 1e-10 and 1e-12 (well below the
-        truncation error of any useful dt).
-    max_newton_iters : int
-        Newton corrections per attempt (refreshing the matrix is not one),
-        2..100; after that the reused-matrix attempt gives way to damped full
-        Newton, and a full-Newton attempt fails the step.
-    max_steps : int
-        Step budget; a run that needs more steps is refused before starting.
-    max_wall_s : float or None
-        Wall-clock limit in seconds, or None.
-    """
-
-    dt: float = 1e-3
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    max_newton_iters: int = 10
-    max_steps: int = 10_000_000
-    max_wall_s: float | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "dt", check_range("dt", self.dt, 0.0, low_open=True))
-        object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 1e-14, 1e-2))
-        object.__setattr__(self, "atol", check_range("atol", self.atol, 0.0, low_open=True))
-        object.__setattr__(
-            self, "max_newton_iters", check_int("max_newton_iters", self.max_newton_iters, 2, 100)
-        )
-        object.__setattr__(self, "max_steps", check_int("max_steps", self.max_steps, 1))
-        if self.max_wall_s is not None:
-            object.__setattr__(
-                self, "max_wall_s", check_range("max_wall_s", self.max_wall_s, 0.0, low_open=True)
-            )
 
 
 class _StepFailure(Exception):
