@@ -33,23 +33,18 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from .checks import shown
 from .metadata import solution_metadata
+from .outputs import Outputs
 from .params import GridParameters
 from .provenance import versions as provenance_versions
 from .scenarios import sensitivity_parameters
-
-if TYPE_CHECKING:
-    import pandas
-    import xarray
-
-    from .outputs import Outputs
 
 #: How to install the optional dependencies of this module.
 INSTALL_HINT = "pip install 'artery_dae[export]'"
@@ -88,6 +83,30 @@ SENSITIVITY_FIELDS = (*FIELDS, "u_midpoints")
 _SENSITIVITY_NAME = re.compile(r"^d_(u_midpoints|u|R|S|p)_d_(\w+)$")
 #: How :func:`to_dataframe` picks values at positions between nodes.
 X_METHODS = ("nearest", "linear")
+
+
+class DataVariable(Protocol):
+    """What this module reads of a variable of a Dataset (an ``xarray.DataArray`` is one)."""
+
+    values: np.ndarray
+    dims: tuple[str, ...]
+
+
+class Dataset(Protocol):
+    """What this module and :mod:`artery_dae.scenes.report` read and write of a Dataset
+    (an ``xarray.Dataset`` is one; xarray is optional, imported only where a Dataset is
+    made or read)."""
+
+    attrs: dict[str, Any]
+    data_vars: Mapping[Any, DataVariable]
+
+    def __getitem__(self, name: str) -> DataVariable:
+        """The variable (or coordinate) ``name``."""
+        ...
+
+    def to_netcdf(self, path: Any, *, engine: str, format: str | None = None) -> object:
+        """Write the Dataset to a netCDF file."""
+        ...
 
 
 def _import(name: str, what: str):
@@ -174,7 +193,7 @@ def _sensitivity_attrs(param: str, field: str) -> dict[str, str]:
             "sensitivity_field": field, "sensitivity_parameter": param}
 
 
-def to_xarray(sol: Outputs) -> xarray.Dataset:
+def to_xarray(sol: Outputs) -> Dataset:
     """The solution as an xarray Dataset (layout, names and attributes: see the module).
 
     The Dataset holds copies of the arrays: changing one changes not the other.
@@ -226,13 +245,13 @@ def to_netcdf(sol: Outputs, path: str | os.PathLike, engine: str = "scipy") -> P
     return path
 
 
-def open_netcdf(path: str | os.PathLike) -> xarray.Dataset:
+def open_netcdf(path: str | os.PathLike) -> Dataset:
     """Read a netCDF file into memory (the file is closed on return)."""
     xr = _import("xarray", "Solution.load_netcdf")
     return xr.load_dataset(Path(path))
 
 
-def solution_fields(ds: xarray.Dataset) -> dict[str, Any]:
+def solution_fields(ds: Dataset) -> dict[str, Any]:
     """The arguments of :class:`Solution` from a Dataset made by :func:`to_xarray`.
 
     Raises
@@ -286,7 +305,7 @@ def to_dataframe(
     points: Iterable[float] | None = None,
     fields: Iterable[str] = FIELDS,
     x_method: str = "nearest",
-) -> pandas.DataFrame:
+) -> Any:
     """Time series of the fields at chosen positions, one column per field and position.
 
     Parameters

@@ -21,15 +21,11 @@ neither resolves the layer.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from .checks import shown
 from .constants import T0
-
-if TYPE_CHECKING:
-    from .outputs import Outputs
+from .outputs import Outputs
 
 #: Interpolation kinds of :func:`fields_at`.
 KINDS = ("hermite", "linear")

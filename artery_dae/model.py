@@ -18,27 +18,21 @@ LAPACK band storage, SUNDIALS' band or sparse matrices, or a dense array.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
+import scipy
 
 from . import model_parameters as _parameters
 from .fluid import Friction
 from .grid import Layout
-
-if TYPE_CHECKING:
-    import scipy.sparse as sp
-
-    from .ends import Ends
-    from .params import GridParameters, PhysicalParameters
+from .model_inputs import ModelEnds, ModelGrid, ModelPhysics
 
 #: Which unknown's row holds which equation ("E": the wall law at an end node whose
 #: radius is an unknown, a free end radius).
 ROW_OF = {"M": "u", "C": "R", "X": "S", "P": "p", "E": "R"}
 
 
-def check_layout_takes(model_class: type[SemiDiscreteDAE], ends: Ends,
-                       physics: PhysicalParameters | None = None) -> None:
+def check_layout_takes(model_class: type[SemiDiscreteDAE], ends: ModelEnds,
+                       physics: ModelPhysics | None = None) -> None:
     """Refuse end conditions the layout cannot take (a flux end in a layout without
     :attr:`SemiDiscreteDAE.takes_flux`) and a geometry it cannot take (R_u(x) not
     constant in a layout without :attr:`SemiDiscreteDAE.takes_geometry`).
@@ -95,7 +89,7 @@ class SemiDiscreteDAE:
     #: continuation in the end pressures starts there.
     rest_pressure_of_p_ref: bool = False
 
-    def __init__(self, physics: PhysicalParameters, grid: GridParameters, ends: Ends) -> None:
+    def __init__(self, physics: ModelPhysics, grid: ModelGrid, ends: ModelEnds) -> None:
         self.physics = physics
         #: The wall law: elastic tensions (2.2) and the viscous part of (2.3).
         self.wall = physics.wall_law
@@ -171,12 +165,12 @@ class SemiDiscreteDAE:
 
     # ------------------------------------------------------------- the ends
     @property
-    def ends(self) -> Ends:
+    def ends(self) -> ModelEnds:
         """The end conditions."""
         return self._ends
 
     @ends.setter
-    def ends(self, ends: Ends) -> None:
+    def ends(self, ends: ModelEnds) -> None:
         # Another set of ends of the same structure (the steady state's continuation in
         # the end pressures); a different structure needs a new model.
         if ends.sizes != self._ends.sizes or ends.gives != self._ends.gives:
@@ -489,14 +483,13 @@ class SemiDiscreteDAE:
         ab[self.uband + self.rows - self.cols, self.cols] = values
         return ab
 
-    def to_csc(self, values: np.ndarray) -> sp.csc_matrix:
+    def to_csc(self, values: np.ndarray) -> scipy.sparse.csc_matrix:
         """The matrix as scipy CSC on the fixed pattern (canonical, explicit zeros kept)."""
-        # scipy.sparse (about 0.1 s to import) only for the sparse solver and the modes:
-        # the banded runs and ``artery-dae --help`` never load it.
-        import scipy.sparse as sp
-
-        return sp.csc_matrix((values, self.rows.copy(), self.indptr.copy()),
-                             shape=(self.size, self.size))
+        # scipy loads its submodules on first use: scipy.sparse (about 0.1 s to import)
+        # only for the sparse solver and the modes, the banded runs and ``artery-dae
+        # --help`` never load it.
+        return scipy.sparse.csc_matrix((values, self.rows.copy(), self.indptr.copy()),
+                                       shape=(self.size, self.size))
 
     def to_dense(self, values: np.ndarray) -> np.ndarray:
         """The matrix as a dense array."""
@@ -504,6 +497,6 @@ class SemiDiscreteDAE:
         A[self.rows, self.cols] = values
         return A
 
-    def sparsity(self) -> sp.csc_matrix:
+    def sparsity(self) -> scipy.sparse.csc_matrix:
         """The structural pattern, ones at every entry (for SUNDIALS' sparse solver)."""
         return self.to_csc(np.ones(self.nnz))

@@ -36,16 +36,13 @@ import copy
 import dataclasses
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from .declare import Param
 from .ends import FORCING_PARAMETERS, INFLOWS, OUTFLOWS, Ends, PrescribedPressure
-
-if TYPE_CHECKING:
-    from .params import PhysicalParameters
-    from .walls import WallLaw
+from .model_inputs import ModelPhysics, ModelWall
 
 
 @runtime_checkable
@@ -53,8 +50,8 @@ class SemiDiscreteModel(Protocol):
     """What this module reads and sets of a model (:class:`~artery_dae.model.SemiDiscreteDAE`
     is one; a protocol, since that class imports this module for its parameter methods)."""
 
-    physics: PhysicalParameters
-    wall: WallLaw
+    physics: ModelPhysics
+    wall: ModelWall
     ends: Ends
     size: int
 

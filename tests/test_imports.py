@@ -251,6 +251,16 @@ def test_no_package_import_is_hidden_inside_a_function():
     assert late == START_UP_IMPORTS
 
 
+def test_no_import_is_for_annotations_only():
+    """No module has an ``if TYPE_CHECKING:`` block (of the package's imports or any
+    other): an annotation names a class the module imports for its run too, or a protocol
+    of what the module reads (``artery_dae/model_inputs.py``, ``TrialSolution`` in
+    ``artery_dae/targeted/plan.py``)."""
+    guarded = sorted(_module_name(p) for p in PACKAGE.rglob("*.py")
+                     if any(_is_type_checking(n) for n in ast.walk(ast.parse(p.read_text()))))
+    assert guarded == []
+
+
 def test_the_late_imports_are_edges_of_the_graph():
     graph = _graph()
     assert all(target in graph[module] for module, target in START_UP_IMPORTS)

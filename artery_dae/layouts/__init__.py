@@ -15,19 +15,14 @@ the model base class and the wall laws.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from ..grid import Layout
 from ..model import SemiDiscreteDAE
+from ..model_inputs import ModelEnds, ModelGrid, ModelPhysics
 from ..params import LAYOUT_NAMES
 from .paper import PaperDAE, PaperLayout
 from .staggered import StaggeredDAE, StaggeredLayout
 from .staggered4 import Staggered4DAE
 from .staggered_tube import StaggeredTubeDAE
-
-if TYPE_CHECKING:
-    from ..ends import Ends
-    from ..params import GridParameters, PhysicalParameters
 
 #: name -> (index layout class, model class); the default first.
 LAYOUTS: dict[str, tuple[type[Layout], type[SemiDiscreteDAE]]] = {
@@ -85,8 +80,7 @@ def model_class(layout: str, family: str) -> type[SemiDiscreteDAE]:
     return FAMILY_MODELS[(layout, family)]
 
 
-def make_model(physics: PhysicalParameters, grid: GridParameters,
-               ends: Ends) -> SemiDiscreteDAE:
+def make_model(physics: ModelPhysics, grid: ModelGrid, ends: ModelEnds) -> SemiDiscreteDAE:
     """The semi-discrete model in the layout that ``grid.layout`` names, with ``ends``, for
     the wall family of ``physics.wall_law``."""
     return model_class(grid.layout, physics.wall_law.family)(physics, grid, ends)

@@ -19,23 +19,29 @@ from __future__ import annotations
 import csv
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from artery_dae.analysis import end_flow_rates
-from artery_dae.export import _import
+from artery_dae.export import Dataset, _import
 from artery_dae.scenes.scene import Scene
 from artery_dae.solution import Solution
-
-if TYPE_CHECKING:
-    import xarray
-    from matplotlib.figure import Figure
 
 SITES = ("in", "mid", "out")
 #: The suffix of a column in each output unit (``P_mid_mmHg``, ``Q_in_mls``).
 _SUFFIX = {"mmHg": "mmHg", "kPa": "kPa", "Pa": "Pa", "ml/s": "mls", "mm": "mm", "s": "s",
            "m^3/s": "m3s", "m": "m", "cm": "cm", "ms": "ms"}
+
+
+class SavedFigure(Protocol):
+    """What this module calls on the figure it draws besides drawing it (a
+    ``matplotlib.figure.Figure`` is one; matplotlib is imported only where the figure is
+    drawn)."""
+
+    def savefig(self, fname: Any, *, dpi: float) -> None:
+        """Write the figure to the file ``fname``."""
+        ...
 
 
 def _suffix(unit: str) -> str:
@@ -151,7 +157,7 @@ def summary(sol: Solution, scene: Scene, cycles: dict[str, Any] | None = None
     return out
 
 
-def to_dataset(sol: Solution, scene: Scene) -> xarray.Dataset:
+def to_dataset(sol: Solution, scene: Scene) -> Dataset:
     """The run as an xarray Dataset in the output units: P, Q, R, u over (t, x), with
     ``units`` and ``long_name`` attributes, the probes as variables over t, and the
     scene's name, source and provenance as attributes (needs the ``export`` extra)."""
@@ -202,7 +208,7 @@ def write_netcdf(sol: Solution, scene: Scene, path: str | os.PathLike) -> Path:
 
 
 def plot_last_cycle(sol: Solution, scene: Scene, path: str | os.PathLike | None = None
-                    ) -> Figure:
+                    ) -> SavedFigure:
     """The benchmark's panel: P, Q and dr (columns) at the inlet, midpoint and outlet
     (rows) over the last cycle, in the output units; saved to ``path`` if given."""
     from matplotlib.figure import Figure

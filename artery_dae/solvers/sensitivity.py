@@ -37,21 +37,16 @@ no stand-in object and no list of names here.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from ..ends import Ends
 from ..model_parameters import COMPLEX_STEP, complex_twin, placed, places, replaced
 from ..newton import BandedLU
-from ..scenarios import users
+from ..scenarios import Scenario, users
 from ..solver_options import SENSITIVITY_PARAMETERS
-from ..walls import WALL_LAWS
-
-if TYPE_CHECKING:
-    from ..params import PhysicalParameters
-    from ..problem import Problem
-    from ..scenarios import Scenario
+from ..walls import WALL_LAWS, WallLaw
 
 #: Smallest contraction rate the trapezoid's sensitivity iteration assumes from the state's.
 MIN_RATE_ESTIMATE = 1e-3
@@ -60,8 +55,32 @@ MIN_RATE_ESTIMATE = 1e-3
 TRAPEZOID_SENS_RTOL = 1e-6
 
 
+class SensitivityPhysics(Protocol):
+    """What this module reads of the physical parameters (a
+    :class:`~artery_dae.params.PhysicalParameters` is one; the wall law's constants it
+    reads by name)."""
+
+    gamma: float
+    wall_law: WallLaw
+
+
+class SensitivityProblem(Protocol):
+    """What the sensitivity system reads of a problem (:class:`~artery_dae.problem.Problem`
+    is one; a protocol, since the problem is built above the solvers' modules)."""
+
+    physics: SensitivityPhysics
+    scenario: Scenario
+    #: The model and the steady state's: :class:`~artery_dae.model.SemiDiscreteDAE`.
+    model: Any
+    steady_model: Any
+    t0: float
+    y0: np.ndarray
+    yp0: np.ndarray
+    y_steady: np.ndarray | None
+
+
 def check_sensitivities(
-    sensitivities: Any, physics: PhysicalParameters, scenario: Scenario
+    sensitivities: Any, physics: SensitivityPhysics, scenario: Scenario
 ) -> tuple[str, ...]:
     """The validated tuple of parameter names (empty for None or ()).
 
@@ -136,7 +155,7 @@ def _refusal(name: str, law: Any, scenario: Scenario) -> str | None:
     return None
 
 
-def parameter_value(name: str, physics: PhysicalParameters, scenario: Scenario) -> float:
+def parameter_value(name: str, physics: SensitivityPhysics, scenario: Scenario) -> float:
     """The value of a sensitivity parameter: the wall law's constant in the run's physics,
     the scenario's or an end condition's field in the scenario."""
     return float(getattr(physics if name in _wall_names() else scenario, name))
@@ -166,7 +185,7 @@ class SensitivitySystem:
         Model residuals evaluated for (S).
     """
 
-    def __init__(self, problem: Problem, names: Any) -> None:
+    def __init__(self, problem: SensitivityProblem, names: Any) -> None:
         self.problem = problem
         self.model = problem.model
         self.names = check_sensitivities(names, problem.physics, problem.scenario)
