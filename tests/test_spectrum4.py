@@ -135,8 +135,11 @@ def test_second_order_row_is_the_two_point_stencil_of_its_positions_on_the_grade
         assert np.allclose(w[:len(points)], w_ref) and not w[len(points):].any()
 
 
-def test_the_steady_flow_growth_is_the_advective_terms_of_the_jacobian():
+def test_the_steady_flow_growth_is_the_advective_terms_of_the_jacobian(monkeypatch):
+    from artery_dae.layouts.staggered4 import Staggered4DAE
     from validation.staggered4_flow import ADVECTIVE, frozen_growth
 
+    # the diagnosis is of the layout without its flow dissipation (which removes the growth)
+    monkeypatch.setattr(Staggered4DAE, "flow_dissipation", 0.0)
     assert frozen_growth("flow+wk", 24, 50.0)[0] > 1.0
     assert frozen_growth("flow+wk", 24, 50.0, drop=tuple(ADVECTIVE))[0] < 1e-4

@@ -139,10 +139,17 @@ def test_with_row_replaces_a_closure_and_its_mirror():
     assert wide.cols.shape[1] == 6 and wide.orders[0] == 5
 
 
+#: sigma of the flow dissipation in the Jacobian tests: none, the layout's, and one large
+#: enough that its terms (of the size sigma |v| / h) dominate the tolerance.
+SIGMAS = [0.0, Staggered4DAE.flow_dissipation, 10.0]
+
+
 @pytest.mark.parametrize("gamma", [0.0, 2.0])
 @pytest.mark.parametrize("Re", [None, 1.0])
 @pytest.mark.parametrize("forced", [False, True])
-def test_jacobian_matches_finite_differences(gamma, Re, forced):
+@pytest.mark.parametrize("sigma", SIGMAS)
+def test_jacobian_matches_finite_differences(gamma, Re, forced, sigma, monkeypatch):
+    monkeypatch.setattr(Staggered4DAE, "flow_dissipation", sigma)
     pressures = EndPressures(10.0, 10.0, eps=1.0, St=2.5, end="right") if forced else None
     model = make_model(n=12, pressures=pressures, layout="staggered4", c=50.0, gamma=gamma,
                        Re=Re)
@@ -176,7 +183,10 @@ END_CASES = {
 @pytest.mark.parametrize("case", list(END_CASES))
 @pytest.mark.parametrize("gamma", [0.0, 2.0])
 @pytest.mark.parametrize("Re", [None, 1.0])
-def test_jacobian_with_flux_and_owned_ends_matches_finite_differences(case, gamma, Re):
+@pytest.mark.parametrize("sigma", SIGMAS)
+def test_jacobian_with_flux_and_owned_ends_matches_finite_differences(case, gamma, Re, sigma,
+                                                                      monkeypatch):
+    monkeypatch.setattr(Staggered4DAE, "flow_dissipation", sigma)
     model = build(PhysicalParameters(c=50.0, gamma=gamma, Re=Re),
                   GridParameters(n=12, layout="staggered4"), END_CASES[case]())
     rng = np.random.default_rng(7)

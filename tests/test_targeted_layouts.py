@@ -14,7 +14,7 @@ import pytest
 
 from artery_dae import PhysicalParameters, RunSpec, cli
 from artery_dae.grid_modes import GROWING, growing_grid_modes
-from artery_dae.layouts.staggered4 import Staggered4Layout
+from artery_dae.layouts.staggered4 import Staggered4DAE, Staggered4Layout
 from artery_dae.run import build_run, solve_run, solve_to
 from artery_dae.targeted import (
     TARGET_LAYOUTS,
@@ -298,9 +298,13 @@ def screen(layout: str, **fields) -> str | None:
 
 def test_staggered4_is_left_out_where_its_spectrum_about_the_runs_start_grows(monkeypatch):
     # measured on n = 32, graded grid: about the viscous steady flow a relaxation run starts
-    # from, staggered4 grows at gamma = 0 (+3.4 at c = 50, against staggered's +0.001);
-    # gamma = 0.1 decays, and so does every mode about the static state
-    why = screen("staggered4", c=50.0, gamma=0.0)
+    # from, staggered4 without its flow dissipation grows at gamma = 0 (+3.4 at c = 50,
+    # against staggered's +0.001); with it (the layout's) it decays (-1e-5); gamma = 0.1
+    # decays, and so does every mode about the static state
+    assert screen("staggered4", c=50.0, gamma=0.0) is None
+    with monkeypatch.context() as m:
+        m.setattr(Staggered4DAE, "flow_dissipation", 0.0)
+        why = screen("staggered4", c=50.0, gamma=0.0)
     assert why is not None and "growing mode" in why and "against" in why
     assert screen("staggered4", c=50.0, gamma=0.1) is None
     assert screen("staggered4", c=100.0, gamma=4.0) is None
@@ -372,7 +376,7 @@ def test_a_fourth_order_layout_needs_two_consecutive_orders_in_the_window():
 
 
 def test_the_start_growth_rate_about_the_static_state_is_the_static_spectrums():
-    from artery_dae.grid_modes import largest_growth_rate, static_state
+    from artery_dae.grid_modes import finite_modes, largest_growth_rate, static_state
     from artery_dae.params import GridParameters
     from artery_dae.targeted.screen import start_growth_rate
 
@@ -380,4 +384,9 @@ def test_the_start_growth_rate_about_the_static_state_is_the_static_spectrums():
     model, y = static_state(physics, GridParameters(n=16, layout="staggered4"))
     rate = start_growth_rate(model, y, np.zeros(model.size))
     assert rate == pytest.approx(largest_growth_rate("staggered4", physics, 16), abs=1e-9)
-    assert rate < 0.0  # gamma = 0.5 damps every mode
+    # gamma = 0.5 damps every mode but the neutral s = 0 of the uniform flow (u = const:
+    # docs/layouts.md, "Spectrum over gamma and c"), whose Re(s) is round-off of either sign
+    # (-2.2e-16 without staggered4's flow dissipation, 0.0 with it)
+    assert abs(rate) < 1e-12
+    s = finite_modes(model, y, yp=np.zeros(model.size))[0]
+    assert s[np.abs(s) > 1e-9].real.max() < -0.1

@@ -40,7 +40,9 @@ mode (real ones too) about the static state, c in ``GROWTH_CS``, gamma in
 mode does not) and as a fraction of max |s|; and about a steady flow
 (:func:`steady_flow_growth`: flow in Q = 0.5, Windkessel out, r1 0.5, r2 4, C 0.2, the
 run's consistent start, the frozen spectrum of its inviscid model) at c = 50 and 1000,
-gamma = 0 and 0.1, n = 50 and 100; ``--layouts`` as above. About 15 minutes with
+gamma = 0 and 0.1, n = 50 and 100; ``--layouts`` as above. staggered4 is taken with its
+flow dissipation (``Staggered4DAE.flow_dissipation``); docs/layouts.md's steady-flow table
+predates it (``validation/staggered4_dissipation.py`` compares both). About 15 minutes with
 n = 200 on two shared cores, most of it n = 200.
 """
 

@@ -25,8 +25,10 @@ model given other ends on the same state:
   here to 6 digits).
 
 Prints the largest Re(s) (shift 0.5), |Im s| / max |s| and the grid-scale fraction of its
-mode. Run: ``python -m validation.staggered4_flow [--ends] [--swap]``; a few seconds per
-case on two shared cores.
+mode. The layout is taken without its flow dissipation (``Staggered4DAE.flow_dissipation``,
+which removes this growth; ``validation/staggered4_dissipation.py``), ``--dissipation
+SIGMA`` with it. Run: ``python -m validation.staggered4_flow [--ends] [--swap]
+[--dissipation SIGMA]``; a few seconds per case on two shared cores.
 """
 
 from __future__ import annotations
@@ -171,7 +173,10 @@ def main(argv=None) -> None:
     ap.add_argument("--ends", action="store_true")
     ap.add_argument("--swap", action="store_true")
     ap.add_argument("--terms", action="store_true")
+    ap.add_argument("--dissipation", type=float, default=0.0,
+                    help="Staggered4DAE.flow_dissipation (0: without, the diagnosis's)")
     args = ap.parse_args(argv)
+    s4.Staggered4DAE.flow_dissipation = args.dissipation
     if args.ends:
         for kind in ("flow+wk", "flow+p", "p+wk", "p+res", "p+p"):
             _show(kind, [(case, frozen_growth(kind, *case)) for case in CASES])

@@ -40,10 +40,16 @@ tension's node mean at nodes 1 and n - 1; a study variant replaces that row,
 resolves the layers: no growing mode about the static state on c 5..1000, gamma 0..8,
 every even n from 16 to 100 but n = 20 at c = 1000, and order 4 from n = 50
 (docs/layouts.md, "The graded grid").  About a
-steady flow at gamma = 0 exactly, grid-scale modes in the end cells grow (+15 at
+steady flow at gamma = 0 exactly, grid-scale modes in the end cells grew (+15 at
 c = 50, n = 50, Q = 0.5; from the advective terms of (M) and (C) over the closure
-rows, which are not summation-by-parts: ``validation/staggered4_flow.py``); gamma =
-0.01 damps them, and the targeted run's screen refuses the layout there.
+rows, which are not summation-by-parts: ``validation/staggered4_flow.py``).  A
+flow-scaled fourth-difference dissipation in (M) removes them
+(:attr:`Staggered4DAE.flow_dissipation`, :mod:`.dissipation`: + (sigma / h_j)
+(D4^T diag(|v|) D4 v)_j, sigma = 0.1, none at the two end midpoints of each side):
+every case measured with n >= 32 (c 50..1000) is below 1e-4, but c = 1000 on
+n = 20 and 24 (+5.6, +0.016); it vanishes with u, so the static states and their
+spectra are those without it, and it leaves order 4 (the error at n = 100 +0.1 %
+for the relaxation, +2.8 % for the flow case; ``validation/staggered4_dissipation.py``).
 
 The residual is three sparse products (the node fields to every midpoint and node
 derivative and mean they go through; the midpoint quantities to the nodes; the
@@ -63,6 +69,12 @@ from math import factorial
 import numpy as np
 
 from ..model import SemiDiscreteDAE
+from .dissipation import (
+    apply_operator,
+    dissipation_jacobian,
+    dissipation_operator,
+    dissipation_pattern,
+)
 from .grid_map import stretched_nodes
 from .staggered import StaggeredLayout, load_membrane_nodes
 from .stencil_chain import Chain, aligned, structure
@@ -73,6 +85,9 @@ N_MIN = 8
 
 #: The graded grid's alpha (:attr:`Staggered4Layout.stretch`).
 STRETCH = 0.8
+
+#: The layout's sigma of the flow dissipation (:attr:`Staggered4DAE.flow_dissipation`).
+DISSIPATION = 0.1
 
 #: A node mean of the hoop tension T2 at node 1 (mirrored at n - 1) without growing
 #: modes, for the study variant: midpoints 1/2..9/2, the weights of least norm that
@@ -352,12 +367,23 @@ class Staggered4DAE(SemiDiscreteDAE):
     #: of the other node means (midpoints 1/2..7/2).  The study variant of
     #: ``validation/staggered4_closures.py`` sets :data:`HOOP_MEAN_CLOSURE`.
     hoop_mean_closure: tuple | None = None
+    #: sigma of the flow-scaled dissipation of (M): + (sigma / h_j) (D4^T diag(|v|) D4 v)_j
+    #: at midpoint j (:mod:`.dissipation`, h_j its cell's width), which removes the growth
+    #: about a steady flow at gamma = 0; 0: none.  The smallest of 0.01, 0.03, 0.1, 0.3, 1
+    #: with no growing mode above 1e-3 about flow in + Windkessel out (c 50, 1000; n 32,
+    #: 50, 100) and the relaxation run's start (c 50, 1000; n 32) (docs/layouts.md, "Where
+    #: the steady flow's growth comes from").
+    flow_dissipation: float = DISSIPATION
+    #: The end midpoints (each side) whose (M) has no dissipation (:mod:`.dissipation`).
+    dissipation_skip: int = 2
 
     def __init__(self, physics, grid, ends) -> None:
         if grid.n < N_MIN:
             raise ValueError(f"n = {grid.n} is too small for layout = 'staggered4'; "
                              f"admissible: even n >= {N_MIN}")
         self._chains = None
+        # sigma and skip as the model is built: its Jacobian pattern depends on them.
+        self._sigma, self._skip = float(self.flow_dissipation), int(self.dissipation_skip)
         super().__init__(physics, grid, ends)
 
     def _setup(self) -> None:
@@ -382,6 +408,9 @@ class Staggered4DAE(SemiDiscreteDAE):
         #: symmetric about L / 2: the same from n - 1..n - 4 to n).
         x = self.layout.nodes_in_dx
         self._end_extrapolation = stencil_weights(x[1:5], x[0], 0)
+        self._diss_scale = self._sigma / np.diff(self.layout.x)
+        if self._sigma and not hasattr(self, "_diss_ops"):
+            self._diss_ops = dissipation_operator(n, self._diss_scale, self._skip)
 
     def _build_stages(self) -> None:
         """The stencils (:func:`operators`) and the residual's three sparse products."""
@@ -502,6 +531,8 @@ class Staggered4DAE(SemiDiscreteDAE):
         if self.inv_Re:
             X = X + self.friction.k_shear * ub[1:-1] * A
             M = M + self.friction.loss(v, Rbar)
+        if self._sigma:
+            M = M + apply_operator(self._diss_ops, v)
         out[0::4] = M
         out[1::4] = yp[1::4] + G * 0.5 / Rc
         out[2::4] = X
@@ -569,12 +600,17 @@ class Staggered4DAE(SemiDiscreteDAE):
             ("y", rows["M"], u_all),
             ("yp", rows["M"], u_all),
         ]
+        if self._sigma:
+            j, l_ = dissipation_pattern(n, self._skip)
+            self._places.append(("y", rows["M"][j], u_all[l_]))
         # The rows of (M) (by midpoint) of the places that are (M)'s: at a flux end (M)'s
         # row at the end midpoint goes, and sum_j w_j ((M)_j - v_j') is the end pressure's
         # row (_flux_residual).
         self._n_entries = [p[1].size for p in self._places]
         M_of = {9: ch["kinetic"].rows, 10: ch["pressure"].rows, 11: ch["friction"].rows,
                 12: mids, 13: None}
+        if self._sigma:
+            M_of[14] = dissipation_pattern(n, self._skip)[0]
         self._copies = {}
         if self._flux:
             keep = np.ones(n)
@@ -673,6 +709,8 @@ class Staggered4DAE(SemiDiscreteDAE):
         J_fric = ch["friction"].values(df_dR[:, None] * In, np.ones(n + 1))
         values = [J_y, J_yp, J_node, J_self, J_self_t, -np.ones(n - 1), J_shear, J_flux_v,
                   J_flux_R, J_kin, self._p_weights, J_fric, df_dv, np.ones(n)]
+        if self._sigma:
+            values.append(dissipation_jacobian(v, self._diss_scale, self._skip))
         for k, copies in self._copies.items():
             val = np.broadcast_to(values[k], (self._n_entries[k],))
             values[k] = np.concatenate([val[at] * f for at, f in copies])

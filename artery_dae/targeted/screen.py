@@ -40,9 +40,11 @@ def unstable_layout(layout: str, start_of: Callable[[str, int], tuple], n: int =
     start on n cells has a mode growing faster than the second-order layout's at the same
     start (:data:`REFERENCE_LAYOUT`) by more than :data:`GROWING` (about 0.1 s each at n =
     32). Measured on n = 32, staggered4 on its graded grid: no mode grows about the static
-    state on c 5..1000, gamma 0..8, but about the viscous steady flow a relaxation run
-    starts from, at gamma = 0, +3.4 (c = 50) and +0.96 (c = 1000) against staggered's +0.001
-    and +0.018; gamma = 0.1 decays (docs/layouts.md, "Spectrum over gamma and c"). The
+    state on c 5..1000, gamma 0..8; about the viscous steady flow a relaxation run starts
+    from, at gamma = 0, it grew at +3.4 (c = 50) and +0.51 (c = 1000) against staggered's
+    +0.001 and +0.004 before its flow dissipation, -1e-5 and +1e-4 with it; it still grows
+    at c = 1000 on n = 20 and 24, where the screen would refuse it (docs/layouts.md,
+    "Where the steady flow's growth comes from"). The
     second-order layouts are not checked. A start that cannot be computed (a case the
     layout's model does not take) gives None: the layout's first pilot then refuses the
     case itself.
