@@ -16,6 +16,7 @@ vanishes with f, so a state at rest and its linear spectrum are unchanged.
 from __future__ import annotations
 
 import numpy as np
+import scipy
 
 #: The undivided fourth difference.
 FOURTH = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
@@ -47,12 +48,10 @@ def dissipation_operator(m: int, scale: np.ndarray, skip: int = 0):
     """(D4, diag(s) D4^T with the skipped rows zero) as scipy CSR matrices, so that
     :func:`dissipation` is ``T @ (|f_c| * (D4 @ f))`` with f_c = f[2:-2]: two sparse
     products in place of the slices (the residual's per-step cost)."""
-    import scipy.sparse as sp
-
-    D4 = sp.diags([np.full(m - 4, w) for w in FOURTH], range(5), shape=(m - 4, m),
+    D4 = scipy.sparse.diags([np.full(m - 4, w) for w in FOURTH], range(5), shape=(m - 4, m),
                   format="csr")
     s = np.where((np.arange(m) >= skip) & (np.arange(m) < m - skip), scale, 0.0)
-    return D4, (sp.diags(s) @ D4.T).tocsr()
+    return D4, (scipy.sparse.diags(s) @ D4.T).tocsr()
 
 
 def apply_operator(ops, f: np.ndarray) -> np.ndarray:

@@ -67,6 +67,7 @@ import copy
 from math import factorial
 
 import numpy as np
+import scipy
 
 from ..model import SemiDiscreteDAE
 from .dissipation import (
@@ -217,11 +218,9 @@ class Operator:
 
     def matrix(self):
         """The operator as a scipy CSR matrix of shape (rows, sources)."""
-        import scipy.sparse as sp
-
         rows = np.broadcast_to(np.arange(self.shape[0])[:, None], self.used.shape)
-        return sp.csr_matrix((self.W[self.used], (rows[self.used], self.cols[self.used])),
-                             shape=self.shape)
+        return scipy.sparse.csr_matrix(
+            (self.W[self.used], (rows[self.used], self.cols[self.used])), shape=self.shape)
 
     def rows(self, start: int, stop: int) -> Operator:
         """The weight tables (``cols``, ``W``, ``used``) of rows start..stop - 1, for the
@@ -414,8 +413,6 @@ class Staggered4DAE(SemiDiscreteDAE):
 
     def _build_stages(self) -> None:
         """The stencils (:func:`operators`) and the residual's three sparse products."""
-        import scipy.sparse as sp
-
         n = self.n
         ops = self._ops = operators(n, self.dx, self.hoop_mean_closure,
                                     self.layout.nodes_in_dx)
@@ -424,17 +421,18 @@ class Staggered4DAE(SemiDiscreteDAE):
         Imn_c = Imn[1:-1]
         Imn_h = ops["m2n_i_hoop"].matrix()[1:-1]
         # Nodes (R, S, R_t, S_t) -> a, b, a_t, b_t, r, r_t at the midpoints, R_x, R_xx inner.
-        stage1 = sp.bmat([[Dnm, None, None, None], [None, Dnm, None, None],
-                          [None, None, Dnm, None], [None, None, None, Dnm],
-                          [Inm, None, None, None], [None, None, Inm, None],
-                          [ops["d1"].matrix(), None, None, None],
-                          [ops["d2"].matrix(), None, None, None]], format="csr")
+        blocks = scipy.sparse.bmat
+        stage1 = blocks([[Dnm, None, None, None], [None, Dnm, None, None],
+                         [None, None, Dnm, None], [None, None, None, Dnm],
+                         [Inm, None, None, None], [None, None, Inm, None],
+                         [ops["d1"].matrix(), None, None, None],
+                         [ops["d2"].matrix(), None, None, None]], format="csr")
         # Midpoints (T1, v, T2e, lambda1_t, F = r^2 v) -> T1, ubar, T2e, lambda1_t at the
         # nodes, (T1)_x and F_x at the inner nodes.
-        stage2 = sp.bmat([[Imn_c, None, None, None, None], [None, Imn, None, None, None],
-                          [None, None, Imn_h, None, None], [None, None, None, Imn_h, None],
-                          [Dmn, None, None, None, None], [None, None, None, None, Dmn]],
-                         format="csr")
+        stage2 = blocks([[Imn_c, None, None, None, None], [None, Imn, None, None, None],
+                         [None, None, Imn_h, None, None], [None, None, None, Imn_h, None],
+                         [Dmn, None, None, None, None], [None, None, None, None, Dmn]],
+                        format="csr")
         self._stage = (stage1, stage2, Dnm)
 
     def end_pressure_guess(self, p_inner: np.ndarray, side: int):
