@@ -65,6 +65,13 @@ def finite_modes(model, y: np.ndarray, sigma: float = 0.5,
     return sigma - 1.0 / mu[finite], V[:, finite]
 
 
+def growth_rate(model, y: np.ndarray, yp: np.ndarray | None = None) -> float:
+    """The largest Re(s) of the frozen linear spectrum of ``model`` about (y, yp)
+    (:func:`finite_modes`; -inf when it has no finite mode)."""
+    s, _ = finite_modes(model, y, yp=yp)
+    return float(s.real.max()) if s.size else -np.inf
+
+
 def growing_grid_modes(layout: str, physics: PhysicalParameters, n: int = 32) -> float:
     """The largest growth rate Re(s) of the grid-scale modes of ``layout``'s model on n
     cells about the static state of ``physics`` (-inf when it has none).
@@ -94,8 +101,8 @@ def largest_growth_rate(layout: str, physics: PhysicalParameters, n: int = 32) -
     ValueError, InitialStateError
         As :func:`growing_grid_modes`.
     """
-    _, s, _ = _static_modes(layout, physics, n)
-    return float(s.real.max()) if s.size else -np.inf
+    model, y = static_state(physics, GridParameters(n=n, layout=layout))
+    return growth_rate(model, y)
 
 
 def _static_modes(layout: str, physics: PhysicalParameters, n: int):

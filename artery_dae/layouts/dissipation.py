@@ -29,19 +29,10 @@ def _fourth(f: np.ndarray) -> np.ndarray:
 
 def dissipation(f: np.ndarray, scale: np.ndarray, skip: int = 0) -> np.ndarray:
     """s_j (D4^T diag(|f_(r+2)|) D4 f)_j along the first axis of f (shape (m, ...), m >= 5),
-    zero at the first and last ``skip`` points; ``scale`` s of shape (m,)."""
-    m = f.shape[0]
-    c = f[2:-2]
-    # |f| as f sign(Re f): analytic in f, so the complex step of the parameter
-    # derivatives goes through it.
-    q = c * np.sign(c.real) * _fourth(f)
-    out = np.zeros(f.shape, dtype=np.result_type(f, float))
-    for k in range(5):
-        out[k:m - 4 + k] += FOURTH[k] * q
-    if skip:
-        out[:skip] = 0.0
-        out[m - skip:] = 0.0
-    return scale.reshape(scale.shape + (1,) * (f.ndim - 1)) * out
+    zero at the first and last ``skip`` points; ``scale`` s of shape (m,). (A model builds
+    the operators once, :func:`dissipation_operator`, and applies them,
+    :func:`apply_operator`.)"""
+    return apply_operator(dissipation_operator(f.shape[0], scale, skip), f)
 
 
 def dissipation_operator(m: int, scale: np.ndarray, skip: int = 0):
@@ -58,6 +49,8 @@ def apply_operator(ops, f: np.ndarray) -> np.ndarray:
     """:func:`dissipation` with the matrices of :func:`dissipation_operator`."""
     D4, T = ops
     c = f[2:-2]
+    # |f| as f sign(Re f): analytic in f, so the complex step of the parameter
+    # derivatives goes through it.
     return T @ (c * np.sign(c.real) * (D4 @ f))
 
 

@@ -599,8 +599,8 @@ class Staggered4DAE(SemiDiscreteDAE):
             ("yp", rows["M"], u_all),
         ]
         if self._sigma:
-            j, l_ = dissipation_pattern(n, self._skip)
-            self._places.append(("y", rows["M"][j], u_all[l_]))
+            diss_rows, diss_cols = dissipation_pattern(n, self._skip)
+            self._places.append(("y", rows["M"][diss_rows], u_all[diss_cols]))
         # The rows of (M) (by midpoint) of the places that are (M)'s: at a flux end (M)'s
         # row at the end midpoint goes, and sum_j w_j ((M)_j - v_j') is the end pressure's
         # row (_flux_residual).
@@ -608,7 +608,7 @@ class Staggered4DAE(SemiDiscreteDAE):
         M_of = {9: ch["kinetic"].rows, 10: ch["pressure"].rows, 11: ch["friction"].rows,
                 12: mids, 13: None}
         if self._sigma:
-            M_of[14] = dissipation_pattern(n, self._skip)[0]
+            M_of[14] = diss_rows
         self._copies = {}
         if self._flux:
             keep = np.ones(n)

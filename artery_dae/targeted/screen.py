@@ -4,23 +4,14 @@ growing mode in its linear spectrum about the run's own start (:mod:`artery_dae.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
 
-import numpy as np
-
-from ..grid_modes import GROWING, finite_modes
+from ..grid_modes import GROWING
+from ..grid_modes import growth_rate as start_growth_rate
 from .settings import PILOT_N, scheme_order
 
 #: The second-order layout whose growth at the same start is the continuum's (a steady flow
 #: can make the continuum's own modes grow a little: staggered +0.018 at c = 1000, gamma = 0).
 REFERENCE_LAYOUT = "staggered"
-
-
-def start_growth_rate(model: Any, y0: np.ndarray, yp0: np.ndarray) -> float:
-    """The largest Re(s) of the frozen linear spectrum (dF/dy + s dF/dy') v = 0 of ``model``
-    about a consistent state (y0, yp0) (:func:`artery_dae.grid_modes.finite_modes`)."""
-    s, _ = finite_modes(model, y0, yp=yp0)
-    return float(s.real.max()) if s.size else -np.inf
 
 
 def unstable_layout(layout: str, start_of: Callable[[str, int], tuple], n: int = PILOT_N
