@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from artery_dae.layouts.grid_map import check_stretch, stretched_nodes
+from artery_dae.layouts.grid_map import check_stretch, end_cell, smallest_even_n, stretched_nodes
 from artery_dae.layouts.staggered4 import Staggered4Layout
 
 
@@ -31,3 +31,20 @@ def test_staggered4_sits_on_the_graded_grid_and_others_on_the_uniform():
     assert np.array_equal(lay.x, stretched_nodes(16, 2.0, Staggered4Layout.stretch))
     assert np.allclose(lay.x_midpoints, 0.5 * (lay.x[1:] + lay.x[:-1]))
     assert np.allclose(lay.nodes_in_dx, lay.x / (2.0 / 16))
+
+
+@pytest.mark.parametrize("n, alpha", [(8, 0.8), (16, 0.8), (50, 0.8), (50, 0.0), (30, 0.5)])
+def test_end_cell_is_the_first_cell_of_the_nodes(n, alpha):
+    x = stretched_nodes(n, 2.0, alpha)
+    assert end_cell(n, 2.0, alpha) == pytest.approx(x[1] - x[0], rel=1e-14)
+    assert end_cell(n, 2.0, alpha) == pytest.approx(x[-1] - x[-2], rel=1e-12)
+
+
+@pytest.mark.parametrize("width, n_from", [(0.0156, 2), (0.0156, 40), (0.07, 8), (1e-3, 2),
+                                           (0.5, 2)])
+def test_smallest_even_n_is_the_first_even_grid_whose_end_cell_fits(width, n_from):
+    n = smallest_even_n(2.0, 0.8, width, n_from)
+    assert n % 2 == 0 and n >= n_from
+    assert end_cell(n, 2.0, 0.8) <= width
+    if n - 2 >= max(n_from, 2):
+        assert end_cell(n - 2, 2.0, 0.8) > width

@@ -16,7 +16,7 @@ from artery_dae.grid_modes import (
     largest_growth_rate,
     static_state,
 )
-from artery_dae.layouts.staggered4 import Staggered4Layout
+from artery_dae.layouts.staggered4 import Staggered4DAE, Staggered4Layout
 
 
 def test_the_grid_scale_share_is_that_of_the_sine_transform():
@@ -47,6 +47,7 @@ def test_staggered4_grows_at_small_gamma_on_a_stiff_wall_and_staggered_does_not(
     # staggered4 on the uniform grid (the closure studies' stretch 0); its own graded grid
     # has no growing mode here (tests/test_staggered4.py)
     monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
+    monkeypatch.setattr(Staggered4DAE, "max_end_cell", None)  # it refuses these grids
     stiff = PhysicalParameters(c=100.0, gamma=0.0)
     assert growing_grid_modes("staggered4", stiff) > 10.0  # measured +83 on n = 32
     assert growing_grid_modes("staggered", stiff) < GROWING
@@ -59,6 +60,7 @@ def test_the_largest_growth_rate_takes_every_mode(monkeypatch):
     # c = 1000, gamma = 0.3 on n = 32: staggered4's growing mode on the uniform grid (+3.9)
     # is not grid-scale
     monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
+    monkeypatch.setattr(Staggered4DAE, "max_end_cell", None)
     wall = PhysicalParameters(c=1000.0, gamma=0.3)
     rate = largest_growth_rate("staggered4", wall)
     assert rate > 1.0 and rate > growing_grid_modes("staggered4", wall)

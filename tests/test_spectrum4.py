@@ -101,6 +101,7 @@ def test_growth_about_the_static_state_is_round_off_on_the_graded_grid(monkeypat
         assert g["max_re"] < 1e-12 * g["max_abs"]  # measured 7e-11 / 1.2e4 and 1.2e-11
     # The uniform grid grows there (measured +83, grid scale).
     monkeypatch.setattr(s4.Staggered4Layout, "stretch", 0.0)
+    monkeypatch.setattr(s4.Staggered4DAE, "max_end_cell", None)  # it refuses this grid
     uniform = growth("staggered4", 32, 100.0, 0.0)["sigma 0.5"]
     assert uniform["max_re"] > 10.0 and uniform["grid_scale_of_max"] > 0.5
 

@@ -77,6 +77,7 @@ def largest_growth(n: int, c: float, gamma: float) -> float:
 
 @pytest.mark.parametrize("n, c, gamma", STIFF_CASES)
 def test_the_variants_hoop_mean_removes_the_growing_modes(n, c, gamma, monkeypatch):
+    monkeypatch.setattr(Staggered4DAE, "max_end_cell", None)  # the uniform grid's growth
     """On the uniform grid the layout's spectrum about the static state grows by +28 to +83
     at small gamma on stiff walls; with HOOP_MEAN_CLOSURE every finite mode decays or is
     neutral (round-off: 1e-10; docs/layouts.md, "The closures and the spectrum")."""
@@ -92,6 +93,7 @@ def test_the_graded_grid_has_no_growing_mode_where_the_uniform_one_grows(n, c, g
     """The layout's own grid (stretch 0.8: end cells 0.2 dx) resolves the clamped-end layers,
     and no linear mode grows (round-off: 1e-7 at n = 100, c = 1000) where the uniform grid's
     grow at +15 to +204 (docs/layouts.md, "The graded grid")."""
+    monkeypatch.setattr(Staggered4DAE, "max_end_cell", None)  # the uniform grid's growth
     assert largest_growth(n, c, gamma) < 1e-6
     monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
     assert largest_growth(n, c, gamma) > 1.0
@@ -229,6 +231,32 @@ def test_too_few_cells_are_refused():
     with pytest.raises(ValueError, match="n = 6"):
         build(PhysicalParameters(), GridParameters(n=6, layout="staggered4"),
               EndPressures(10.0, 10.0))
+
+
+@pytest.mark.parametrize("c", [50.0, 300.0, 1000.0])
+def test_end_cells_coarser_than_the_layer_allows_are_refused(c):
+    """The message's smallest n is taken and the even n below it refused."""
+    with pytest.raises(ValueError, match="admissible: even n >= ") as err:
+        build(PhysicalParameters(c=c), GridParameters(n=8, layout="staggered4"),
+              EndPressures(10.0, 10.0))
+    assert "n = 8" in str(err.value) and "clamped-end layer" in str(err.value)
+    n_min = int(str(err.value).split("even n >= ")[1].split(",")[0])
+    build(PhysicalParameters(c=c), GridParameters(n=n_min, layout="staggered4"),
+          EndPressures(10.0, 10.0))
+    if n_min - 2 > 8:
+        with pytest.raises(ValueError, match=f"n = {n_min - 2} "):
+            build(PhysicalParameters(c=c), GridParameters(n=n_min - 2, layout="staggered4"),
+                  EndPressures(10.0, 10.0))
+
+
+def test_the_refused_grid_grows_and_the_first_taken_one_does_not(monkeypatch):
+    """c = 1000: n = 20 (end cell 3.3 layer widths) grows about the static state (measured
+    +8.0), n = 32 (1.97), the first the layout takes, does not."""
+    with pytest.raises(ValueError, match="even n >= 32"):
+        largest_growth(20, 1000.0, 0.0)
+    assert largest_growth(32, 1000.0, 0.0) < 1e-6
+    monkeypatch.setattr(Staggered4DAE, "max_end_cell", None)
+    assert largest_growth(20, 1000.0, 0.0) > 1.0
 
 
 def test_static_membrane_converges_at_order_four():

@@ -315,6 +315,8 @@ def test_staggered4_is_left_out_where_its_spectrum_about_the_runs_start_grows(mo
     # on the uniform grid (the closure studies' stretch 0) it grew at gamma = 0.1 too (+65
     # about the static state), and at c = 1000, gamma = 0.3 in a mode that is not grid-scale
     monkeypatch.setattr(Staggered4Layout, "stretch", 0.0)
+    # (its end cells would be refused before the screen: Staggered4DAE.max_end_cell)
+    monkeypatch.setattr(Staggered4DAE, "max_end_cell", None)
     assert screen("staggered4", c=100.0, gamma=0.1) is not None
     assert screen("staggered4", c=1000.0, gamma=0.3) is not None
     assert growing_grid_modes("staggered4", PhysicalParameters(c=1000.0, gamma=0.3)) < GROWING

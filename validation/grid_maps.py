@@ -56,7 +56,7 @@ import numpy as np
 
 from artery_dae import RunSpec
 from artery_dae.grid_modes import GROWING, finite_modes, static_state
-from artery_dae.layouts.staggered4 import Staggered4Layout
+from artery_dae.layouts.staggered4 import Staggered4DAE, Staggered4Layout
 from artery_dae.params import GridParameters, PhysicalParameters
 from artery_dae.run import build_run
 
@@ -174,6 +174,8 @@ def parse_maps(args) -> list[tuple[float, float]]:
 
 
 def main() -> None:
+    # The study measures the growth on grids the layout refuses (its end-cell limit).
+    Staggered4DAE.max_end_cell = None
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("stage", choices=("screen", "full", "conv"))
     ap.add_argument("--maps", nargs="*", help="a,b pairs")

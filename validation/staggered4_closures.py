@@ -175,6 +175,8 @@ def orders() -> None:
 
 
 def main(argv=None) -> None:
+    # The study measures the growth on grids the layout refuses (its end-cell limit).
+    s4.Staggered4DAE.max_end_cell = None
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--swap", action="store_true")
     ap.add_argument("--hoop", action="store_true")

@@ -100,6 +100,8 @@ def convergence(case: str, rtol: float = 1e-10, t_end: float = 2.0) -> None:
 
 
 def main(argv=None) -> None:
+    # The study measures the growth on grids the layout refuses (its end-cell limit).
+    Staggered4DAE.max_end_cell = None
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--growth", action="store_true")
     ap.add_argument("--static", action="store_true")

@@ -62,3 +62,24 @@ def stretched_nodes(n: int, L: float, alpha: float) -> np.ndarray:
     x = xi - a * L / (2.0 * np.pi) * np.sin(2.0 * np.pi * xi / L)
     x[0], x[-1] = 0.0, L
     return x
+
+
+def end_cell(n: int, L: float, alpha: float) -> float:
+    """The width x_1 - x_0 of the first (and, by symmetry, the last) cell of n."""
+    a = check_stretch(alpha)
+    xi = L / n
+    return xi - a * L / (2.0 * np.pi) * np.sin(2.0 * np.pi * xi / L)
+
+
+def smallest_even_n(L: float, alpha: float, width: float, n_from: int = 2) -> int:
+    """The smallest even n >= ``n_from`` whose end cell is at most ``width``.
+
+    The end cell falls with n and is at least (1 - alpha) L / n (x' >= 1 - alpha), so the
+    search starts from that bound.
+    """
+    a = check_stretch(alpha)
+    n = max(int(n_from), int(np.ceil((1.0 - a) * L / width)))
+    n += n % 2
+    while end_cell(n, L, a) > width:
+        n += 2
+    return n

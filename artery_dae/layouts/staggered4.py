@@ -39,7 +39,10 @@ tension's node mean at nodes 1 and n - 1; a study variant replaces that row,
 ``validation/staggered4_closures.py``, for the uniform grid only).  The graded grid
 resolves the layers: no growing mode about the static state on c 5..1000, gamma 0..8,
 every even n from 16 to 100 but n = 20 at c = 1000, and order 4 from n = 50
-(docs/layouts.md, "The graded grid").  About a
+(docs/layouts.md, "The graded grid").  A grid whose end cell is over
+:attr:`Staggered4DAE.max_end_cell` = 2 widths of the clamped-end layer
+(:mod:`.clamp_layer`) is refused: every growth found, about the static state, a steady
+flow or a run's start, was on such a grid (n = 20 at c = 1000 among them).  About a
 steady flow at gamma = 0 exactly, grid-scale modes in the end cells grew (+15 at
 c = 50, n = 50, Q = 0.5; from the advective terms of (M) and (C) over the closure
 rows, which are not summation-by-parts: ``validation/staggered4_flow.py``).  A
@@ -47,9 +50,10 @@ flow-scaled fourth-difference dissipation in (M) removes them
 (:attr:`Staggered4DAE.flow_dissipation`, :mod:`.dissipation`: + (sigma / h_j)
 (D4^T diag(|v|) D4 v)_j, sigma = 0.1, none at the two end midpoints of each side):
 every case measured with n >= 32 (c 50..1000) is below 1e-4, but c = 1000 on
-n = 20 and 24 (+5.6, +0.016); it vanishes with u, so the static states and their
-spectra are those without it, and it leaves order 4 (the error at n = 100 +0.1 %
-for the relaxation, +2.8 % for the flow case; ``validation/staggered4_dissipation.py``).
+n = 20 and 24 (+5.6, +0.016), grids the end-cell limit refuses; it vanishes with u,
+so the static states and their spectra are those without it, and it leaves order 4
+(the error at n = 100 +0.1 % for the relaxation, +2.8 % for the flow case;
+``validation/staggered4_dissipation.py``).
 
 The residual is three sparse products (the node fields to every midpoint and node
 derivative and mean they go through; the midpoint quantities to the nodes; the
@@ -70,13 +74,14 @@ import numpy as np
 import scipy
 
 from ..model import SemiDiscreteDAE
+from .clamp_layer import clamp_layer_width
 from .dissipation import (
     apply_operator,
     dissipation_jacobian,
     dissipation_operator,
     dissipation_pattern,
 )
-from .grid_map import stretched_nodes
+from .grid_map import smallest_even_n, stretched_nodes
 from .staggered import StaggeredLayout, load_membrane_nodes
 from .stencil_chain import Chain, aligned, structure
 from .tensions import tension_derivatives
@@ -86,6 +91,10 @@ N_MIN = 8
 
 #: The graded grid's alpha (:attr:`Staggered4Layout.stretch`).
 STRETCH = 0.8
+
+#: The largest end cell the layout takes, in widths delta of the clamped-end layer
+#: (:attr:`Staggered4DAE.max_end_cell`).
+MAX_END_CELL = 2.0
 
 #: The layout's sigma of the flow dissipation (:attr:`Staggered4DAE.flow_dissipation`).
 DISSIPATION = 0.1
@@ -375,15 +384,46 @@ class Staggered4DAE(SemiDiscreteDAE):
     flow_dissipation: float = DISSIPATION
     #: The end midpoints (each side) whose (M) has no dissipation (:mod:`.dissipation`).
     dissipation_skip: int = 2
+    #: The largest end cell x_1 - x_0 taken, in widths delta of the clamped-end layer
+    #: (:func:`.clamp_layer.clamp_layer_width`); a coarser grid is refused (ValueError).
+    #: On coarser end cells linear modes grow at gamma = 0 (measured, n 16..40 x c
+    #: 100..1000, docs/layouts.md, "Coarse end cells"): about the static state (+8.0 at
+    #: n = 20, c = 1000, x_1 = 3.3 delta; +0.60 at c = 838, 3.0 delta), a steady flow
+    #: (+85, +2.7 at n = 16, 20, c = 1000; +0.014 at n = 16, c = 278, 2.24 delta, -0.066
+    #: at 2.21) and the relaxation run's start (+5.6 at n = 20, c = 1000; +0.77 at c = 774),
+    #: faster than the second-order layout's at the same start.  Below 2.2 delta none grew
+    #: faster than that, nor at all about the static state (n 16..100, c 5..1000) or the
+    #: steady flow; 2.0 leaves a margin (c = 1000: n >= 32, the targeted run's first
+    #: pilot).  Measured on the layout's stretch 0.8; None: no limit (the studies of the
+    #: growth, and other stretches).
+    max_end_cell: float | None = MAX_END_CELL
 
     def __init__(self, physics, grid, ends) -> None:
         if grid.n < N_MIN:
             raise ValueError(f"n = {grid.n} is too small for layout = 'staggered4'; "
                              f"admissible: even n >= {N_MIN}")
+        self._check_end_cell(physics, grid.n)
         self._chains = None
         # sigma and skip as the model is built: its Jacobian pattern depends on them.
         self._sigma, self._skip = float(self.flow_dissipation), int(self.dissipation_skip)
         super().__init__(physics, grid, ends)
+
+    def _check_end_cell(self, physics, n: int) -> None:
+        """Refuse a grid whose end cell exceeds :attr:`max_end_cell` layer widths."""
+        if self.max_end_cell is None:
+            return
+        delta = clamp_layer_width(physics)
+        limit = self.max_end_cell * delta
+        stretch = self.layout_class.stretch
+        h = stretched_nodes(n, physics.L, stretch)[1]
+        if h > limit:
+            n_min = smallest_even_n(physics.L, stretch, limit, n)
+            raise ValueError(
+                f"n = {n} is too coarse for layout = 'staggered4' on this wall: its end cell "
+                f"({h:.3g}) is {h / delta:.2f} widths of the clamped-end layer (delta = "
+                f"{delta:.3g}), more than the {self.max_end_cell:g} it takes (its linear modes "
+                f"grow on coarser end cells: docs/layouts.md, 'Coarse end cells'); "
+                f"admissible: even n >= {n_min}, or layout = 'staggered'")
 
     def _setup(self) -> None:
         n = self.n

@@ -33,9 +33,10 @@ def unstable_layout(layout: str, start_of: Callable[[str, int], tuple], n: int =
     32). Measured on n = 32, staggered4 on its graded grid: no mode grows about the static
     state on c 5..1000, gamma 0..8; about the viscous steady flow a relaxation run starts
     from, at gamma = 0, it grew at +3.4 (c = 50) and +0.51 (c = 1000) against staggered's
-    +0.001 and +0.004 before its flow dissipation, -1e-5 and +1e-4 with it; it still grows
-    at c = 1000 on n = 20 and 24, where the screen would refuse it (docs/layouts.md,
-    "Where the steady flow's growth comes from"). The
+    +0.001 and +0.004 before its flow dissipation, -1e-5 and +1e-4 with it; where it still
+    grew (c = 1000 on n = 20 and 24) the layout refuses the grid itself, its end cells being
+    too coarse for the clamped-end layer (``Staggered4DAE.max_end_cell``; docs/layouts.md,
+    "Coarse end cells"). The
     second-order layouts are not checked. A start that cannot be computed (a case the
     layout's model does not take) gives None: the layout's first pilot then refuses the
     case itself.
