@@ -12,7 +12,8 @@ layout's graded grid, 0 the uniform one), so that both are in one run. IDA's rto
 (default 1e-10, atol rtol / 100) is small enough that the time error does not show:
 the script prints the difference of the n = 100 and n = 400 runs at rtol and at
 rtol * 10 and rtol * 100 (about the time error of the looser run; ``--time-check``:
-that check alone). Then the default layout
+that check alone; ``--after T ...``: also the errors over t >= T, with the time of each
+maximum, for each T). Then the default layout
 (``staggered``) at n = 400 and 800 against the same reference, and staggered4 at
 n = 100 beside it.
 
@@ -29,7 +30,7 @@ n = 400 and 800 at the same rtol, and the cheapest run of each layout meeting ea
 error level.
 
 Run: ``python -m validation.staggered4 [--rtol 1e-10] [--t-end 2] [--stretch 0.8 0]
-[--cases relaxation forced flow-windkessel] [--time-check]``,
+[--cases relaxation forced flow-windkessel] [--time-check] [--after 0.05 0.2]``,
 ``python -m validation.staggered4 --cost [--cases c50 c100] [--repeat 3]``.
 """
 
@@ -45,6 +46,8 @@ from artery_dae.layouts.staggered4 import STRETCH, Staggered4Layout
 from artery_dae.run import build_run
 
 GRIDS = (24, 50, 100, 200, 400)
+#: The output interval of every run.
+DT_OUT = 0.01
 #: The two finest grids: the reference and the Richardson extrapolation's partner.
 FINE, FINEST = 800, 1600
 
@@ -60,7 +63,7 @@ CASES = {
 def run(n: int, layout: str, case: str, rtol: float, t_end: float):
     """(R(1, t), p(1, t)) at the output times of one run of a convergence case."""
     t0 = time.perf_counter()
-    sol = build_run(RunSpec(n=n, layout=layout, c=50.0, gamma=2.0, t_end=t_end, dt_out=0.01,
+    sol = build_run(RunSpec(n=n, layout=layout, c=50.0, gamma=2.0, t_end=t_end, dt_out=DT_OUT,
                             rtol=rtol, atol=rtol / 100, **CASES[case])).solve()
     print(f"  {layout} n = {n}: {sol.stats['steps']} steps, "
           f"{time.perf_counter() - t0:.1f} s", flush=True)
@@ -91,7 +94,7 @@ def time_errors(case: str, rtol: float, t_end: float, runs: dict, factors=(10, 1
 
 
 def study(case: str, rtol: float, t_end: float, stretch: float,
-          time_check_only: bool = False) -> None:
+          time_check_only: bool = False, after=()) -> None:
     """The convergence tables of one case on the grid map of alpha ``stretch``."""
     kept = Staggered4Layout.stretch
     Staggered4Layout.stretch = stretch
@@ -101,12 +104,26 @@ def study(case: str, rtol: float, t_end: float, stretch: float,
             time_errors(case, rtol, t_end, {n: run(n, "staggered4", case, rtol, t_end)
                                             for n in (100, 400)})
         else:
-            _study(case, rtol, t_end, stretch)
+            _study(case, rtol, t_end, stretch, after)
     finally:
         Staggered4Layout.stretch = kept
 
 
-def _study(case: str, rtol: float, t_end: float, stretch: float) -> None:
+def windows(name: str, case: str, runs: dict, k: int, ref: np.ndarray, after) -> None:
+    """The errors against ``ref`` over t >= T for each T of ``after`` (and over all t), the
+    time of each maximum, and the orders: where in time the error the table quotes sits."""
+    t = DT_OUT * np.arange(ref.size)
+    for start in (0.0, *after):
+        w = t >= start - 1e-12
+        errs = [np.abs(runs[n][k][w] - ref[w]) for n in GRIDS]
+        at = [t[w][int(np.argmax(e))] for e in errs]
+        peak = [float(e.max()) for e in errs]
+        print(f"  | {name}, {case}, t >= {start:g} | " +
+              " | ".join(f"{e:.3g} (t = {a:.2f})" for e, a in zip(peak, at, strict=True)) +
+              " | " + ", ".join(f"{o:.2f}" for o in observed_orders(GRIDS, peak)) + " |")
+
+
+def _study(case: str, rtol: float, t_end: float, stretch: float, after=()) -> None:
     print(f"[{case}] stretch {stretch:g}, rtol {rtol:g}, t in [0, {t_end:g}]", flush=True)
     runs = {n: run(n, "staggered4", case, rtol, t_end) for n in (*GRIDS, FINE, FINEST)}
     time_errors(case, rtol, t_end, {n: runs[n] for n in (100, 400)})
@@ -118,6 +135,7 @@ def _study(case: str, rtol: float, t_end: float, stretch: float) -> None:
             print(f"  | {name}, {case}, stretch {stretch:g}, against {label} | " +
                   " | ".join(f"{e:.3g}" for e in errs) + " | " +
                   ", ".join(f"{o:.2f}" for o in observed_orders(grids, errs)) + " |")
+        windows(name, case, runs, k, rich[k], after)
     default = {n: run(n, "staggered", case, rtol, t_end) for n in (400, 800)}
     for k, name in enumerate(("R(1,t)", "p(1,t)")):
         e4 = np.abs(runs[100][k] - rich[k]).max()
@@ -199,6 +217,8 @@ def main(argv=None) -> None:
                     help="only the time-error check of the convergence study")
     ap.add_argument("--cost", action="store_true", help="error against CPU of both layouts")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--after", nargs="*", type=float, default=[],
+                    help="also the errors over t >= T for each T (where in time they sit)")
     args = ap.parse_args(argv)
     table = COST_CASES if args.cost else CASES
     cases = args.cases or list(table)
@@ -212,7 +232,7 @@ def main(argv=None) -> None:
         return
     for stretch in args.stretch:
         for case in cases:
-            study(case, args.rtol, args.t_end, stretch, args.time_check)
+            study(case, args.rtol, args.t_end, stretch, args.time_check, args.after)
 
 
 if __name__ == "__main__":
