@@ -389,3 +389,18 @@ def test_the_start_of_an_owned_end_extrapolates_the_pressure_to_order_four():
         fine = np.arange(1, 24) / 24.0
         errs = [abs(two.end_pressure_guess(p(xs), side) - p(x_end)) for xs in (x, fine)]
         assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.15)
+
+
+def test_the_interior_study_variant_is_of_order_six_inside_and_four_at_the_ends():
+    """validation/staggered4_interior.py's operators: what its table rests on."""
+    from validation.staggered4_interior import sixth_order_interior
+
+    layout_ops = operators(16, 1.0)
+    for name, op in sixth_order_interior(16, 1.0).items():
+        o = op.orders
+        assert set(o[3:-3]) == {6}, name
+        assert o.min() == 4 and set(layout_ops[name].orders) == {4}, name
+        # one closure row more at each end than the layout's (two at the node means)
+        ends = 3 if name.startswith("m2n_i") else 2
+        assert list(o[:ends]) == [4] * ends and list(o[-ends:]) == [4] * ends, name
+        assert o[ends] == 6 and o[-ends - 1] == 6, name
