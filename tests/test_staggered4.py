@@ -404,3 +404,20 @@ def test_the_interior_study_variant_is_of_order_six_inside_and_four_at_the_ends(
         ends = 3 if name.startswith("m2n_i") else 2
         assert list(o[:ends]) == [4] * ends and list(o[-ends:]) == [4] * ends, name
         assert o[ends] == 6 and o[-ends - 1] == 6, name
+
+
+def test_the_hoop_row_studys_least_norm_mean_is_exact_for_cubics_and_shortest():
+    """validation/hoop_row.py's row at node 1: exact for cubics on the graded grid, and of
+    smaller norm than the layout's own order-4 mean there (4 points, padded)."""
+    from validation.hoop_row import least_norm_row
+
+    lay = Staggered4Layout(16, 2.0)
+    x = lay.nodes_in_dx
+    cols, w = least_norm_row(x)
+    d = 0.5 * (x[1:] + x[:-1])[cols] - x[1]
+    assert [w @ d**q for q in range(4)] == pytest.approx([1.0, 0.0, 0.0, 0.0], abs=1e-12)
+    assert abs(w @ d**4) > 1e-3  # not exact for quartics: order 4
+    own = operators(16, 1.0, None, x)["m2n_i"]
+    assert list(own.cols[1][own.used[1]]) == [0, 1, 2, 3]
+    node_mean_row = own.W[1][own.used[1]]
+    assert np.linalg.norm(w) < np.linalg.norm(node_mean_row)
