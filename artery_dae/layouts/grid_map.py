@@ -59,16 +59,19 @@ def stretched_nodes(n: int, L: float, alpha: float) -> np.ndarray:
     xi = np.linspace(0.0, L, n + 1)
     if a == 0.0:
         return xi
-    x = xi - a * L / (2.0 * np.pi) * np.sin(2.0 * np.pi * xi / L)
+    x = _mapped(xi, L, a)
     x[0], x[-1] = 0.0, L
     return x
 
 
+def _mapped(xi, L: float, a: float):
+    """x(xi) of the module docstring."""
+    return xi - a * L / (2.0 * np.pi) * np.sin(2.0 * np.pi * xi / L)
+
+
 def end_cell(n: int, L: float, alpha: float) -> float:
     """The width x_1 - x_0 of the first (and, by symmetry, the last) cell of n."""
-    a = check_stretch(alpha)
-    xi = L / n
-    return xi - a * L / (2.0 * np.pi) * np.sin(2.0 * np.pi * xi / L)
+    return float(_mapped(L / n, L, check_stretch(alpha)))
 
 
 def smallest_even_n(L: float, alpha: float, width: float, n_from: int = 2) -> int:

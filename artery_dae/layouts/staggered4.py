@@ -81,7 +81,7 @@ from .dissipation import (
     dissipation_operator,
     dissipation_pattern,
 )
-from .grid_map import smallest_even_n, stretched_nodes
+from .grid_map import end_cell, smallest_even_n, stretched_nodes
 from .staggered import StaggeredLayout, load_membrane_nodes
 from .stencil_chain import Chain, aligned, structure
 from .tensions import tension_derivatives
@@ -415,7 +415,7 @@ class Staggered4DAE(SemiDiscreteDAE):
         delta = clamp_layer_width(physics)
         limit = self.max_end_cell * delta
         stretch = self.layout_class.stretch
-        h = stretched_nodes(n, physics.L, stretch)[1]
+        h = end_cell(n, physics.L, stretch)
         if h > limit:
             n_min = smallest_even_n(physics.L, stretch, limit, n)
             raise ValueError(
