@@ -53,15 +53,20 @@ ROWS = ("layout", "least-norm")
 LIMIT = s4.MAX_END_CELL
 
 
+def least_norm_mean(d: np.ndarray, degree: int) -> np.ndarray:
+    """The weights of least Euclidean norm on the points at offsets ``d`` whose weighted sum
+    is the value at 0 for every polynomial of degree <= ``degree``."""
+    V = np.vstack([d**q for q in range(degree + 1)])
+    e = np.zeros(degree + 1)
+    e[0] = 1.0
+    return V.T @ np.linalg.solve(V @ V.T, e)
+
+
 def least_norm_row(x: np.ndarray, points: int = 5, degree: int = 3):
     """(midpoints, weights) of the least-norm mean at node 1 over the first ``points``
     midpoints of nodes ``x`` that is exact for polynomials of degree <= ``degree``."""
     mids = 0.5 * (x[1:] + x[:-1])
-    d = mids[:points] - x[1]
-    V = np.vstack([d**q for q in range(degree + 1)])
-    e = np.zeros(degree + 1)
-    e[0] = 1.0
-    return np.arange(points), V.T @ np.linalg.solve(V @ V.T, e)
+    return np.arange(points), least_norm_mean(mids[:points] - x[1], degree)
 
 
 @contextlib.contextmanager

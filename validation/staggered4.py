@@ -135,7 +135,8 @@ def _study(case: str, rtol: float, t_end: float, stretch: float, after=()) -> No
             print(f"  | {name}, {case}, stretch {stretch:g}, against {label} | " +
                   " | ".join(f"{e:.3g}" for e in errs) + " | " +
                   ", ".join(f"{o:.2f}" for o in observed_orders(grids, errs)) + " |")
-        windows(name, case, runs, k, rich[k], after)
+        if after:
+            windows(name, case, runs, k, rich[k], after)
     default = {n: run(n, "staggered", case, rtol, t_end) for n in (400, 800)}
     for k, name in enumerate(("R(1,t)", "p(1,t)")):
         e4 = np.abs(runs[100][k] - rich[k]).max()

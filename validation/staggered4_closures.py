@@ -45,6 +45,7 @@ import artery_dae.layouts.staggered4 as s4
 from artery_dae.grid_modes import GROWING, finite_modes, static_state
 from artery_dae.params import GridParameters, PhysicalParameters
 from artery_dae.run import build_run
+from validation.hoop_row import least_norm_mean
 
 CS = (5.0, 20.0, 50.0, 100.0, 1000.0)
 GAMMAS = (0.0, 0.1, 0.3, 0.5, 2.0)
@@ -130,11 +131,8 @@ def hoop_rows():
     yield "4 points, order 4 (before)", ([0, 1, 2, 3], s4.stencil_weights(x[:4], 0.0, 0))
     for q, params in ((4, [(t,) for t in np.linspace(-1.0, 1.0, 9)]),
                       (3, list(itertools.product(np.linspace(-0.6, 0.6, 7), repeat=2)))):
-        V = np.array([x**k for k in range(q)])
-        e0 = np.zeros(q)
-        e0[0] = 1.0
-        w0 = V.T @ np.linalg.solve(V @ V.T, e0)
-        N = np.linalg.svd(V)[2][q:]
+        w0 = least_norm_mean(x, q - 1)
+        N = np.linalg.svd(np.array([x**k for k in range(q)]))[2][q:]
         for p in params:
             w = w0 + np.asarray(p) @ N
             yield f"5 points, order {q}, {np.round(p, 2).tolist()}", (np.arange(5), w)

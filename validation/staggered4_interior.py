@@ -28,8 +28,7 @@ import contextlib
 import numpy as np
 
 import artery_dae.layouts.staggered4 as s4
-from artery_dae.grid_modes import finite_modes, static_state
-from artery_dae.params import GridParameters, PhysicalParameters
+from validation.grid_maps import growth as static_growth
 from validation.staggered4 import FINE, FINEST, observed_orders, richardson, run
 
 #: (n, c, gamma) of the growth check.
@@ -74,9 +73,7 @@ def growth() -> None:
         rates = []
         for name in VARIANTS:
             with variant(name):
-                model, y = static_state(PhysicalParameters(c=c, gamma=gamma),
-                                        GridParameters(n=n, layout="staggered4"))
-                rates.append(float(finite_modes(model, y)[0].real.max()))
+                rates.append(static_growth(c, gamma, n)[0])
         print(f"| {n} | {c:g} | {gamma:g} | " + " | ".join(f"{r:.3g}" for r in rates) + " |",
               flush=True)
 
