@@ -421,3 +421,26 @@ def test_the_hoop_row_studys_least_norm_mean_is_exact_for_cubics_and_shortest():
     assert list(own.cols[1][own.used[1]]) == [0, 1, 2, 3]
     node_mean_row = own.W[1][own.used[1]]
     assert np.linalg.norm(w) < np.linalg.norm(node_mean_row)
+
+
+
+@pytest.mark.parametrize("c", [50.0, 1000.0])
+def test_the_map_studys_end_cell_screen_takes_the_grids_the_layout_takes(c):
+    """validation.grid_maps.within_limit on the layout's own map (a = stretch, b = 0)
+    agrees with the layout's end-cell refusal on every even n from 8 to 40 (at c = 50 the
+    limit refuses n = 8 only, at c = 1000 every n below 32)."""
+    from validation.grid_maps import within_limit
+
+    taken = []
+    for n in range(8, 42, 2):
+        try:
+            build(PhysicalParameters(c=c), GridParameters(n=n, layout="staggered4"),
+                  EndPressures(10.0, 10.0))
+            taken.append(True)
+        except ValueError as err:
+            assert "clamped-end layer" in str(err), err
+            taken.append(False)
+    screened = [within_limit(Staggered4Layout.stretch, 0.0, c, 2.0, n)
+                for n in range(8, 42, 2)]
+    assert screened == taken
+    assert not all(taken) and any(taken)

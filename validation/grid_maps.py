@@ -44,6 +44,9 @@ The off-grid check of the report (n even, not on the step-8 grids):
 62 66 68 70 76 84 92``.
 
 ``--maps a,b ...`` gives maps directly; ``--sums S ... --bs B ...`` the maps a = S - B.
+``--cs`` replaces the stage's c values; ``--within-limit`` keeps only the grids whose end
+cell the layout's end-cell limit takes (x_1 - x_0 <= MAX_END_CELL delta of each case):
+``screen --maps 0.7,0 0.8,0 --cs 200 500 1000 --grids 32 40 50 64 100 --within-limit``.
 """
 
 from __future__ import annotations
@@ -56,7 +59,8 @@ import numpy as np
 
 from artery_dae import RunSpec
 from artery_dae.grid_modes import GROWING, finite_modes, static_state
-from artery_dae.layouts.staggered4 import Staggered4DAE, Staggered4Layout
+from artery_dae.layouts.clamp_layer import clamp_layer_width
+from artery_dae.layouts.staggered4 import MAX_END_CELL, Staggered4DAE, Staggered4Layout
 from artery_dae.params import GridParameters, PhysicalParameters
 from artery_dae.run import build_run
 
@@ -118,13 +122,27 @@ def grows(rate: float, size: float) -> bool:
     return rate > GROWING and rate > 1e-10 * size
 
 
-def stability(a: float, b: float, cs, gammas, grids, stop: bool) -> dict:
-    """The largest Re(s) over the cases, the case, and the growing cases."""
+def within_limit(a: float, b: float, c: float, gamma: float, n: int) -> bool:
+    """Whether the layout's end-cell limit (MAX_END_CELL delta) takes map (a, b) at n."""
+    physics = PhysicalParameters(c=c, gamma=gamma)
+    x = two_harmonic_nodes(n, physics.L, a, b)
+    delta = clamp_layer_width(physics)
+    return x[1] - x[0] <= MAX_END_CELL * delta
+
+
+def stability(a: float, b: float, cs, gammas, grids, stop: bool,
+              limit: bool = False) -> dict:
+    """The largest Re(s) over the cases, the case, and the growing cases.
+
+    With ``limit`` only the grids whose end cell the layout's limit takes.
+    """
     worst, where, growing = -np.inf, None, []
     with grid_map(a, b):
         for n in grids:
             for c in cs:
                 for g in gammas:
+                    if limit and not within_limit(a, b, c, g, n):
+                        continue
                     rate, size = growth(c, g, n)
                     if rate > worst:
                         worst, where = rate, (c, g, n)
@@ -184,6 +202,9 @@ def main() -> None:
     ap.add_argument("--grids", nargs="*", type=int, help="override the stage's grids")
     ap.add_argument("--stop", action="store_true", help="drop a map at its first growth")
     ap.add_argument("--scenarios", nargs="*", default=("relaxation", "forced"))
+    ap.add_argument("--cs", nargs="*", type=float, help="override the stage's c values")
+    ap.add_argument("--within-limit", action="store_true",
+                    help="only grids whose end cell the layout's end-cell limit takes")
     args = ap.parse_args()
     maps = parse_maps(args)
     if args.stage == "conv":
@@ -192,9 +213,10 @@ def main() -> None:
     cs, gammas, grids = ((SCREEN_C, SCREEN_GAMMA, SCREEN_GRIDS) if args.stage == "screen"
                          else (FULL_C, FULL_GAMMA, FULL_GRIDS))
     grids = tuple(args.grids or grids)
+    cs = tuple(args.cs or cs)
     for a, b in maps:
         t0 = time.perf_counter()
-        r = stability(a, b, cs, gammas, grids, args.stop)
+        r = stability(a, b, cs, gammas, grids, args.stop, args.within_limit)
         c, g, n = r["at"]
         grow = ("none" if not r["growing"] else
                 f"{len(r['growing'])} growing, first c={r['growing'][0][0]:g} "
