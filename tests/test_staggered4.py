@@ -440,7 +440,7 @@ def test_the_map_studys_end_cell_screen_takes_the_grids_the_layout_takes(c):
         except ValueError as err:
             assert "clamped-end layer" in str(err), err
             taken.append(False)
-    screened = [within_limit(Staggered4Layout.stretch, 0.0, c, 2.0, n)
+    screened = [within_limit(Staggered4Layout.stretch, 0.0, c, n)
                 for n in range(8, 42, 2)]
     assert screened == taken
     assert not all(taken) and any(taken)

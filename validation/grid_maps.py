@@ -122,12 +122,15 @@ def grows(rate: float, size: float) -> bool:
     return rate > GROWING and rate > 1e-10 * size
 
 
-def within_limit(a: float, b: float, c: float, gamma: float, n: int) -> bool:
+def end_cells(a: float, b: float, n: int, c: float) -> float:
+    """The end cell of n on the map (a, b), in widths delta of the layer of wall c."""
+    physics = PhysicalParameters(c=c)
+    return float(two_harmonic_nodes(n, physics.L, a, b)[1]) / clamp_layer_width(physics)
+
+
+def within_limit(a: float, b: float, c: float, n: int) -> bool:
     """Whether the layout's end-cell limit (MAX_END_CELL delta) takes map (a, b) at n."""
-    physics = PhysicalParameters(c=c, gamma=gamma)
-    x = two_harmonic_nodes(n, physics.L, a, b)
-    delta = clamp_layer_width(physics)
-    return x[1] - x[0] <= MAX_END_CELL * delta
+    return end_cells(a, b, n, c) <= MAX_END_CELL
 
 
 def stability(a: float, b: float, cs, gammas, grids, stop: bool,
@@ -141,7 +144,7 @@ def stability(a: float, b: float, cs, gammas, grids, stop: bool,
         for n in grids:
             for c in cs:
                 for g in gammas:
-                    if limit and not within_limit(a, b, c, g, n):
+                    if limit and not within_limit(a, b, c, n):
                         continue
                     rate, size = growth(c, g, n)
                     if rate > worst:

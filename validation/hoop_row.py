@@ -41,9 +41,7 @@ import contextlib
 import numpy as np
 
 import artery_dae.layouts.staggered4 as s4
-from artery_dae.layouts.clamp_layer import clamp_layer_width
-from artery_dae.params import PhysicalParameters
-from validation.grid_maps import FULL_C, grid_map, grows, growth, two_harmonic_nodes
+from validation.grid_maps import FULL_C, end_cells, grid_map, grows, growth
 from validation.spectrum4 import steady_flow_growth
 from validation.staggered4 import observed_orders, richardson, run
 from validation.staggered4_dissipation import relaxation_start_growth
@@ -86,12 +84,6 @@ def hoop_row(name: str):
         yield
     finally:
         s4.operators = original
-
-
-def end_cells(a: float, b: float, n: int, c: float) -> float:
-    """The end cell of n on the map (a, b), in widths delta of the layer of wall c."""
-    return float(two_harmonic_nodes(n, 2.0, a, b)[1]) / clamp_layer_width(
-        PhysicalParameters(c=c))
 
 
 def static(a: float, b: float, row: str, grids, cs) -> None:
